@@ -1,0 +1,173 @@
+//! `linkdyn`: the command line of the linkdyn simulator.
+//!
+//! - `linkdyn run [SCENARIO.toml] [--set KEY=VALUE]... [--out DIR]`
+//! - `linkdyn scenario` prints the built-in paper baseline as commented TOML.
+
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use linkdyn::model::Model;
+use linkdyn::output::Summary;
+use linkdyn::simulation::simulate;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+#[derive(Parser)]
+#[command(
+    name = "linkdyn",
+    version,
+    about = "Motor-driven flexible four-bar linkage with joint clearance"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario (the built-in paper baseline when no file is given).
+    Run {
+        /// Scenario file (TOML); its keys override the baseline.
+        scenario: Option<PathBuf>,
+        /// Override one key: KEY=VALUE with a TOML value, e.g.
+        /// --set links.coupler.flexural_rigidity=2.37e3 --set 'drive.mode="constant-speed"'
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Output folder for timeseries.csv and summary.json.
+        #[arg(long, default_value = "out/run")]
+        out: PathBuf,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Print the built-in baseline scenario as commented TOML.
+    Scenario,
+}
+
+/// A progress bar on stderr that appears once a run has taken more than a second (and
+/// only when stderr is a terminal: indicatif hides it otherwise).
+struct LazyProgress {
+    start: Instant,
+    bar: Option<ProgressBar>,
+}
+
+impl LazyProgress {
+    fn new() -> Self {
+        LazyProgress {
+            start: Instant::now(),
+            bar: None,
+        }
+    }
+
+    fn update(&mut self, fraction: f64) {
+        if self.bar.is_none() && self.start.elapsed() > Duration::from_secs(1) {
+            let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:40}] {percent:>3}% simulated time, eta {eta}",
+                )
+                .expect("valid template")
+                .progress_chars("=> "),
+            );
+            self.bar = Some(bar);
+        }
+        if let Some(bar) = &self.bar {
+            bar.set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
+        }
+    }
+
+    fn finish(self) {
+        if let Some(bar) = self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+fn print_summary(s: &Summary, out: &std::path::Path) {
+    println!(
+        "simulated {:.4} s, {} samples, wall time {:.1} ms",
+        s.duration,
+        s.samples,
+        s.wall_time_s * 1e3
+    );
+    let row = |name: &str, unit: &str, st: &linkdyn::output::SignalStats| {
+        println!(
+            "  {name:<14} min {:>10.4}  max {:>10.4}  mean {:>10.4}  rms {:>10.4}  {unit}",
+            st.min, st.max, st.mean, st.rms
+        );
+    };
+    row("torque", "N m", &s.torque);
+    row("current", "A", &s.current);
+    row("voltage", "V", &s.voltage);
+    row("current ripple", "A", &s.current_ripple);
+    if let Some(f) = s.ripple_dominant_frequency_hz {
+        let modes: Vec<String> = s
+            .link_first_modes
+            .iter()
+            .map(|m| format!("{} {:.1} Hz", m.link, m.first_mode_hz))
+            .collect();
+        println!(
+            "  ripple dominant frequency {f:.1} Hz (first modes: {})",
+            modes.join(", ")
+        );
+    }
+    println!(
+        "  energy residual {:.3e} J = {:.2e} of the throughput {:.4} J",
+        s.energy.max_abs_residual, s.energy.relative_residual, s.energy.throughput
+    );
+    if s.solver.integrated {
+        println!(
+            "  solver: {} steps ({} rejected), {} rhs, {} jacobians, {} LU",
+            s.solver.accepted_steps,
+            s.solver.rejected_steps,
+            s.solver.rhs_evaluations,
+            s.solver.jacobian_evaluations,
+            s.solver.lu_decompositions
+        );
+    } else {
+        println!("  rigid links, ideal joint: evaluated algebraically (no integration)");
+    }
+    println!("  wrote {}/timeseries.csv and summary.json", out.display());
+}
+
+fn run(
+    scenario: Option<PathBuf>,
+    sets: Vec<String>,
+    out: PathBuf,
+    quiet: bool,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let scenario = linkdyn_io::load_scenario(scenario.as_deref(), &sets)?;
+    let model = Model::new(&scenario)?;
+    let mut progress = LazyProgress::new();
+    let result = simulate(&model, &mut |f| progress.update(f));
+    progress.finish();
+    let run = result?;
+    linkdyn_io::write_run(&out, &run, &scenario)?;
+    if !quiet {
+        print_summary(&run.summary, &out);
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run {
+            scenario,
+            sets,
+            out,
+            quiet,
+        } => run(scenario, sets, out, quiet),
+        Command::Scenario => {
+            print!("{}", linkdyn_io::commented_baseline());
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,15 @@
+//! File formats of linkdyn: scenario files (TOML, with `--set` overrides) and result
+//! files (`timeseries.csv`, `summary.json`).
+//!
+//! Scenario loading starts from the built-in paper baseline
+//! ([`linkdyn::scenario::Scenario::default`]), merges the keys of the file over it, then
+//! the `--set KEY=VALUE` overrides, and deserialises the result. Every key is checked
+//! against the scenario reference ([`linkdyn::scenario::fields`]): an unknown key is an
+//! error that lists the close matches; a value of the wrong type is an error that names
+//! the key path.
+
+mod results;
+mod scenario_file;
+
+pub use results::{write_run, write_summary_json, write_timeseries_csv, SummaryFile};
+pub use scenario_file::{commented_baseline, load_scenario, parse_set, IoError};

@@ -1,0 +1,63 @@
+//! Result files: `timeseries.csv` (one row per sample) and `summary.json`.
+
+use crate::IoError;
+use linkdyn::output::{Summary, TimeSeries};
+use linkdyn::scenario::Scenario;
+use linkdyn::simulation::Run;
+use serde::Serialize;
+use std::path::Path;
+
+/// What `summary.json` holds: the summary and the scenario that produced it.
+#[derive(Serialize)]
+pub struct SummaryFile<'a> {
+    /// linkdyn version.
+    pub linkdyn_version: &'static str,
+    /// Summary of the run.
+    pub summary: &'a Summary,
+    /// The full scenario (every key), for reproducibility.
+    pub scenario: &'a Scenario,
+}
+
+fn file_error(path: &Path, e: impl std::fmt::Display) -> IoError {
+    IoError::File {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Write the time series as CSV with a header row of column names.
+pub fn write_timeseries_csv(path: &Path, series: &TimeSeries) -> Result<(), IoError> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| file_error(path, e))?;
+    let cols = series.columns();
+    w.write_record(cols.iter().map(|c| c.name))
+        .map_err(|e| file_error(path, e))?;
+    let mut row: Vec<String> = Vec::with_capacity(cols.len());
+    for k in 0..series.len() {
+        row.clear();
+        row.extend(cols.iter().map(|c| format!("{:e}", c.values[k])));
+        w.write_record(&row).map_err(|e| file_error(path, e))?;
+    }
+    w.flush().map_err(|e| file_error(path, e))
+}
+
+/// Write the summary (with the scenario) as pretty JSON.
+pub fn write_summary_json(
+    path: &Path,
+    summary: &Summary,
+    scenario: &Scenario,
+) -> Result<(), IoError> {
+    let file = SummaryFile {
+        linkdyn_version: env!("CARGO_PKG_VERSION"),
+        summary,
+        scenario,
+    };
+    let text = serde_json::to_string_pretty(&file).map_err(|e| file_error(path, e))?;
+    std::fs::write(path, text + "\n").map_err(|e| file_error(path, e))
+}
+
+/// Write `timeseries.csv` and `summary.json` into `dir` (created if needed).
+pub fn write_run(dir: &Path, run: &Run, scenario: &Scenario) -> Result<(), IoError> {
+    std::fs::create_dir_all(dir).map_err(|e| file_error(dir, e))?;
+    write_timeseries_csv(&dir.join("timeseries.csv"), &run.series)?;
+    write_summary_json(&dir.join("summary.json"), &run.summary, scenario)
+}

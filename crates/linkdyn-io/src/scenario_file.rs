@@ -1,0 +1,329 @@
+//! Scenario files: load, merge, override, and print the commented baseline.
+
+use linkdyn::scenario::{fields, FieldDoc, Scenario};
+use std::fmt;
+use std::path::Path;
+use toml::{Table, Value};
+
+/// A scenario that cannot be read.
+#[derive(Debug)]
+pub enum IoError {
+    /// The file could not be read or written.
+    File { path: String, message: String },
+    /// The file is not valid TOML.
+    Syntax { path: String, message: String },
+    /// A key that the scenario does not have.
+    UnknownKey {
+        key: String,
+        origin: String,
+        close: Vec<String>,
+    },
+    /// A `--set` argument that is not `KEY=VALUE` with a TOML value.
+    BadSet { argument: String, message: String },
+    /// A value of the wrong type or an unknown word.
+    BadValue { key: String, message: String },
+}
+
+impl fmt::Display for IoError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            IoError::File { path, message } => write!(f, "{path}: {message}"),
+            IoError::Syntax { path, message } => write!(f, "{path}: invalid TOML: {message}"),
+            IoError::UnknownKey { key, origin, close } => {
+                write!(f, "unknown key `{key}` ({origin})")?;
+                if close.is_empty() {
+                    write!(f, "; run `linkdyn scenario` for the list of keys")
+                } else {
+                    write!(
+                        f,
+                        "; did you mean {}?",
+                        close
+                            .iter()
+                            .map(|c| format!("`{c}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                }
+            }
+            IoError::BadSet { argument, message } => write!(f, "--set {argument}: {message}"),
+            IoError::BadValue { key, message } => write!(f, "{key}: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for IoError {}
+
+/// The baseline as a TOML table.
+fn baseline_table() -> Table {
+    match Value::try_from(Scenario::default()) {
+        Ok(Value::Table(t)) => t,
+        _ => unreachable!("the baseline scenario serialises to a table"),
+    }
+}
+
+/// Keys of the schema closest to `key` (Jaro–Winkler similarity ≥ 0.8, best first).
+fn close_matches(key: &str, docs: &[FieldDoc]) -> Vec<String> {
+    let mut scored: Vec<(f64, &str)> = docs
+        .iter()
+        .map(|d| (strsim::jaro_winkler(key, &d.key), d.key.as_str()))
+        .filter(|(s, _)| *s >= 0.8)
+        .collect();
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+    scored
+        .into_iter()
+        .take(3)
+        .map(|(_, k)| k.to_string())
+        .collect()
+}
+
+fn check_key(key: &str, origin: &str, docs: &[FieldDoc]) -> Result<(), IoError> {
+    if docs.iter().any(|d| d.key == key) {
+        Ok(())
+    } else {
+        Err(IoError::UnknownKey {
+            key: key.to_string(),
+            origin: origin.to_string(),
+            close: close_matches(key, docs),
+        })
+    }
+}
+
+/// Every leaf key path of a table, with its value.
+fn leaves(prefix: &str, table: &Table, out: &mut Vec<(String, Value)>) {
+    for (k, v) in table {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            Value::Table(t) => leaves(&path, t, out),
+            other => out.push((path, other.clone())),
+        }
+    }
+}
+
+/// Set `path` (dotted) in `table`, creating intermediate tables.
+fn insert(table: &mut Table, path: &str, value: Value) {
+    let mut parts: Vec<&str> = path.split('.').collect();
+    let last = parts.pop().unwrap_or(path);
+    let mut t = table;
+    for p in parts {
+        let entry = t
+            .entry(p.to_string())
+            .or_insert_with(|| Value::Table(Table::new()));
+        if !entry.is_table() {
+            *entry = Value::Table(Table::new());
+        }
+        t = entry.as_table_mut().expect("just made a table");
+    }
+    t.insert(last.to_string(), value);
+}
+
+/// Parse one `KEY=VALUE` override: the key path and a TOML value. A bare word
+/// (letters, digits, `-`, `_`) that is not valid TOML is taken as a string, so that
+/// `--set drive.mode=constant-speed` works without shell quoting.
+pub fn parse_set(argument: &str) -> Result<(String, Value), IoError> {
+    let bad = |message: &str| IoError::BadSet {
+        argument: argument.to_string(),
+        message: message.to_string(),
+    };
+    let (key, value) = argument
+        .split_once('=')
+        .ok_or_else(|| bad("expected KEY=VALUE, e.g. links.coupler.flexural_rigidity=2.37e3"))?;
+    let key = key.trim();
+    let value = value.trim();
+    if key.is_empty() {
+        return Err(bad("the key is empty"));
+    }
+    match toml::from_str::<Table>(&format!("v = {value}")) {
+        Ok(mut t) => Ok((key.to_string(), t.remove("v").expect("parsed key v"))),
+        Err(e) => {
+            let word = !value.is_empty()
+                && value
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+            if word {
+                Ok((key.to_string(), Value::String(value.to_string())))
+            } else {
+                Err(bad(&format!("the value is not TOML: {}", e.message())))
+            }
+        }
+    }
+}
+
+/// Load a scenario: the baseline, merged with the file (if any), then the overrides.
+pub fn load_scenario(path: Option<&Path>, sets: &[String]) -> Result<Scenario, IoError> {
+    let docs = fields();
+    let mut table = baseline_table();
+    if let Some(path) = path {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| IoError::File {
+            path: shown.clone(),
+            message: e.to_string(),
+        })?;
+        let user: Table = toml::from_str(&text).map_err(|e| IoError::Syntax {
+            path: shown.clone(),
+            message: e.to_string(),
+        })?;
+        let mut user_leaves = Vec::new();
+        leaves("", &user, &mut user_leaves);
+        for (key, value) in user_leaves {
+            check_key(&key, &format!("in {shown}"), &docs)?;
+            insert(&mut table, &key, value);
+        }
+    }
+    for argument in sets {
+        let (key, value) = parse_set(argument)?;
+        check_key(&key, &format!("in --set {argument}"), &docs)?;
+        insert(&mut table, &key, value);
+    }
+    let value = Value::Table(table);
+    serde_path_to_error::deserialize(value).map_err(|e| IoError::BadValue {
+        key: e.path().to_string(),
+        message: e.inner().to_string(),
+    })
+}
+
+/// Format a TOML value as it appears on the right of `=`.
+fn toml_value(v: &Value) -> String {
+    match v {
+        Value::Float(f) => {
+            let s = format!("{f:?}");
+            if s.contains('e') || s.contains('.') || s.contains("inf") || s.contains("nan") {
+                s
+            } else {
+                format!("{s}.0")
+            }
+        }
+        other => other.to_string(),
+    }
+}
+
+/// The baseline scenario as TOML, every key preceded by a comment with its meaning,
+/// unit and paper symbol. Parsing it back gives [`Scenario::default`].
+pub fn commented_baseline() -> String {
+    let mut base_leaves = Vec::new();
+    leaves("", &baseline_table(), &mut base_leaves);
+    let mut out = String::from(
+        "# linkdyn scenario: the source paper's baseline (Rzine et al.).\n\
+         # Every key is optional in a file; missing keys keep these values.\n",
+    );
+    let mut section = String::new();
+    for doc in fields() {
+        let (table, name) = doc.key.rsplit_once('.').unwrap_or(("", doc.key.as_str()));
+        if table != section {
+            out.push_str(&format!("\n[{table}]\n"));
+            section = table.to_string();
+        }
+        out.push_str(&format!(
+            "# {} [{}; symbol {}]\n",
+            doc.doc, doc.unit, doc.symbol
+        ));
+        match base_leaves.iter().find(|(k, _)| *k == doc.key) {
+            Some((_, v)) => out.push_str(&format!("{name} = {}\n", toml_value(v))),
+            None => out.push_str(&format!("# {name} = (not set)\n")),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn commented_baseline_parses_back_to_the_default() {
+        let text = commented_baseline();
+        let s: Scenario = toml::from_str(&text).unwrap();
+        assert_eq!(s, Scenario::default());
+    }
+
+    #[test]
+    fn every_serialised_key_is_documented_and_every_documented_key_exists() {
+        let mut base = Vec::new();
+        leaves("", &baseline_table(), &mut base);
+        let docs = fields();
+        for (k, _) in &base {
+            assert!(docs.iter().any(|d| &d.key == k), "undocumented key {k}");
+        }
+        for d in docs.iter().filter(|d| !d.optional) {
+            assert!(
+                base.iter().any(|(k, _)| k == &d.key),
+                "documented key {} missing",
+                d.key
+            );
+        }
+    }
+
+    #[test]
+    fn set_overrides_the_baseline() {
+        let s = load_scenario(
+            None,
+            &[
+                "links.coupler.flexural_rigidity=2.37e3".into(),
+                "drive.speed=20".into(),
+                "initial.deflection=undeformed".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(s.links.coupler.flexural_rigidity, 2.37e3);
+        assert_eq!(s.links.crank.flexural_rigidity, 47.4e3);
+        assert_eq!(s.drive.speed, 20.0);
+        assert_eq!(
+            s.initial.deflection,
+            linkdyn::scenario::InitialDeflection::Undeformed
+        );
+    }
+
+    #[test]
+    fn unknown_set_key_lists_close_matches() {
+        let e = load_scenario(None, &["links.coupler.lenght=0.3".into()]).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("unknown key `links.coupler.lenght`"), "{msg}");
+        assert!(msg.contains("`links.coupler.length`"), "{msg}");
+    }
+
+    #[test]
+    fn wrong_type_names_the_key_path() {
+        let e = load_scenario(None, &["links.rocker.mass=\"heavy\"".into()]).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.starts_with("links.rocker.mass:"), "{msg}");
+        assert!(msg.contains("expected f64"), "{msg}");
+    }
+
+    #[test]
+    fn unknown_word_names_the_key_and_the_choices() {
+        let e = load_scenario(None, &["mechanism.assembly=\"sideways\"".into()]).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.starts_with("mechanism.assembly:"), "{msg}");
+        assert!(msg.contains("open") && msg.contains("crossed"), "{msg}");
+    }
+
+    #[test]
+    fn file_keys_are_checked_and_merged() {
+        let dir = std::env::temp_dir().join(format!("linkdyn-io-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let good = dir.join("good.toml");
+        std::fs::write(
+            &good,
+            "[links.coupler]\nmodes = 5\n[simulation]\nduration = 0.5\n",
+        )
+        .unwrap();
+        let s = load_scenario(Some(&good), &[]).unwrap();
+        assert_eq!(s.links.coupler.modes, 5);
+        assert_eq!(s.links.coupler.length, 0.295);
+        assert_eq!(s.simulation.duration, Some(0.5));
+        let bad = dir.join("bad.toml");
+        std::fs::write(&bad, "[motor]\nresistence = 1.0\n").unwrap();
+        let msg = load_scenario(Some(&bad), &[]).unwrap_err().to_string();
+        assert!(msg.contains("`motor.resistance`"), "{msg}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn malformed_set_is_an_error() {
+        assert!(parse_set("drive.speed").is_err());
+        assert!(parse_set("drive.speed=[1,").is_err());
+    }
+}

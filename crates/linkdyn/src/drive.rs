@@ -1,0 +1,59 @@
+//! The DC motor and gearbox that drive the crank.
+//!
+//! Armature circuit and shaft, referred to the crank through the gear ratio
+//! `n = ω_motor / ω_crank`:
+//!
+//! ```text
+//! L di/dt = V − R i − n Kg θ̇2
+//! τ       = n Km i − n TL − n² B θ̇2 − n² J θ̈2        (torque on the crank)
+//! ```
+//!
+//! At constant crank speed (θ̇2 = ω, θ̈2 = 0) the current that delivers the crank torque τ
+//! and the voltage that holds it are
+//!
+//! ```text
+//! i = (τ + n TL + n² B ω) / (n Km),     V = R i + L di/dt + n Kg ω,   di/dt = τ̇ / (n Km)
+//! ```
+
+/// DC motor and gearbox parameters (validated).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Motor {
+    /// Armature resistance `R` (Ω).
+    pub resistance: f64,
+    /// Armature inductance `L` (H).
+    pub inductance: f64,
+    /// Torque constant `Km` (N m/A).
+    pub torque_constant: f64,
+    /// Back-EMF constant `Kg` (V s/rad).
+    pub emf_constant: f64,
+    /// Rotor and gearbox inertia on the motor shaft `J` (kg m²).
+    pub inertia: f64,
+    /// Load torque on the motor shaft `TL` (N m).
+    pub load_torque: f64,
+    /// Viscous damping on the motor shaft `B` (N m s/rad).
+    pub damping: f64,
+    /// Gear ratio `n`.
+    pub gear_ratio: f64,
+}
+
+impl Motor {
+    /// Armature current that makes the drive deliver crank torque `torque` at crank rate
+    /// `omega` and crank acceleration `alpha`: `i = (τ + n TL + n² B θ̇2 + n² J θ̈2)/(n Km)` (A).
+    pub fn current_for_torque(&self, torque: f64, omega: f64, alpha: f64) -> f64 {
+        let n = self.gear_ratio;
+        (torque + n * self.load_torque + n * n * (self.damping * omega + self.inertia * alpha))
+            / (n * self.torque_constant)
+    }
+
+    /// Rate of change of that current for a torque rate `torque_rate` at constant speed (A/s).
+    pub fn current_rate_for_torque_rate(&self, torque_rate: f64) -> f64 {
+        torque_rate / (self.gear_ratio * self.torque_constant)
+    }
+
+    /// Supply voltage `V = R i + L di/dt + n Kg θ̇2` (V).
+    pub fn voltage(&self, current: f64, current_rate: f64, omega: f64) -> f64 {
+        self.resistance * current
+            + self.inductance * current_rate
+            + self.gear_ratio * self.emf_constant * omega
+    }
+}

@@ -1,0 +1,270 @@
+//! Stiff ODE integration: an adaptive Radau IIA method of order 5 (3 stages), after
+//! E. Hairer and G. Wanner's RADAU5 (*Solving Ordinary Differential Equations II*,
+//! section IV.8, and `radau5.f`).
+//!
+//! # Why Radau IIA
+//!
+//! The flexible links of the mechanism add undamped (or very lightly damped) structural
+//! modes whose frequencies are far above the rigid-body motion. Their eigenvalues lie on
+//! or next to the imaginary axis, at |lambda| * h >> 1. BDF methods of order > 2 are not
+//! A-stable: their stability regions miss a wedge around the imaginary axis, so they
+//! either need tiny steps or amplify these modes. Radau IIA (s = 3) is
+//!
+//! * A-stable and L-stable (R(z) -> 0 as |z| -> infinity): unresolved high-frequency
+//!   modes are damped out instead of ringing or blowing up;
+//! * stiffly accurate (b_i = a_3i, the last stage is the new state), so there is no
+//!   order reduction from the output formula on stiff components;
+//! * of classical order 5 (stage order 3) with only two linear systems per Newton
+//!   iteration (one real, one complex) of the size of the state.
+//!
+//! # The method
+//!
+//! For x' = f(t, x) and a step t_n -> t_n + h, the stages Y_i = x_n + Z_i solve
+//!
+//! ```text
+//!     Z_i = h * sum_j a_ij f(t_n + c_j h, x_n + Z_j),   i = 1, 2, 3,
+//!     x_{n+1} = Y_3 = x_n + Z_3,
+//! ```
+//!
+//! with the Radau IIA tableau (s6 = sqrt(6)):
+//!
+//! ```text
+//!  c_1 = (4 - s6)/10 | (88 - 7 s6)/360      (296 - 169 s6)/1800  (-2 + 3 s6)/225
+//!  c_2 = (4 + s6)/10 | (296 + 169 s6)/1800  (88 + 7 s6)/360      (-2 - 3 s6)/225
+//!  c_3 = 1           | (16 - s6)/36         (16 + s6)/36         1/9
+//!  ------------------+-------------------------------------------------------------
+//!                    | b = (16 - s6)/36     (16 + s6)/36         1/9   (= last row)
+//! ```
+//!
+//! **Simplified Newton iteration.** With the Jacobian J ~ df/dx frozen at (t_n, x_n),
+//! the iteration is written in the transformed variables W = (T^-1 (x) I) Z, where
+//! T^-1 A^-1 T = [[gamma, 0, 0], [0, alpha, -beta], [0, beta, alpha]]
+//! (gamma ~ 3.6378, alpha +- i beta ~ 2.6811 +- 3.0504 i are the eigenvalues of A^-1).
+//! Each iteration evaluates F_i = f(t_n + c_i h, x_n + Z_i) and solves
+//!
+//! ```text
+//!     (gamma/h I - J) dW_1 = (T^-1 F)_1 - gamma/h W_1
+//!     ((alpha + i beta)/h I - J) (dW_2 + i dW_3)
+//!                          = (T^-1 F)_2 + i (T^-1 F)_3 - (alpha + i beta)/h (W_2 + i W_3)
+//!     W <- W + dW,   Z = (T (x) I) W
+//! ```
+//!
+//! The complex system is factorised as a complex LU (measured faster than the equivalent
+//! real 2n x 2n system, see `radau.rs`). Starting values come from extrapolating the
+//! collocation polynomial of the previous step (zero on the first step and after a
+//! restart). The iteration stops when eta * ||dW|| <= kappa, eta = theta/(1 - theta),
+//! theta = the observed contraction rate, kappa = FNEWT = max(10 u / rtol',
+//! min(0.03, sqrt(rtol'))). It is aborted (h reduced) when theta >= 0.99, when the
+//! predicted error after the remaining iterations is too large (then
+//! h <- 0.8 q^(-1/(4 + NIT - 1 - k)) h, q = predicted/kappa), after NIT iterations, when
+//! the right-hand side returns an error, or when a value becomes non-finite (h <- h/2).
+//!
+//! **Tolerances.** As RADAU5, the user's rtol, atol are mapped to rtol' = 0.1 rtol^(2/3),
+//! atol'_i = rtol' * atol * s_i / rtol (s_i the component's natural scale), and the
+//! weights are scal_i = atol'_i + rtol' |x_i|. Norms are RMS norms of v_i / scal_i.
+//!
+//! **Error estimate** (ESTRAD, identity mass matrix): with
+//! d_1 = -(13 + 7 s6)/3, d_2 = (-13 + 7 s6)/3, d_3 = -1/3,
+//!
+//! ```text
+//!     err = || (gamma/h I - J)^-1 [ f(t_n, x_n) + (d_1 Z_1 + d_2 Z_2 + d_3 Z_3)/h ] ||
+//! ```
+//!
+//! (an embedded order-3 formula, filtered by the real matrix so that the estimate stays
+//! bounded on stiff components). On the first step and after a rejection, if err >= 1,
+//! it is refined once: e <- (gamma/h I - J)^-1 [ f(t_n, x_n + e) + (sum d_i Z_i)/h ].
+//!
+//! **Step-size control.** fac = min(0.9, 0.9 (1 + 2 NIT)/(k + 2 NIT)) (k = Newton
+//! iterations used), quot = clamp(err^(1/4)/fac, 1/8, 5), h_new = h/quot. On accepted
+//! steps the predictive (Gustafsson) controller also applies:
+//! quot = max(quot, clamp((h_acc/h) (err^2/err_acc)^(1/4) / 0.9, 1/8, 5)), where h_acc,
+//! err_acc = max(0.01, err) belong to the previous accepted step. The step is accepted
+//! when err < 1. After a rejection h does not increase on the next accepted step; a
+//! rejected first step is retried with h/10. If theta <= 0.001 and
+//! 1 <= h_new/h <= 1.2, h is kept and the LU factors are reused; the Jacobian is reused
+//! while theta <= 0.001 and recomputed after each accepted step otherwise. Steps never
+//! pass the requested stop time and land on it exactly; h <= max_step.
+//!
+//! **Dense output.** After an accepted step the collocation polynomial (degree 3) through
+//! x_n, Y_1, Y_2, Y_3 is stored in Newton form (RADAU5's CONTR5); with
+//! s = (t - t_{n+1})/h in [-1, 0]:
+//!
+//! ```text
+//!     u(t) = x_{n+1} + s (k_1 + (s - c_2 + 1) (k_2 + (s - c_1 + 1) k_3)),
+//!     k_1 = (Z_2 - Z_3)/(c_2 - 1),  k_2 = ((Z_1 - Z_2)/(c_1 - c_2) - k_1)/(c_1 - 1),
+//!     k_3 = k_2 - ((Z_1 - Z_2)/(c_1 - c_2) - Z_1/c_1)/c_2,
+//! ```
+//!
+//! and u'(t) is its exact time derivative. The same polynomial, evaluated beyond the
+//! step, gives the Newton starting values of the next step.
+
+mod radau;
+
+pub use radau::{radau_b, Radau5, RADAU_B, RADAU_C};
+
+use nalgebra::{DMatrix, DVector};
+
+/// A first-order system dx/dt = f(t, x).
+pub trait OdeSystem {
+    /// Length of the state vector.
+    fn dimension(&self) -> usize;
+    /// Evaluate f(t, x) into `dxdt`. Return Err(message) if the state is not admissible
+    /// (e.g. the mechanism cannot assemble); the solver then reduces the step (treat like
+    /// a Newton failure) and only reports an error if the step gets too small.
+    fn rhs(&mut self, t: f64, x: &DVector<f64>, dxdt: &mut DVector<f64>) -> Result<(), String>;
+    /// Optional analytic Jacobian df/dx at (t, x), `fx` = f(t, x). Fill all n x n entries
+    /// of `jac` (it holds the previous Jacobian) and return true, or return false to let
+    /// the solver use finite differences (the default).
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        _x: &DVector<f64>,
+        _fx: &DVector<f64>,
+        _jac: &mut DMatrix<f64>,
+    ) -> bool {
+        false
+    }
+}
+
+/// Options of [`Radau5`].
+#[derive(Clone, Debug)]
+pub struct RadauOptions {
+    /// Relative tolerance as the user gives it (e.g. 1e-6); must be in (10 eps, 1).
+    pub rtol: f64,
+    /// Absolute tolerance, multiplied per component by `scale`; must be finite and >= 0.
+    /// atol = 0 means pure relative control: the weight of a component that is exactly
+    /// zero is then floored at the smallest normal f64, which forces tiny steps.
+    pub atol: f64,
+    /// Per-component natural scale s_i (default all 1): atol_i = atol * s_i. Also sets
+    /// the size of the finite-difference perturbations of the Jacobian.
+    pub scale: Option<DVector<f64>>,
+    /// First step size; `None` selects it with the heuristic described at
+    /// [`Radau5::step`].
+    pub initial_step: Option<f64>,
+    /// Upper bound of the step size (default infinity).
+    pub max_step: f64,
+    /// Maximum number of attempted steps, rejected ones included (default 1_000_000).
+    pub max_steps: usize,
+    /// Maximum number of simplified Newton iterations per step (default 7).
+    pub max_newton_iterations: usize,
+}
+
+impl Default for RadauOptions {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-6,
+            atol: 1e-6,
+            scale: None,
+            initial_step: None,
+            max_step: f64::INFINITY,
+            max_steps: 1_000_000,
+            max_newton_iterations: 7,
+        }
+    }
+}
+
+/// Work counters of [`Radau5`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SolverStats {
+    /// Attempted steps (`accepted + rejected`).
+    pub steps: usize,
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Failed attempts of any kind: error test, Newton divergence or slow convergence,
+    /// right-hand-side failure, non-finite values, singular iteration matrix.
+    pub rejected: usize,
+    /// Calls of [`OdeSystem::rhs`], including those of the finite-difference Jacobian and
+    /// of the initial-step heuristic, and failed calls.
+    pub rhs_evaluations: usize,
+    /// Jacobians formed (analytic or by finite differences).
+    pub jacobian_evaluations: usize,
+    /// LU decompositions of the iteration matrices (each counts the real and the complex
+    /// factorisation together, as RADAU5's NDEC).
+    pub lu_decompositions: usize,
+}
+
+/// Failures of [`Radau5`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum SolverError {
+    /// The step size fell below 10 u |t| (u the unit roundoff) at time `t`.
+    StepSizeTooSmall { t: f64, h: f64 },
+    /// `max_steps` attempted steps were used up at time `t`.
+    TooManySteps { t: f64, max_steps: usize },
+    /// The right-hand side failed at the initial point, or repeatedly until the step size
+    /// became too small (`message` is the system's message).
+    RhsFailure { t: f64, message: String },
+    /// The state, its derivative or the Jacobian is NaN or infinite at time `t`.
+    NonFiniteState { t: f64 },
+    /// An option or argument is invalid; the message names it, its value and the rule.
+    InvalidOptions(String),
+}
+
+impl std::fmt::Display for SolverError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SolverError::StepSizeTooSmall { t, h } => write!(
+                f,
+                "step size too small at t = {t}: h = {h:e} (the tolerance cannot be met or \
+                 the solution is singular there)"
+            ),
+            SolverError::TooManySteps { t, max_steps } => write!(
+                f,
+                "maximum number of steps ({max_steps}) reached at t = {t}"
+            ),
+            SolverError::RhsFailure { t, message } => {
+                write!(f, "right-hand side evaluation failed at t = {t}: {message}")
+            }
+            SolverError::NonFiniteState { t } => write!(
+                f,
+                "non-finite (NaN or infinite) state, derivative or Jacobian at t = {t}"
+            ),
+            SolverError::InvalidOptions(message) => write!(f, "invalid solver input: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for SolverError {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_options_are_as_documented() {
+        let o = RadauOptions::default();
+        assert_eq!(o.rtol, 1e-6);
+        assert_eq!(o.atol, 1e-6);
+        assert!(o.scale.is_none() && o.initial_step.is_none());
+        assert_eq!(o.max_step, f64::INFINITY);
+        assert_eq!(o.max_steps, 1_000_000);
+        assert_eq!(o.max_newton_iterations, 7);
+    }
+
+    #[test]
+    fn error_messages_state_time_and_reason() {
+        let e = SolverError::StepSizeTooSmall { t: 0.25, h: 1e-17 };
+        let s = e.to_string();
+        assert!(s.contains("t = 0.25") && s.contains("too small"), "{s}");
+        let e = SolverError::TooManySteps {
+            t: 3.5,
+            max_steps: 10,
+        };
+        let s = e.to_string();
+        assert!(s.contains("t = 3.5") && s.contains("10"), "{s}");
+        let e = SolverError::RhsFailure {
+            t: 0.5,
+            message: "cannot assemble".into(),
+        };
+        let s = e.to_string();
+        assert!(
+            s.contains("t = 0.5") && s.contains("cannot assemble"),
+            "{s}"
+        );
+        let e = SolverError::NonFiniteState { t: 2.0 };
+        assert!(e.to_string().contains("t = 2"));
+        let e = SolverError::InvalidOptions("rtol = -1: must be > 0".into());
+        assert!(e.to_string().contains("rtol = -1"));
+        // It is a std error.
+        let _: &dyn std::error::Error = &e;
+    }
+}

@@ -1,0 +1,2371 @@
+//! Radau IIA (order 5) integrator: implementation. See the module documentation of
+//! `integration` for the method.
+//!
+//! Linear algebra: the two iteration matrices are factorised with a small in-place dense
+//! LU with partial pivoting (LINPACK's DGEFA/DGESL, column-major), real for
+//! gamma/h I - J and complex for (alpha + i beta)/h I - J, so that the step loop does not
+//! allocate. The complex matrix is stored split (real and imaginary parts in separate
+//! arrays, as Hairer's DECC), which vectorises better than interleaved
+//! `nalgebra::Complex<f64>`. Measured for n = 20 (test `bench_complex_vs_real_2n`, release
+//! build, 2-vCPU AMD EPYC VM): factor / solve 3.4 / 0.54 us for the split complex LU,
+//! 5.2 / 0.75 us interleaved `Complex<f64>`, 10.6 / 0.97 us for the equivalent real
+//! 2n x 2n system `[[alpha/h I - J, -beta/h I], [beta/h I, alpha/h I - J]]`, 6.5 us for
+//! nalgebra's (allocating) complex `lu()` + solve. The split complex LU is kept.
+
+// The method constants are written with all the digits of radau5.f (or of a 40-digit
+// evaluation), so that they can be checked against the source; f64 rounds them.
+#![allow(clippy::excessive_precision)]
+
+use std::ops::{AddAssign, Div, Mul, Neg};
+
+#[cfg(test)]
+use nalgebra::Complex;
+use nalgebra::{DMatrix, DVector};
+
+use super::{OdeSystem, RadauOptions, SolverError, SolverStats};
+
+#[cfg(test)]
+const SQ6: f64 = 2.449_489_742_783_178_098_197_284_074_705_891_391_965_947_480_656_67;
+
+/// Radau IIA nodes c_1 = (4 - sqrt 6)/10, c_2 = (4 + sqrt 6)/10, c_3 = 1.
+pub const RADAU_C: [f64; 3] = [
+    0.155_051_025_721_682_190_180_271_592_529_410_860_803_4,
+    0.644_948_974_278_317_809_819_728_407_470_589_139_196_6,
+    1.0,
+];
+
+/// Radau IIA weights b_1 = (16 - sqrt 6)/36, b_2 = (16 + sqrt 6)/36, b_3 = 1/9 (the last row
+/// of A). A quadrature of g over an accepted step is h * sum_i b_i g(t_n + c_i h, Y_i).
+pub const RADAU_B: [f64; 3] = [
+    0.376_403_062_700_467_275_050_075_442_369_280_794_667_6,
+    0.512_485_826_188_421_613_838_813_446_519_608_094_221_3,
+    0.111_111_111_111_111_111_111_111_111_111_111_111_111_1,
+];
+
+/// The Radau IIA weights [`RADAU_B`].
+pub fn radau_b() -> [f64; 3] {
+    RADAU_B
+}
+
+const C1: f64 = RADAU_C[0];
+const C2: f64 = RADAU_C[1];
+const C1M1: f64 = C1 - 1.0;
+const C2M1: f64 = C2 - 1.0;
+const C1MC2: f64 = C1 - C2;
+
+/// Real eigenvalue of A^-1 (Hairer's U1 after inversion).
+const GAMMA: f64 = 3.637_834_252_744_495_732_208_418_513_577_775_797_946;
+/// Complex pair alpha +- i beta of eigenvalues of A^-1.
+const ALPHA: f64 = 2.681_082_873_627_752_133_895_790_743_211_112_101_027;
+const BETA: f64 = 3.050_430_199_247_410_569_426_377_624_787_567_904_441;
+
+/// Error-estimate coefficients d_i (ESTRAD's DD1..DD3).
+const DD1: f64 = -10.048_809_399_827_415_562_460_329_507_647_079_914_59;
+const DD2: f64 = 1.382_142_733_160_748_895_793_662_840_980_413_247_921;
+const DD3: f64 = -1.0 / 3.0;
+
+// Hairer's transformation T and its inverse: T^-1 A^-1 T = [[g,0,0],[0,a,-b],[0,b,a]].
+const T11: f64 = 9.123_239_487_089_294_279_2e-2;
+const T12: f64 = -0.141_255_295_020_954_208_43;
+const T13: f64 = -3.002_919_410_514_742_449_2e-2;
+const T21: f64 = 0.241_717_932_707_107_018_96;
+const T22: f64 = 0.204_129_352_293_799_931_99;
+const T23: f64 = 0.382_942_112_757_261_937_79;
+const T31: f64 = 0.966_048_182_615_092_936_19;
+const T32: f64 = 1.0;
+const T33: f64 = 0.0;
+const TI11: f64 = 4.325_579_890_063_155_351_0;
+const TI12: f64 = 0.339_199_251_815_809_869_54;
+const TI13: f64 = 0.541_770_539_935_874_871_19;
+const TI21: f64 = -4.178_718_591_551_904_727_3;
+const TI22: f64 = -0.327_682_820_761_062_387_08;
+const TI23: f64 = 0.476_623_554_500_550_451_96;
+const TI31: f64 = -0.502_872_634_945_786_875_95;
+const TI32: f64 = 2.571_926_949_855_605_429_2;
+const TI33: f64 = -0.596_039_204_828_224_924_97;
+
+/// Unit roundoff as RADAU5's UROUND.
+const UROUND: f64 = f64::EPSILON;
+/// Safety factor of the step-size controller.
+const SAFE: f64 = 0.9;
+/// Bounds of quot = h/h_new: 1/8 <= quot <= 5, i.e. 0.2 <= h_new/h <= 8.
+const FACR: f64 = 1.0 / 8.0;
+const FACL: f64 = 5.0;
+/// Jacobian reuse threshold on the Newton contraction rate (RADAU5's THET).
+const THET: f64 = 0.001;
+/// Keep h (and the LU) when QUOT1 <= h_new/h <= QUOT2.
+const QUOT1: f64 = 1.0;
+const QUOT2: f64 = 1.2;
+
+/// Why a step attempt failed before its error test.
+#[derive(Clone, Debug)]
+enum Failure {
+    Rhs(String),
+    NonFinite,
+    Newton,
+    Singular,
+}
+
+/// Result of one step attempt (Newton iteration plus error estimate).
+enum Attempt {
+    /// Newton converged after `newt` iterations; `err` is the scaled error estimate.
+    Converged { newt: usize, err: f64 },
+    /// Predicted convergence too slow: retry with h * factor.
+    NewtonSlow { factor: f64 },
+    /// Unexpected failure: retry with h / 2.
+    Failed(Failure),
+}
+
+/// Adaptive Radau IIA integrator of order 5 (RADAU5 with identity mass matrix).
+pub struct Radau5<S: OdeSystem> {
+    system: S,
+    n: usize,
+    // Internal (transformed) tolerances.
+    rtol: f64,
+    atol: DVector<f64>,
+    scale: DVector<f64>,
+    max_step: f64,
+    max_steps: usize,
+    nit: usize,
+    fnewt: f64,
+    initial_step: Option<f64>,
+
+    // Integration state.
+    t: f64,
+    x: DVector<f64>,
+    /// f(t, x).
+    f0: DVector<f64>,
+    t_prev: f64,
+    /// Step size to try next (controller proposal, before max_step and t_stop).
+    h: f64,
+    /// `h` still has to be chosen by the initial-step heuristic.
+    h_pending: bool,
+    /// Last accepted step size (0 before any step).
+    h_old: f64,
+    /// Gustafsson controller history.
+    h_acc: f64,
+    err_acc: f64,
+    accepted_since_restart: usize,
+    /// No step accepted since the start / the last restart.
+    first: bool,
+    /// A rejection happened since the last accepted step.
+    reject: bool,
+    faccon: f64,
+    theta: f64,
+    need_jac: bool,
+    /// The Jacobian was evaluated at the current (t, x) (RADAU5's CALJAC).
+    jac_current: bool,
+    /// h of the current LU factors (NaN: none).
+    lu_h: f64,
+    /// A collocation polynomial of an accepted step is stored.
+    has_poly: bool,
+    stats: SolverStats,
+
+    // Work storage.
+    scal: DVector<f64>,
+    jac: DMatrix<f64>,
+    e1: Vec<f64>,
+    piv1: Vec<usize>,
+    e2r: Vec<f64>,
+    e2i: Vec<f64>,
+    piv2: Vec<usize>,
+    z1: DVector<f64>,
+    z2: DVector<f64>,
+    z3: DVector<f64>,
+    w1: DVector<f64>,
+    w2: DVector<f64>,
+    w3: DVector<f64>,
+    cont1: DVector<f64>,
+    cont2: DVector<f64>,
+    cont3: DVector<f64>,
+    ytmp: DVector<f64>,
+    ftmp: DVector<f64>,
+    etmp: DVector<f64>,
+    gtmp: DVector<f64>,
+    y1: DVector<f64>,
+    y2: DVector<f64>,
+}
+
+fn invalid(msg: String) -> SolverError {
+    SolverError::InvalidOptions(msg)
+}
+
+/// Checks the options for a system of dimension `n`.
+fn validate_options(o: &RadauOptions, n: usize) -> Result<(), SolverError> {
+    if n == 0 {
+        return Err(invalid("system dimension = 0: must be >= 1".into()));
+    }
+    if !(o.rtol > 10.0 * UROUND && o.rtol < 1.0) {
+        return Err(invalid(format!(
+            "rtol = {}: must be > 10*f64::EPSILON ({:e}) and < 1",
+            o.rtol,
+            10.0 * UROUND
+        )));
+    }
+    if !(o.atol >= 0.0 && o.atol.is_finite()) {
+        return Err(invalid(format!(
+            "atol = {}: must be finite and >= 0",
+            o.atol
+        )));
+    }
+    if let Some(s) = &o.scale {
+        if s.len() != n {
+            return Err(invalid(format!(
+                "scale has length {}: must equal the system dimension {n}",
+                s.len()
+            )));
+        }
+        if let Some((i, v)) = s
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(**v > 0.0 && v.is_finite()))
+        {
+            return Err(invalid(format!("scale[{i}] = {v}: must be finite and > 0")));
+        }
+    }
+    if let Some(h) = o.initial_step {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(invalid(format!(
+                "initial_step = {h}: must be finite and > 0"
+            )));
+        }
+    }
+    if o.max_step.is_nan() || o.max_step <= 0.0 {
+        return Err(invalid(format!(
+            "max_step = {}: must be > 0 (infinity allowed)",
+            o.max_step
+        )));
+    }
+    if o.max_steps == 0 {
+        return Err(invalid("max_steps = 0: must be >= 1".into()));
+    }
+    if o.max_newton_iterations == 0 {
+        return Err(invalid("max_newton_iterations = 0: must be >= 1".into()));
+    }
+    Ok(())
+}
+
+fn check_state(t: f64, x: &DVector<f64>, n: usize, name: &str) -> Result<(), SolverError> {
+    if !t.is_finite() {
+        return Err(invalid(format!("t = {t}: must be finite")));
+    }
+    if x.len() != n {
+        return Err(invalid(format!(
+            "{name} has length {}: must equal the system dimension {n}",
+            x.len()
+        )));
+    }
+    if !all_finite(x.as_slice()) {
+        return Err(SolverError::NonFiniteState { t });
+    }
+    Ok(())
+}
+
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// out = a + b.
+fn add(out: &mut [f64], a: &[f64], b: &[f64]) {
+    for ((o, &a), &b) in out.iter_mut().zip(a).zip(b) {
+        *o = a + b;
+    }
+}
+
+/// RMS norm of v_i / scal_i.
+fn rms(v: &DVector<f64>, scal: &DVector<f64>) -> f64 {
+    let sum: f64 = v
+        .iter()
+        .zip(scal.iter())
+        .map(|(a, s)| (a / s) * (a / s))
+        .sum();
+    (sum / v.len() as f64).sqrt()
+}
+
+impl<S: OdeSystem> Radau5<S> {
+    /// Creates the solver at (t0, x0). Validates the options (InvalidOptions), checks x0
+    /// (NonFiniteState) and evaluates f(t0, x0) (RhsFailure if it fails).
+    pub fn new(
+        mut system: S,
+        t0: f64,
+        x0: DVector<f64>,
+        options: RadauOptions,
+    ) -> Result<Self, SolverError> {
+        let n = system.dimension();
+        validate_options(&options, n)?;
+        check_state(t0, &x0, n, "x0")?;
+
+        // RADAU5's tolerance transformation.
+        let rtol = 0.1 * options.rtol.powf(2.0 / 3.0);
+        let scale = options
+            .scale
+            .clone()
+            .unwrap_or_else(|| DVector::from_element(n, 1.0));
+        let atol = scale.map(|s| rtol * (options.atol * s / options.rtol));
+        let fnewt = (10.0 * UROUND / rtol).max(0.03f64.min(rtol.sqrt()));
+
+        let mut f0 = DVector::zeros(n);
+        let rhs_result = system.rhs(t0, &x0, &mut f0);
+        let zeros = DVector::zeros(n);
+        let mut solver = Self {
+            system,
+            n,
+            rtol,
+            atol,
+            scale,
+            max_step: options.max_step,
+            max_steps: options.max_steps,
+            nit: options.max_newton_iterations,
+            fnewt,
+            initial_step: options.initial_step,
+            t: t0,
+            x: x0.clone(),
+            f0,
+            t_prev: t0,
+            h: options.initial_step.unwrap_or(f64::NAN),
+            h_pending: options.initial_step.is_none(),
+            h_old: 0.0,
+            h_acc: 0.0,
+            err_acc: 1e-2,
+            accepted_since_restart: 0,
+            first: true,
+            reject: false,
+            faccon: 1.0,
+            theta: THET,
+            need_jac: true,
+            jac_current: false,
+            lu_h: f64::NAN,
+            has_poly: false,
+            stats: SolverStats {
+                rhs_evaluations: 1,
+                ..SolverStats::default()
+            },
+            scal: zeros.clone(),
+            jac: DMatrix::zeros(n, n),
+            e1: vec![0.0; n * n],
+            piv1: vec![0; n],
+            e2r: vec![0.0; n * n],
+            e2i: vec![0.0; n * n],
+            piv2: vec![0; n],
+            z1: zeros.clone(),
+            z2: zeros.clone(),
+            z3: zeros.clone(),
+            w1: zeros.clone(),
+            w2: zeros.clone(),
+            w3: zeros.clone(),
+            cont1: zeros.clone(),
+            cont2: zeros.clone(),
+            cont3: zeros.clone(),
+            ytmp: zeros.clone(),
+            ftmp: zeros.clone(),
+            etmp: zeros.clone(),
+            gtmp: zeros,
+            y1: x0.clone(),
+            y2: x0,
+        };
+        if let Err(message) = rhs_result {
+            return Err(SolverError::RhsFailure { t: t0, message });
+        }
+        if !all_finite(solver.f0.as_slice()) {
+            return Err(SolverError::NonFiniteState { t: t0 });
+        }
+        solver.update_scal();
+        Ok(solver)
+    }
+
+    /// Current time.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// Current state.
+    pub fn state(&self) -> &DVector<f64> {
+        &self.x
+    }
+
+    /// Start time of the last accepted step (== t() before any step and after a restart).
+    pub fn t_previous(&self) -> f64 {
+        self.t_prev
+    }
+
+    /// Last accepted step size (0 before any step and after a restart).
+    pub fn step_size(&self) -> f64 {
+        self.h_old
+    }
+
+    /// Work counters.
+    pub fn stats(&self) -> SolverStats {
+        self.stats
+    }
+
+    /// The system.
+    pub fn system(&self) -> &S {
+        &self.system
+    }
+
+    /// The system, mutably (e.g. to change a parameter; call [`Radau5::restart`] after a
+    /// discontinuous change).
+    pub fn system_mut(&mut self) -> &mut S {
+        &mut self.system
+    }
+
+    /// The stages of the last accepted step: times t_prev + c_i h and states Y_i
+    /// (i = 0, 1, 2; the last is the new state). Before any step (or after a restart)
+    /// all three are (t, x).
+    pub fn stages(&self) -> [(f64, &DVector<f64>); 3] {
+        let h = self.h_old;
+        [
+            (self.t_prev + C1 * h, &self.y1),
+            (self.t_prev + C2 * h, &self.y2),
+            (self.t, &self.x),
+        ]
+    }
+
+    /// Dense output: the collocation polynomial of the last accepted step, valid for t
+    /// in [t_previous, t] (outside it the polynomial is extrapolated). Where there is no
+    /// polynomial (before any step, after a restart, after a stop closer than the
+    /// smallest resolvable step) it returns the current state.
+    pub fn interpolate(&self, t: f64, out: &mut DVector<f64>) {
+        if !self.has_poly {
+            out.copy_from(&self.x);
+            return;
+        }
+        let s = (t - self.t) / self.h_old;
+        for i in 0..self.n {
+            out[i] = self.x[i]
+                + s * (self.cont1[i] + (s - C2M1) * (self.cont2[i] + (s - C1M1) * self.cont3[i]));
+        }
+    }
+
+    /// Time derivative of the collocation polynomial at t (same interval as
+    /// [`Radau5::interpolate`]). Where there is no polynomial it returns f(t, x).
+    pub fn interpolate_derivative(&self, t: f64, out: &mut DVector<f64>) {
+        if !self.has_poly {
+            out.copy_from(&self.f0);
+            return;
+        }
+        let s = (t - self.t) / self.h_old;
+        let inv_h = 1.0 / self.h_old;
+        for i in 0..self.n {
+            // p(s) = s r(s), r = k1 + (s - c2m1) q, q = k2 + (s - c1m1) k3.
+            let k3 = self.cont3[i];
+            let q = self.cont2[i] + (s - C1M1) * k3;
+            let r = self.cont1[i] + (s - C2M1) * q;
+            let dr = q + (s - C2M1) * k3;
+            out[i] = (r + s * dr) * inv_h;
+        }
+    }
+
+    /// Restart from a new state at time t (after a discontinuity): forgets the Jacobian,
+    /// the extrapolation and the step history, keeps the stats. The next step size is
+    /// `h` or, if `None`, the initial-step heuristic (or `options.initial_step`).
+    /// Evaluates f(t, x): RhsFailure if it fails (the solver is then left unchanged).
+    pub fn restart(&mut self, t: f64, x: DVector<f64>, h: Option<f64>) -> Result<(), SolverError> {
+        check_state(t, &x, self.n, "x")?;
+        if let Some(h) = h {
+            if !(h > 0.0 && h.is_finite()) {
+                return Err(invalid(format!("h = {h}: must be finite and > 0")));
+            }
+        }
+        self.stats.rhs_evaluations += 1;
+        if let Err(message) = self.system.rhs(t, &x, &mut self.ftmp) {
+            return Err(SolverError::RhsFailure { t, message });
+        }
+        if !all_finite(self.ftmp.as_slice()) {
+            return Err(SolverError::NonFiniteState { t });
+        }
+        std::mem::swap(&mut self.f0, &mut self.ftmp);
+        self.t = t;
+        self.t_prev = t;
+        self.y1.copy_from(&x);
+        self.y2.copy_from(&x);
+        self.x = x;
+        match h.or(self.initial_step) {
+            Some(h) => {
+                self.h = h;
+                self.h_pending = false;
+            }
+            None => {
+                self.h = f64::NAN;
+                self.h_pending = true;
+            }
+        }
+        self.h_old = 0.0;
+        self.h_acc = 0.0;
+        self.err_acc = 1e-2;
+        self.accepted_since_restart = 0;
+        self.first = true;
+        self.reject = false;
+        self.faccon = 1.0;
+        self.theta = THET;
+        self.need_jac = true;
+        self.jac_current = false;
+        self.lu_h = f64::NAN;
+        self.has_poly = false;
+        self.update_scal();
+        Ok(())
+    }
+
+    /// Takes one accepted step that does not pass `t_stop` (the last step lands exactly
+    /// on t_stop) and returns the new time. Rejected attempts are retried inside. If
+    /// t_stop == t() it returns t() without stepping; t_stop < t() is an error.
+    ///
+    /// Initial step (when neither `options.initial_step` nor a restart `h` is given),
+    /// Hairer's HINIT heuristic, in the internal weighted RMS norm, for an error
+    /// estimate of order 4: d0 = ||x0||, d1 = ||f0||, h0 = 0.01 d0/d1 (1e-6 (t_stop - t0)
+    /// if either is < 1e-10), one explicit Euler trial x1 = x0 + h0 f0 gives
+    /// d2 = ||f(t0 + h0, x1) - f0||/h0, h1 = (0.01/max(d1, d2))^(1/4) (or max(1e-6 span,
+    /// 1e-3 h0) if both are <= 1e-15), h = min(100 h0, h1, max_step, t_stop - t0).
+    pub fn step(&mut self, t_stop: f64) -> Result<f64, SolverError> {
+        if !(t_stop.is_finite() && t_stop >= self.t) {
+            return Err(invalid(format!(
+                "t_stop = {t_stop}: must be finite and >= the current time t = {}",
+                self.t
+            )));
+        }
+        if t_stop == self.t {
+            return Ok(self.t);
+        }
+        if 0.1 * (t_stop - self.t) <= self.t.abs() * UROUND {
+            return self.snap_to(t_stop);
+        }
+        if self.h_pending {
+            self.h = self.initial_step_size(t_stop);
+            self.h_pending = false;
+        }
+        let h_plan = self.h.min(self.max_step);
+        let mut rejected_here = false;
+        let mut last_failure: Option<Failure> = None;
+        loop {
+            if self.stats.steps >= self.max_steps {
+                return Err(SolverError::TooManySteps {
+                    t: self.t,
+                    max_steps: self.max_steps,
+                });
+            }
+            let mut h = self.h.min(self.max_step);
+            let clipped = self.t + 1.0001 * h >= t_stop;
+            if clipped {
+                h = t_stop - self.t;
+            }
+            if 0.1 * h <= self.t.abs() * UROUND || h < f64::MIN_POSITIVE {
+                return Err(self.too_small_error(h, last_failure));
+            }
+            if self.need_jac {
+                self.compute_jacobian()?;
+            }
+            self.stats.steps += 1;
+            if self.lu_h != h {
+                self.stats.lu_decompositions += 1;
+                if self.factorize(h) {
+                    self.lu_h = h;
+                } else {
+                    self.lu_h = f64::NAN;
+                    self.unexpected_rejection(h);
+                    rejected_here = true;
+                    last_failure = Some(Failure::Singular);
+                    continue;
+                }
+            }
+            let (newt, err) = match self.attempt(h) {
+                Attempt::Converged { newt, err } => (newt, err),
+                Attempt::NewtonSlow { factor } => {
+                    self.stats.rejected += 1;
+                    self.h = h * factor;
+                    self.reject = true;
+                    rejected_here = true;
+                    self.need_jac = !self.jac_current;
+                    last_failure = Some(Failure::Newton);
+                    continue;
+                }
+                Attempt::Failed(failure) => {
+                    self.unexpected_rejection(h);
+                    rejected_here = true;
+                    last_failure = Some(failure);
+                    continue;
+                }
+            };
+
+            // Step-size proposal.
+            let nit = self.nit as f64;
+            let fac = SAFE.min(SAFE * (1.0 + 2.0 * nit) / (newt as f64 + 2.0 * nit));
+            let mut quot = (err.sqrt().sqrt() / fac).clamp(FACR, FACL);
+            let mut h_new = h / quot;
+
+            if err >= 1.0 {
+                // Rejected by the error test.
+                self.stats.rejected += 1;
+                self.reject = true;
+                rejected_here = true;
+                self.h = if self.first { 0.1 * h } else { h_new };
+                self.need_jac = !self.jac_current;
+                last_failure = None;
+                continue;
+            }
+
+            // Accepted by the error test: the new state and f there.
+            let t_new = if clipped { t_stop } else { self.t + h };
+            add(
+                self.ytmp.as_mut_slice(),
+                self.x.as_slice(),
+                self.z3.as_slice(),
+            );
+            self.stats.rhs_evaluations += 1;
+            if let Err(message) = self.system.rhs(t_new, &self.ytmp, &mut self.ftmp) {
+                self.unexpected_rejection(h);
+                rejected_here = true;
+                last_failure = Some(Failure::Rhs(message));
+                continue;
+            }
+            if !all_finite(self.ytmp.as_slice()) || !all_finite(self.ftmp.as_slice()) {
+                self.unexpected_rejection(h);
+                rejected_here = true;
+                last_failure = Some(Failure::NonFinite);
+                continue;
+            }
+
+            // Predictive controller of Gustafsson.
+            self.accepted_since_restart += 1;
+            if self.accepted_since_restart > 1 {
+                let facgus = ((self.h_acc / h) * (err * err / self.err_acc).sqrt().sqrt() / SAFE)
+                    .clamp(FACR, FACL);
+                quot = quot.max(facgus);
+                h_new = h / quot;
+            }
+            self.h_acc = h;
+            self.err_acc = err.max(1e-2);
+
+            self.commit(t_new, h);
+
+            h_new = h_new.min(self.max_step);
+            if self.reject {
+                h_new = h_new.min(h);
+            }
+            self.reject = false;
+            let qt = h_new / h;
+            if self.theta <= THET && (QUOT1..=QUOT2).contains(&qt) {
+                self.h = h; // keep h, the Jacobian and the LU factors
+            } else {
+                self.h = h_new;
+            }
+            // A step shortened to land on t_stop says nothing against the planned h.
+            if clipped && !rejected_here && self.h < h_plan {
+                self.h = h_plan;
+            }
+            self.need_jac = self.theta > THET;
+            return Ok(self.t);
+        }
+    }
+
+    /// Advances to a t_stop closer than the smallest resolvable step (10 u |t|) by one
+    /// explicit Euler update x += (t_stop - t) f(t, x), whose error is far below rounding
+    /// of the state. Counted as an accepted step; the dense output on the (tiny) interval
+    /// is the constant new state.
+    fn snap_to(&mut self, t_stop: f64) -> Result<f64, SolverError> {
+        let dt = t_stop - self.t;
+        for ((y, &x), &f) in self.ytmp.iter_mut().zip(self.x.iter()).zip(self.f0.iter()) {
+            *y = x + dt * f;
+        }
+        self.stats.rhs_evaluations += 1;
+        if let Err(message) = self.system.rhs(t_stop, &self.ytmp, &mut self.ftmp) {
+            return Err(SolverError::RhsFailure { t: self.t, message });
+        }
+        if !all_finite(self.ftmp.as_slice()) {
+            return Err(SolverError::NonFiniteState { t: self.t });
+        }
+        std::mem::swap(&mut self.x, &mut self.ytmp);
+        std::mem::swap(&mut self.f0, &mut self.ftmp);
+        self.y1.copy_from(&self.x);
+        self.y2.copy_from(&self.x);
+        self.t_prev = self.t;
+        self.t = t_stop;
+        self.h_old = dt;
+        self.has_poly = false;
+        self.jac_current = false;
+        self.stats.steps += 1;
+        self.stats.accepted += 1;
+        self.update_scal();
+        Ok(self.t)
+    }
+
+    /// Halves h after a failure that is not an error-test rejection (RADAU5's label 78).
+    fn unexpected_rejection(&mut self, h: f64) {
+        self.stats.rejected += 1;
+        self.h = 0.5 * h;
+        self.reject = true;
+        self.need_jac = !self.jac_current;
+    }
+
+    fn too_small_error(&self, h: f64, last_failure: Option<Failure>) -> SolverError {
+        match last_failure {
+            Some(Failure::Rhs(message)) => SolverError::RhsFailure {
+                t: self.t,
+                message: format!("{message} (repeated failures reduced the step size to {h:e})"),
+            },
+            Some(Failure::NonFinite) => SolverError::NonFiniteState { t: self.t },
+            _ => SolverError::StepSizeTooSmall { t: self.t, h },
+        }
+    }
+
+    fn update_scal(&mut self) {
+        let rtol = self.rtol;
+        for ((s, &a), &x) in self
+            .scal
+            .iter_mut()
+            .zip(self.atol.iter())
+            .zip(self.x.iter())
+        {
+            // Floored so that atol = 0 with x_i = 0 does not divide by zero.
+            *s = (a + rtol * x.abs()).max(f64::MIN_POSITIVE);
+        }
+    }
+
+    /// Accepts the step of size h to t_new: stages, dense-output coefficients, state.
+    /// Expects x_{n+1} in `ytmp` and f(t_new, x_{n+1}) in `ftmp`.
+    fn commit(&mut self, t_new: f64, h: f64) {
+        let n = self.n;
+        let (z1s, z2s, z3s) = (
+            &self.z1.as_slice()[..n],
+            &self.z2.as_slice()[..n],
+            &self.z3.as_slice()[..n],
+        );
+        let (k1, k2, k3) = (
+            &mut self.cont1.as_mut_slice()[..n],
+            &mut self.cont2.as_mut_slice()[..n],
+            &mut self.cont3.as_mut_slice()[..n],
+        );
+        let (y1, y2, x) = (
+            &mut self.y1.as_mut_slice()[..n],
+            &mut self.y2.as_mut_slice()[..n],
+            &self.x.as_slice()[..n],
+        );
+        for i in 0..n {
+            let (z1, z2, z3) = (z1s[i], z2s[i], z3s[i]);
+            y1[i] = x[i] + z1;
+            y2[i] = x[i] + z2;
+            let c1 = (z2 - z3) / C2M1;
+            let ak = (z1 - z2) / C1MC2;
+            let acont3 = (ak - z1 / C1) / C2;
+            let c2 = (ak - c1) / C1M1;
+            k1[i] = c1;
+            k2[i] = c2;
+            k3[i] = c2 - acont3;
+        }
+        std::mem::swap(&mut self.x, &mut self.ytmp);
+        std::mem::swap(&mut self.f0, &mut self.ftmp);
+        self.t_prev = self.t;
+        self.t = t_new;
+        self.h_old = h;
+        self.first = false;
+        self.has_poly = true;
+        self.jac_current = false;
+        self.stats.accepted += 1;
+        self.update_scal();
+    }
+
+    /// Initial step size heuristic (documented at [`Radau5::step`]).
+    fn initial_step_size(&mut self, t_stop: f64) -> f64 {
+        let span = t_stop - self.t;
+        let hmax = self.max_step.min(span);
+        let d0 = rms(&self.x, &self.scal);
+        let d1 = rms(&self.f0, &self.scal);
+        let mut h0 = if d0 < 1e-10 || d1 < 1e-10 {
+            1e-6 * span
+        } else {
+            0.01 * d0 / d1
+        };
+        h0 = h0.min(hmax);
+        for i in 0..self.n {
+            self.ytmp[i] = self.x[i] + h0 * self.f0[i];
+        }
+        self.stats.rhs_evaluations += 1;
+        let ok = self
+            .system
+            .rhs(self.t + h0, &self.ytmp, &mut self.ftmp)
+            .is_ok()
+            && all_finite(self.ftmp.as_slice());
+        let h = if ok {
+            let mut sum = 0.0;
+            for i in 0..self.n {
+                let d = (self.ftmp[i] - self.f0[i]) / self.scal[i];
+                sum += d * d;
+            }
+            let d2 = (sum / self.n as f64).sqrt() / h0;
+            let dm = d1.max(d2);
+            let h1 = if dm <= 1e-15 {
+                (1e-6 * span).max(h0 * 1e-3)
+            } else {
+                (0.01 / dm).powf(0.25)
+            };
+            (100.0 * h0).min(h1).min(hmax)
+        } else {
+            h0
+        };
+        if h.is_finite() && h > 0.0 {
+            h
+        } else {
+            (1e-6 * span).min(hmax)
+        }
+    }
+
+    /// Forms the Jacobian at (t, x): analytic if the system provides it, else by forward
+    /// differences. Column j is perturbed by
+    ///     delta_j = s_j * sqrt(u * max(1e-5, |x_j|/s_j) * max(1, |x_j|/s_j)),
+    /// u = f64::EPSILON, s_j the component's natural scale: RADAU5's
+    /// sqrt(u * max(1e-5, |x_j|)) in units of s_j for |x_j| <= s_j, and the usual
+    /// sqrt(u) |x_j| for larger values. If f fails at x + delta_j e_j, the backward
+    /// difference is used.
+    fn compute_jacobian(&mut self) -> Result<(), SolverError> {
+        self.stats.jacobian_evaluations += 1;
+        let analytic = self
+            .system
+            .jacobian(self.t, &self.x, &self.f0, &mut self.jac);
+        if !analytic {
+            self.ytmp.copy_from(&self.x);
+            for j in 0..self.n {
+                let xj = self.x[j];
+                let s = self.scale[j];
+                let r = xj.abs() / s;
+                let delta = s * (UROUND * r.max(1e-5) * r.max(1.0)).sqrt();
+                let mut column_ok = false;
+                let mut message = String::new();
+                for sign in [1.0, -1.0] {
+                    let xp = xj + sign * delta;
+                    let d = xp - xj; // the increment actually represented
+                    self.ytmp[j] = xp;
+                    self.stats.rhs_evaluations += 1;
+                    match self.system.rhs(self.t, &self.ytmp, &mut self.gtmp) {
+                        Ok(()) if all_finite(self.gtmp.as_slice()) => {
+                            for i in 0..self.n {
+                                self.jac[(i, j)] = (self.gtmp[i] - self.f0[i]) / d;
+                            }
+                            column_ok = true;
+                            break;
+                        }
+                        Ok(()) => message = "non-finite derivative".into(),
+                        Err(m) => message = m,
+                    }
+                }
+                self.ytmp[j] = xj;
+                if !column_ok {
+                    return Err(SolverError::RhsFailure {
+                        t: self.t,
+                        message: format!(
+                            "{message} (finite-difference Jacobian, column {j}, \
+                             perturbation {delta:e})"
+                        ),
+                    });
+                }
+            }
+        }
+        if !all_finite(self.jac.as_slice()) {
+            return Err(SolverError::NonFiniteState { t: self.t });
+        }
+        self.need_jac = false;
+        self.jac_current = true;
+        self.lu_h = f64::NAN;
+        Ok(())
+    }
+
+    /// Forms and factorises E1 = gamma/h I - J and E2 = (alpha + i beta)/h I - J.
+    /// Returns false if one of them is singular.
+    fn factorize(&mut self, h: f64) -> bool {
+        let n = self.n;
+        let fac1 = GAMMA / h;
+        let alphn = ALPHA / h;
+        let betan = BETA / h;
+        let jac = self.jac.as_slice();
+        for (k, &jk) in jac.iter().enumerate() {
+            self.e1[k] = -jk;
+            self.e2r[k] = -jk;
+        }
+        self.e2i.fill(0.0);
+        for i in 0..n {
+            let d = i * n + i;
+            self.e1[d] += fac1;
+            self.e2r[d] += alphn;
+            self.e2i[d] = betan;
+        }
+        lu_factor(n, &mut self.e1, &mut self.piv1)
+            && lu_factor_split(n, &mut self.e2r, &mut self.e2i, &mut self.piv2)
+    }
+
+    /// One step attempt of size h from (t, x): simplified Newton iteration and error
+    /// estimate. The LU factors for h must be current.
+    fn attempt(&mut self, h: f64) -> Attempt {
+        let n = self.n;
+        let fac1 = GAMMA / h;
+        let alphn = ALPHA / h;
+        let betan = BETA / h;
+
+        // Starting values.
+        // Extrapolation beyond 8 times the last step (more than the controller can
+        // propose; only after a step shortened to land on t_stop) is not trusted.
+        if self.first || !self.has_poly || h > 8.0 * self.h_old {
+            self.z1.fill(0.0);
+            self.z2.fill(0.0);
+            self.z3.fill(0.0);
+            self.w1.fill(0.0);
+            self.w2.fill(0.0);
+            self.w3.fill(0.0);
+        } else {
+            let c3q = h / self.h_old;
+            let c1q = C1 * c3q;
+            let c2q = C2 * c3q;
+            let (k1, k2, k3) = (
+                &self.cont1.as_slice()[..n],
+                &self.cont2.as_slice()[..n],
+                &self.cont3.as_slice()[..n],
+            );
+            let (z1s, z2s, z3s) = (
+                &mut self.z1.as_mut_slice()[..n],
+                &mut self.z2.as_mut_slice()[..n],
+                &mut self.z3.as_mut_slice()[..n],
+            );
+            let (w1s, w2s, w3s) = (
+                &mut self.w1.as_mut_slice()[..n],
+                &mut self.w2.as_mut_slice()[..n],
+                &mut self.w3.as_mut_slice()[..n],
+            );
+            for i in 0..n {
+                let (ak1, ak2, ak3) = (k1[i], k2[i], k3[i]);
+                let z1 = c1q * (ak1 + (c1q - C2M1) * (ak2 + (c1q - C1M1) * ak3));
+                let z2 = c2q * (ak1 + (c2q - C2M1) * (ak2 + (c2q - C1M1) * ak3));
+                let z3 = c3q * (ak1 + (c3q - C2M1) * (ak2 + (c3q - C1M1) * ak3));
+                z1s[i] = z1;
+                z2s[i] = z2;
+                z3s[i] = z3;
+                w1s[i] = TI11 * z1 + TI12 * z2 + TI13 * z3;
+                w2s[i] = TI21 * z1 + TI22 * z2 + TI23 * z3;
+                w3s[i] = TI31 * z1 + TI32 * z2 + TI33 * z3;
+            }
+        }
+
+        // Simplified Newton iteration.
+        let mut newt = 0;
+        self.faccon = self.faccon.max(UROUND).powf(0.8);
+        self.theta = THET;
+        let mut dynold = 0.0;
+        let mut thqold = 0.0;
+        loop {
+            if newt >= self.nit {
+                return Attempt::Failed(Failure::Newton);
+            }
+            // F_i = f(t + c_i h, x + Z_i), written into Z_i.
+            for (stage, c) in RADAU_C.iter().enumerate() {
+                let z = match stage {
+                    0 => &mut self.z1,
+                    1 => &mut self.z2,
+                    _ => &mut self.z3,
+                };
+                add(self.ytmp.as_mut_slice(), self.x.as_slice(), z.as_slice());
+                self.stats.rhs_evaluations += 1;
+                if let Err(message) = self.system.rhs(self.t + c * h, &self.ytmp, z) {
+                    return Attempt::Failed(Failure::Rhs(message));
+                }
+            }
+            // Right-hand sides of the transformed linear systems (SLVRAD).
+            {
+                let (z1s, z2s, z3s) = (
+                    &mut self.z1.as_mut_slice()[..n],
+                    &mut self.z2.as_mut_slice()[..n],
+                    &mut self.z3.as_mut_slice()[..n],
+                );
+                let (w1s, w2s, w3s) = (
+                    &self.w1.as_slice()[..n],
+                    &self.w2.as_slice()[..n],
+                    &self.w3.as_slice()[..n],
+                );
+                for i in 0..n {
+                    let (a1, a2, a3) = (z1s[i], z2s[i], z3s[i]);
+                    let g1 = TI11 * a1 + TI12 * a2 + TI13 * a3;
+                    let g2 = TI21 * a1 + TI22 * a2 + TI23 * a3;
+                    let g3 = TI31 * a1 + TI32 * a2 + TI33 * a3;
+                    let (w2, w3) = (w2s[i], w3s[i]);
+                    z1s[i] = g1 - fac1 * w1s[i];
+                    z2s[i] = g2 - alphn * w2 + betan * w3;
+                    z3s[i] = g3 - alphn * w3 - betan * w2;
+                }
+            }
+            lu_solve(n, &self.e1, &self.piv1, self.z1.as_mut_slice());
+            lu_solve_split(
+                n,
+                &self.e2r,
+                &self.e2i,
+                &self.piv2,
+                self.z2.as_mut_slice(),
+                self.z3.as_mut_slice(),
+            );
+            newt += 1;
+            let mut sum = 0.0;
+            {
+                let (z1s, z2s, z3s) = (
+                    &self.z1.as_slice()[..n],
+                    &self.z2.as_slice()[..n],
+                    &self.z3.as_slice()[..n],
+                );
+                let scal = &self.scal.as_slice()[..n];
+                for i in 0..n {
+                    let r = 1.0 / scal[i];
+                    let (a, b, c) = (z1s[i] * r, z2s[i] * r, z3s[i] * r);
+                    sum += a * a + b * b + c * c;
+                }
+            }
+            let dyno = (sum / (3 * n) as f64).sqrt();
+            if !dyno.is_finite() {
+                return Attempt::Failed(Failure::NonFinite);
+            }
+            // Convergence rate, divergence and predicted slow convergence.
+            if newt > 1 && newt < self.nit {
+                let thq = dyno / dynold;
+                self.theta = if newt == 2 {
+                    thq
+                } else {
+                    (thq * thqold).sqrt()
+                };
+                thqold = thq;
+                if self.theta < 0.99 {
+                    self.faccon = self.theta / (1.0 - self.theta);
+                    let remaining = (self.nit - 1 - newt) as i32;
+                    let dyth = self.faccon * dyno * self.theta.powi(remaining) / self.fnewt;
+                    if dyth >= 1.0 {
+                        let qnewt = dyth.clamp(1e-4, 20.0);
+                        let factor = 0.8 * qnewt.powf(-1.0 / (4.0 + remaining as f64));
+                        return Attempt::NewtonSlow { factor };
+                    }
+                } else {
+                    return Attempt::Failed(Failure::Newton);
+                }
+            }
+            dynold = dyno.max(UROUND);
+            {
+                let (z1s, z2s, z3s) = (
+                    &mut self.z1.as_mut_slice()[..n],
+                    &mut self.z2.as_mut_slice()[..n],
+                    &mut self.z3.as_mut_slice()[..n],
+                );
+                let (w1s, w2s, w3s) = (
+                    &mut self.w1.as_mut_slice()[..n],
+                    &mut self.w2.as_mut_slice()[..n],
+                    &mut self.w3.as_mut_slice()[..n],
+                );
+                for i in 0..n {
+                    let f1 = w1s[i] + z1s[i];
+                    let f2 = w2s[i] + z2s[i];
+                    let f3 = w3s[i] + z3s[i];
+                    w1s[i] = f1;
+                    w2s[i] = f2;
+                    w3s[i] = f3;
+                    z1s[i] = T11 * f1 + T12 * f2 + T13 * f3;
+                    z2s[i] = T21 * f1 + T22 * f2 + T23 * f3;
+                    z3s[i] = T31 * f1 + T32 * f2 + T33 * f3;
+                }
+            }
+            if self.faccon * dyno <= self.fnewt {
+                break;
+            }
+        }
+
+        // Error estimate (ESTRAD, identity mass matrix).
+        let (hee1, hee2, hee3) = (DD1 / h, DD2 / h, DD3 / h);
+        {
+            let (z1s, z2s, z3s) = (
+                &self.z1.as_slice()[..n],
+                &self.z2.as_slice()[..n],
+                &self.z3.as_slice()[..n],
+            );
+            let (fs, es, f0) = (
+                &mut self.ftmp.as_mut_slice()[..n],
+                &mut self.etmp.as_mut_slice()[..n],
+                &self.f0.as_slice()[..n],
+            );
+            for i in 0..n {
+                let f2 = hee1 * z1s[i] + hee2 * z2s[i] + hee3 * z3s[i];
+                fs[i] = f2;
+                es[i] = f2 + f0[i];
+            }
+        }
+        lu_solve(n, &self.e1, &self.piv1, self.etmp.as_mut_slice());
+        let mut err = rms(&self.etmp, &self.scal).max(1e-10);
+        if !err.is_finite() {
+            return Attempt::Failed(Failure::NonFinite);
+        }
+        if err >= 1.0 && (self.first || self.reject) {
+            add(
+                self.ytmp.as_mut_slice(),
+                self.x.as_slice(),
+                self.etmp.as_slice(),
+            );
+            self.stats.rhs_evaluations += 1;
+            if self.system.rhs(self.t, &self.ytmp, &mut self.gtmp).is_ok() {
+                add(
+                    self.etmp.as_mut_slice(),
+                    self.gtmp.as_slice(),
+                    self.ftmp.as_slice(),
+                );
+                lu_solve(n, &self.e1, &self.piv1, self.etmp.as_mut_slice());
+                let refined = rms(&self.etmp, &self.scal).max(1e-10);
+                // A non-finite refinement keeps the (rejecting) first estimate.
+                if refined.is_finite() {
+                    err = refined;
+                }
+            }
+        }
+        Attempt::Converged { newt, err }
+    }
+}
+
+/// Scalar for the generic in-place LU: f64 (the solver), Complex<f64> (benchmark only).
+trait LuScalar:
+    Copy + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self> + AddAssign
+{
+    fn one() -> Self;
+    /// Pivoting magnitude (|re| + |im| for complex numbers, as Hairer's DECC).
+    fn magnitude(self) -> f64;
+}
+
+impl LuScalar for f64 {
+    fn one() -> Self {
+        1.0
+    }
+    fn magnitude(self) -> f64 {
+        self.abs()
+    }
+}
+
+#[cfg(test)]
+impl LuScalar for Complex<f64> {
+    fn one() -> Self {
+        Complex::new(1.0, 0.0)
+    }
+    fn magnitude(self) -> f64 {
+        self.re.abs() + self.im.abs()
+    }
+}
+
+/// In-place LU factorisation with partial pivoting of the column-major n x n matrix `a`
+/// (LINPACK DGEFA: the multipliers are stored negated below the diagonal). Returns false
+/// on a zero or non-finite pivot.
+fn lu_factor<T: LuScalar>(n: usize, a: &mut [T], piv: &mut [usize]) -> bool {
+    for k in 0..n {
+        let ck = k * n;
+        let mut p = k;
+        let mut pmax = a[ck + k].magnitude();
+        for i in k + 1..n {
+            let m = a[ck + i].magnitude();
+            if m > pmax {
+                p = i;
+                pmax = m;
+            }
+        }
+        piv[k] = p;
+        if !(pmax > 0.0 && pmax.is_finite()) {
+            return false;
+        }
+        if p != k {
+            a.swap(ck + p, ck + k);
+        }
+        let inv = T::one() / a[ck + k];
+        let (left, right) = a.split_at_mut(ck + n);
+        let mult = &mut left[ck + k + 1..];
+        for v in mult.iter_mut() {
+            *v = -(*v * inv);
+        }
+        let mult = &*mult;
+        for col in right.chunks_exact_mut(n) {
+            if p != k {
+                col.swap(p, k);
+            }
+            let t = col[k];
+            for (v, &m) in col[k + 1..].iter_mut().zip(mult) {
+                *v += t * m;
+            }
+        }
+    }
+    true
+}
+
+/// Solves A x = b in place with the factors of [`lu_factor`] (LINPACK DGESL).
+fn lu_solve<T: LuScalar>(n: usize, a: &[T], piv: &[usize], b: &mut [T]) {
+    for k in 0..n {
+        let p = piv[k];
+        if p != k {
+            b.swap(p, k);
+        }
+        let t = b[k];
+        let col = &a[k * n + k + 1..k * n + n];
+        for (v, &m) in b[k + 1..n].iter_mut().zip(col) {
+            *v += t * m;
+        }
+    }
+    for k in (0..n).rev() {
+        b[k] = b[k] / a[k * n + k];
+        let t = -b[k];
+        let col = &a[k * n..k * n + k];
+        for (v, &m) in b[..k].iter_mut().zip(col) {
+            *v += t * m;
+        }
+    }
+}
+
+/// In-place complex LU with partial pivoting in split storage: real parts in `ar`, imaginary
+/// parts in `ai`, both column-major n x n (as Hairer's DECC). The split layout lets the
+/// compiler vectorise the rank-1 updates, which interleaved `Complex<f64>` does not. The
+/// multipliers are stored negated below the diagonal and the diagonal holds the reciprocal
+/// pivots. Returns false on a zero or non-finite pivot.
+fn lu_factor_split(n: usize, ar: &mut [f64], ai: &mut [f64], piv: &mut [usize]) -> bool {
+    for k in 0..n {
+        let ck = k * n;
+        let mut p = k;
+        let mut pmax = ar[ck + k].abs() + ai[ck + k].abs();
+        for i in k + 1..n {
+            let m = ar[ck + i].abs() + ai[ck + i].abs();
+            if m > pmax {
+                p = i;
+                pmax = m;
+            }
+        }
+        piv[k] = p;
+        if !(pmax > 0.0 && pmax.is_finite()) {
+            return false;
+        }
+        if p != k {
+            ar.swap(ck + p, ck + k);
+            ai.swap(ck + p, ck + k);
+        }
+        // Reciprocal of the pivot, scaled against overflow of re^2 + im^2.
+        let (pr, pi) = (ar[ck + k] / pmax, ai[ck + k] / pmax);
+        let den = (pr * pr + pi * pi) * pmax;
+        let (ir, ii) = (pr / den, -pi / den);
+        ar[ck + k] = ir;
+        ai[ck + k] = ii;
+        let (lr, rr) = ar.split_at_mut(ck + n);
+        let (li, ri) = ai.split_at_mut(ck + n);
+        let mr = &mut lr[ck + k + 1..];
+        let mi = &mut li[ck + k + 1..];
+        for (vr, vi) in mr.iter_mut().zip(mi.iter_mut()) {
+            let (xr, xi) = (*vr, *vi);
+            *vr = -(xr * ir - xi * ii);
+            *vi = -(xr * ii + xi * ir);
+        }
+        let (mr, mi) = (&*mr, &*mi);
+        for (cr, ci) in rr.chunks_exact_mut(n).zip(ri.chunks_exact_mut(n)) {
+            if p != k {
+                cr.swap(p, k);
+                ci.swap(p, k);
+            }
+            let (tr, ti) = (cr[k], ci[k]);
+            for (((vr, vi), &mr), &mi) in cr[k + 1..]
+                .iter_mut()
+                .zip(ci[k + 1..].iter_mut())
+                .zip(mr)
+                .zip(mi)
+            {
+                *vr += tr * mr - ti * mi;
+                *vi += tr * mi + ti * mr;
+            }
+        }
+    }
+    true
+}
+
+/// Solves A (x_re + i x_im) = b_re + i b_im in place with the factors of
+/// [`lu_factor_split`].
+fn lu_solve_split(n: usize, ar: &[f64], ai: &[f64], piv: &[usize], br: &mut [f64], bi: &mut [f64]) {
+    for k in 0..n {
+        let p = piv[k];
+        if p != k {
+            br.swap(p, k);
+            bi.swap(p, k);
+        }
+        let (tr, ti) = (br[k], bi[k]);
+        let cr = &ar[k * n + k + 1..k * n + n];
+        let ci = &ai[k * n + k + 1..k * n + n];
+        for (((vr, vi), &mr), &mi) in br[k + 1..n]
+            .iter_mut()
+            .zip(bi[k + 1..n].iter_mut())
+            .zip(cr)
+            .zip(ci)
+        {
+            *vr += tr * mr - ti * mi;
+            *vi += tr * mi + ti * mr;
+        }
+    }
+    for k in (0..n).rev() {
+        let (dr, di) = (ar[k * n + k], ai[k * n + k]);
+        let (xr, xi) = (br[k], bi[k]);
+        let (yr, yi) = (xr * dr - xi * di, xr * di + xi * dr);
+        br[k] = yr;
+        bi[k] = yi;
+        let (tr, ti) = (-yr, -yi);
+        let cr = &ar[k * n..k * n + k];
+        let ci = &ai[k * n..k * n + k];
+        for (((vr, vi), &mr), &mi) in br[..k].iter_mut().zip(bi[..k].iter_mut()).zip(cr).zip(ci) {
+            *vr += tr * mr - ti * mi;
+            *vi += tr * mi + ti * mr;
+        }
+    }
+}
+
+#[cfg(test)]
+// Tests index several parallel arrays (solution, reference, tableau) by component.
+#[allow(clippy::needless_range_loop)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix3, Vector3};
+    use std::time::Instant;
+
+    /// A system given by closures.
+    struct FnSystem<F> {
+        n: usize,
+        f: F,
+    }
+
+    impl<F> OdeSystem for FnSystem<F>
+    where
+        F: FnMut(f64, &DVector<f64>, &mut DVector<f64>) -> Result<(), String>,
+    {
+        fn dimension(&self) -> usize {
+            self.n
+        }
+        fn rhs(&mut self, t: f64, x: &DVector<f64>, dxdt: &mut DVector<f64>) -> Result<(), String> {
+            (self.f)(t, x, dxdt)
+        }
+    }
+
+    fn sys<F>(n: usize, f: F) -> FnSystem<F>
+    where
+        F: FnMut(f64, &DVector<f64>, &mut DVector<f64>) -> Result<(), String>,
+    {
+        FnSystem { n, f }
+    }
+
+    fn opts(rtol: f64, atol: f64) -> RadauOptions {
+        RadauOptions {
+            rtol,
+            atol,
+            ..RadauOptions::default()
+        }
+    }
+
+    fn run_to<S: OdeSystem>(s: &mut Radau5<S>, t_end: f64) -> Result<(), SolverError> {
+        while s.t() < t_end {
+            s.step(t_end)?;
+        }
+        Ok(())
+    }
+
+    /// Butcher matrix of Radau IIA (s = 3) from its closed form.
+    fn butcher_a() -> Matrix3<f64> {
+        let s6 = 6f64.sqrt();
+        Matrix3::new(
+            (88.0 - 7.0 * s6) / 360.0,
+            (296.0 - 169.0 * s6) / 1800.0,
+            (-2.0 + 3.0 * s6) / 225.0,
+            (296.0 + 169.0 * s6) / 1800.0,
+            (88.0 + 7.0 * s6) / 360.0,
+            (-2.0 - 3.0 * s6) / 225.0,
+            (16.0 - s6) / 36.0,
+            (16.0 + s6) / 36.0,
+            1.0 / 9.0,
+        )
+    }
+
+    #[test]
+    fn transformation_and_tableau_constants() {
+        let t = Matrix3::new(T11, T12, T13, T21, T22, T23, T31, T32, T33);
+        let ti = Matrix3::new(TI11, TI12, TI13, TI21, TI22, TI23, TI31, TI32, TI33);
+        // Hairer's constants have 20 digits: T T^-1 = I up to rounding of 3-term sums of
+        // O(5) products, i.e. a few 1e-15.
+        let id = t * ti;
+        assert!((id - Matrix3::identity()).abs().max() < 1e-14, "{id}");
+        let a = butcher_a();
+        let ainv = a.try_inverse().unwrap();
+        let lambda = ti * ainv * t;
+        let expected = Matrix3::new(GAMMA, 0.0, 0.0, 0.0, ALPHA, -BETA, 0.0, BETA, ALPHA);
+        // A^-1 has entries O(10) and is computed in f64: 1e-12 leaves a wide margin.
+        assert!((lambda - expected).abs().max() < 1e-12, "{lambda}");
+        // gamma, alpha, beta from Hairer's closed form.
+        let u1 = (6.0 + 81f64.cbrt() - 9f64.cbrt()) / 30.0;
+        let al = (12.0 - 81f64.cbrt() + 9f64.cbrt()) / 60.0;
+        let be = (81f64.cbrt() + 9f64.cbrt()) * 3f64.sqrt() / 60.0;
+        let cno = al * al + be * be;
+        assert!((GAMMA - 1.0 / u1).abs() < 1e-14);
+        assert!((ALPHA - al / cno).abs() < 1e-14);
+        assert!((BETA - be / cno).abs() < 1e-14);
+        // Nodes, weights (= last row of A), d_i.
+        let s6 = 6f64.sqrt();
+        assert!((SQ6 - s6).abs() < 1e-15);
+        assert!((RADAU_C[0] - (4.0 - s6) / 10.0).abs() < 1e-16);
+        assert!((RADAU_C[1] - (4.0 + s6) / 10.0).abs() < 1e-16);
+        let b = radau_b();
+        for j in 0..3 {
+            assert!((b[j] - a[(2, j)]).abs() < 1e-15);
+        }
+        assert!((DD1 + (13.0 + 7.0 * s6) / 3.0).abs() < 1e-14);
+        assert!((DD2 - (-13.0 + 7.0 * s6) / 3.0).abs() < 1e-14);
+        // Order conditions: the quadrature (b, c) is exact for polynomials of degree 4
+        // (sum b_i c_i^(k-1) = 1/k, k = 1..5) and the stage order is 3
+        // (sum_j a_ij c_j^(k-1) = c_i^k / k, k = 1..3).
+        for k in 1..=5 {
+            let q: f64 = (0..3).map(|i| b[i] * RADAU_C[i].powi(k - 1)).sum();
+            assert!((q - 1.0 / k as f64).abs() < 1e-15, "k = {k}");
+        }
+        for k in 1..=3 {
+            let ck = Vector3::from_fn(|i, _| RADAU_C[i].powi(k - 1));
+            let lhs = a * ck;
+            for i in 0..3 {
+                assert!((lhs[i] - RADAU_C[i].powi(k) / k as f64).abs() < 1e-15);
+            }
+        }
+        // The error-estimate polynomial: (d1, d2, d3) annihilates the stage values of
+        // polynomials of degree <= 2 up to the f(x_n) term (d . c^k = 0 for k = 1, 2 and
+        // d . c^0 ... ): check d . (c_i) = -1/gamma... left to the convergence tests.
+    }
+
+    #[test]
+    fn lu_real_and_complex_match_nalgebra() {
+        let n = 7;
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let m = DMatrix::from_fn(n, n, |_, _| rnd());
+        let rhs = DVector::from_fn(n, |_, _| rnd());
+        let mut a = m.as_slice().to_vec();
+        let mut piv = vec![0; n];
+        assert!(lu_factor(n, &mut a, &mut piv));
+        let mut x = rhs.as_slice().to_vec();
+        lu_solve(n, &a, &piv, &mut x);
+        let xr = m.clone().lu().solve(&rhs).unwrap();
+        for i in 0..n {
+            assert!((x[i] - xr[i]).abs() < 1e-12);
+        }
+        let mc = DMatrix::from_fn(n, n, |_, _| Complex::new(rnd(), rnd()));
+        let rc = DVector::from_fn(n, |_, _| Complex::new(rnd(), rnd()));
+        let mut a = mc.as_slice().to_vec();
+        assert!(lu_factor(n, &mut a, &mut piv));
+        let mut x = rc.as_slice().to_vec();
+        lu_solve(n, &a, &piv, &mut x);
+        let res = &mc * DVector::from_vec(x) - &rc;
+        assert!(res.iter().all(|r| r.norm() < 1e-12));
+        // The split-storage complex LU used by the solver.
+        let mut ar: Vec<f64> = mc.iter().map(|c| c.re).collect();
+        let mut ai: Vec<f64> = mc.iter().map(|c| c.im).collect();
+        assert!(lu_factor_split(n, &mut ar, &mut ai, &mut piv));
+        let mut br: Vec<f64> = rc.iter().map(|c| c.re).collect();
+        let mut bi: Vec<f64> = rc.iter().map(|c| c.im).collect();
+        lu_solve_split(n, &ar, &ai, &piv, &mut br, &mut bi);
+        let x = DVector::from_fn(n, |i, _| Complex::new(br[i], bi[i]));
+        let res = &mc * x - &rc;
+        assert!(res.iter().all(|r| r.norm() < 1e-12), "{res}");
+        let mut zr = vec![0.0; 4];
+        let mut zi = vec![0.0; 4];
+        assert!(!lu_factor_split(2, &mut zr, &mut zi, &mut piv));
+        // Singular matrices are reported.
+        let mut s = vec![1.0, 2.0, 2.0, 4.0];
+        assert!(!lu_factor(2, &mut s, &mut piv));
+    }
+
+    /// y' = lambda y, y(0) = 1 over [0, 1]; returns (max abs error over accepted steps, stats).
+    fn linear_scalar(lambda: f64, rtol: f64) -> (f64, SolverStats) {
+        let system = sys(1, move |_, x, d| {
+            d[0] = lambda * x[0];
+            Ok(())
+        });
+        let mut s =
+            Radau5::new(system, 0.0, DVector::from_element(1, 1.0), opts(rtol, rtol)).unwrap();
+        let mut max_err: f64 = 0.0;
+        while s.t() < 1.0 {
+            let t = s.step(1.0).unwrap();
+            max_err = max_err.max((s.state()[0] - (lambda * t).exp()).abs());
+        }
+        assert_eq!(s.t(), 1.0);
+        (max_err, s.stats())
+    }
+
+    #[test]
+    fn linear_scalar_nonstiff_and_stiff() {
+        // The solution is O(1) and atol = rtol, so the weight is ~rtol: a global error
+        // below 10 rtol is what a tolerance-proportional method must deliver.
+        for rtol in [1e-6, 1e-9] {
+            let (err, st) = linear_scalar(-1.0, rtol);
+            eprintln!("lambda = -1, rtol {rtol:e}: err {err:.3e}, {st:?}");
+            assert!(err < 10.0 * rtol, "rtol {rtol}: err {err}");
+            let (err, st) = linear_scalar(-1e6, rtol);
+            eprintln!("lambda = -1e6, rtol {rtol:e}: err {err:.3e}, {st:?}");
+            assert!(err < 10.0 * rtol, "stiff, rtol {rtol}: err {err}");
+            // L-stability: once the transient (t ~ 1e-5) has decayed the steps grow up to
+            // the end of the interval; an explicit method would need ~1e6 steps.
+            assert!(st.accepted < 100, "stiff: {st:?}");
+            assert_eq!(st.steps, st.accepted + st.rejected);
+        }
+    }
+
+    /// Harmonic oscillator x'' = -w^2 x, w = 2 pi 50, over 1 s (50 periods); returns the
+    /// max error of (x, v/w) at t = 1.
+    fn oscillator_error(rtol: f64) -> (f64, SolverStats) {
+        let w = 2.0 * std::f64::consts::PI * 50.0;
+        let system = sys(2, move |_, x, d| {
+            d[0] = x[1];
+            d[1] = -w * w * x[0];
+            Ok(())
+        });
+        let o = RadauOptions {
+            scale: Some(DVector::from_vec(vec![1.0, w])),
+            ..opts(rtol, rtol)
+        };
+        let mut s = Radau5::new(system, 0.0, DVector::from_vec(vec![1.0, 0.0]), o).unwrap();
+        run_to(&mut s, 1.0).unwrap();
+        let x = s.state();
+        let e = (x[0] - w.cos()).abs().max((x[1] / w + w.sin()).abs());
+        (e, s.stats())
+    }
+
+    #[test]
+    fn harmonic_oscillator_error_tracks_rtol() {
+        let (e6, s6) = oscillator_error(1e-6);
+        let (e8, s8) = oscillator_error(1e-8);
+        eprintln!("oscillator rtol 1e-6: err {e6:.3e} {s6:?}");
+        eprintln!("oscillator rtol 1e-8: err {e8:.3e} {s8:?}");
+        // Amplitude and phase error after 50 periods (~1400 steps) stay within a small
+        // multiple of the tolerance (measured 2.6e-5 at rtol 1e-6).
+        assert!(e6 < 1e-4, "{e6}");
+        // Tolerance proportionality: 100x tighter rtol, >= 20x smaller error (expected
+        // ~100^(5/6) = 46 from h ~ rtol'^(1/4), error ~ h^5, rtol' ~ rtol^(2/3)).
+        assert!(e8 * 20.0 < e6, "e6 {e6}, e8 {e8}");
+    }
+
+    /// Van der Pol in Hairer's scaled form, eps = 1e-6 (mu = 1000), y(0) = (2, 0),
+    /// on [0, 2].
+    fn van_der_pol(rtol: f64, atol: f64) -> (DVector<f64>, SolverStats, f64) {
+        let eps = 1e-6;
+        let system = sys(2, move |_, y, d| {
+            d[0] = y[1];
+            d[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / eps;
+            Ok(())
+        });
+        let o = RadauOptions {
+            initial_step: Some(1e-6),
+            ..opts(rtol, atol)
+        };
+        let start = Instant::now();
+        let mut s = Radau5::new(system, 0.0, DVector::from_vec(vec![2.0, 0.0]), o).unwrap();
+        run_to(&mut s, 2.0).unwrap();
+        let el = start.elapsed().as_secs_f64();
+        (s.state().clone(), s.stats(), el)
+    }
+
+    #[test]
+    fn van_der_pol_stiff() {
+        let (yref, sref, _) = van_der_pol(1e-12, 1e-12);
+        eprintln!("vdp rtol 1e-12: y = {:?} {sref:?}", yref.as_slice());
+        // Published reference (Hairer & Wanner's test set, vdpol at x = 2).
+        assert!(
+            (yref[0] - 1.706_167_732_170_483).abs() < 1e-8 * 1.71,
+            "{}",
+            yref[0]
+        );
+        assert!(
+            (yref[1] + 0.892_809_701_024_797_5).abs() < 1e-8,
+            "{}",
+            yref[1]
+        );
+        let (y, st, el) = van_der_pol(1e-7, 1e-7);
+        eprintln!("vdp rtol 1e-7: y = {:?} {st:?} {el:.3e} s", y.as_slice());
+        for i in 0..2 {
+            let rel = (y[i] - yref[i]).abs() / yref[i].abs();
+            assert!(rel < 1e-4, "component {i}: rel err {rel}");
+        }
+        assert_eq!(st.steps, st.accepted + st.rejected);
+        // The same with the initial-step heuristic instead of h0 = 1e-6.
+        let eps = 1e-6;
+        let system = sys(2, move |_, y: &DVector<f64>, d: &mut DVector<f64>| {
+            d[0] = y[1];
+            d[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / eps;
+            Ok(())
+        });
+        let mut s = Radau5::new(
+            system,
+            0.0,
+            DVector::from_vec(vec![2.0, 0.0]),
+            opts(1e-7, 1e-7),
+        )
+        .unwrap();
+        run_to(&mut s, 2.0).unwrap();
+        eprintln!("vdp rtol 1e-7, heuristic h0: {:?}", s.stats());
+        for i in 0..2 {
+            let rel = (s.state()[i] - yref[i]).abs() / yref[i].abs();
+            assert!(rel < 1e-4, "heuristic h0, component {i}: rel err {rel}");
+        }
+        // RADAU5's own driver setting (rtol = atol = 1e-4, h0 = 1e-6), for comparison.
+        let (y, st, _) = van_der_pol(1e-4, 1e-4);
+        eprintln!("vdp rtol 1e-4: y = {:?} {st:?}", y.as_slice());
+        assert!(st.accepted < 1000, "{st:?}");
+    }
+
+    /// Robertson's chemical kinetics.
+    struct Robertson;
+    impl OdeSystem for Robertson {
+        fn dimension(&self) -> usize {
+            3
+        }
+        fn rhs(&mut self, _: f64, y: &DVector<f64>, d: &mut DVector<f64>) -> Result<(), String> {
+            d[0] = -0.04 * y[0] + 1e4 * y[1] * y[2];
+            d[2] = 3e7 * y[1] * y[1];
+            d[1] = -d[0] - d[2];
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn robertson_kinetics() {
+        // y2 peaks at 3.6e-5 and is 9.2e-6 at t = 40: its natural scale is 1e-6, so that
+        // atol_2 = 1e-14 resolves it to ~1e-6 relative at rtol = atol = 1e-8.
+        let o = RadauOptions {
+            scale: Some(DVector::from_vec(vec![1.0, 1e-6, 1.0])),
+            ..opts(1e-8, 1e-8)
+        };
+        let mut s = Radau5::new(Robertson, 0.0, DVector::from_vec(vec![1.0, 0.0, 0.0]), o).unwrap();
+        let mut max_mass_err: f64 = 0.0;
+        while s.t() < 40.0 {
+            s.step(40.0).unwrap();
+            max_mass_err = max_mass_err.max((s.state().sum() - 1.0).abs());
+        }
+        assert_eq!(s.t(), 40.0);
+        let y = s.state().clone();
+        eprintln!("robertson t = 40: {:?} {:?}", y.as_slice(), s.stats());
+        let reference = [0.715_827_068_7, 9.185_534_764e-6, 0.284_163_745_7];
+        for i in 0..3 {
+            let rel = (y[i] - reference[i]).abs() / reference[i];
+            assert!(
+                rel < 1e-5,
+                "component {i}: {} vs {}, rel {rel}",
+                y[i],
+                reference[i]
+            );
+        }
+        while s.t() < 1e5 {
+            s.step(1e5).unwrap();
+            max_mass_err = max_mass_err.max((s.state().sum() - 1.0).abs());
+            assert!(s.state()[1] > -1e-12, "y2 went negative: {}", s.state()[1]);
+        }
+        eprintln!(
+            "robertson t = 1e5: {:?} {:?} mass err {max_mass_err:e}",
+            s.state().as_slice(),
+            s.stats()
+        );
+        // The sum is a linear invariant; Radau IIA with a (finite-difference) Jacobian whose
+        // column sums vanish preserves it up to rounding accumulated over the steps.
+        // Measured ~1e-15; 1e-12 leaves room for other platforms' rounding.
+        assert!(max_mass_err < 1e-12, "{max_mass_err}");
+        // Reference at t = 1e5 (Radau5 at rtol 1e-10 in other implementations agrees to
+        // ~1e-13): y1 = 1.786592114210887e-2, y2 = 7.274751468440222e-8, y3 = 0.9821340061103758.
+        let reference = [
+            1.786_592_114_210_887e-2,
+            7.274_751_468_440_222e-8,
+            0.982_134_006_110_375_8,
+        ];
+        for i in 0..3 {
+            let rel = (s.state()[i] - reference[i]).abs() / reference[i];
+            eprintln!("robertson t = 1e5 component {i}: rel err {rel:.2e}");
+            assert!(
+                rel < 1e-4,
+                "component {i}: {} vs {}",
+                s.state()[i],
+                reference[i]
+            );
+        }
+    }
+
+    #[test]
+    fn dense_output_and_derivative() {
+        let system = sys(1, |t, _, d| {
+            d[0] = t.cos();
+            Ok(())
+        });
+        let mut s = Radau5::new(system, 0.0, DVector::zeros(1), opts(1e-6, 1e-6)).unwrap();
+        let mut out = DVector::zeros(1);
+        let (mut max_int, mut max_lin, mut max_der, mut max_sec): (f64, f64, f64, f64) =
+            (0.0, 0.0, 0.0, 0.0);
+        let mut y_prev = 0.0;
+        while s.t() < 10.0 {
+            s.step(10.0).unwrap();
+            let (t0, t1) = (s.t_previous(), s.t());
+            let y1 = s.state()[0];
+            // Continuity at both ends.
+            s.interpolate(t0, &mut out);
+            assert!((out[0] - y_prev).abs() < 1e-13, "{} vs {}", out[0], y_prev);
+            s.interpolate(t1, &mut out);
+            assert_eq!(out[0], y1);
+            for frac in [0.25, 0.5, 0.75] {
+                let tm = t0 + frac * (t1 - t0);
+                s.interpolate(tm, &mut out);
+                max_int = max_int.max((out[0] - tm.sin()).abs());
+                let lin = y_prev + frac * (y1 - y_prev);
+                max_lin = max_lin.max((lin - tm.sin()).abs());
+                s.interpolate_derivative(tm, &mut out);
+                max_der = max_der.max((out[0] - tm.cos()).abs());
+                max_sec = max_sec.max(((y1 - y_prev) / (t1 - t0) - tm.cos()).abs());
+            }
+            // The derivative of the collocation polynomial equals f at the nodes.
+            for (tc, _) in s.stages() {
+                s.interpolate_derivative(tc, &mut out);
+                assert!((out[0] - tc.cos()).abs() < 1e-12);
+            }
+            y_prev = y1;
+        }
+        eprintln!(
+            "dense: interp {max_int:.2e} linear {max_lin:.2e} deriv {max_der:.2e} secant {max_sec:.2e} {:?}",
+            s.stats()
+        );
+        // The cubic collocation polynomial is O(h^4) accurate inside the step, the chord
+        // only O(h^2): demand two orders of magnitude, and an absolute error of the order
+        // of the tolerance.
+        assert!(max_int < 1e-2 * max_lin, "{max_int} vs {max_lin}");
+        assert!(max_int < 20.0 * 1e-6, "{max_int}");
+        assert!(max_der < 1e-2 * max_sec, "{max_der} vs {max_sec}");
+    }
+
+    #[test]
+    fn quadrature_through_stages() {
+        let system = sys(1, |_, x, d| {
+            d[0] = -x[0];
+            Ok(())
+        });
+        let rtol = 1e-8;
+        let mut s =
+            Radau5::new(system, 0.0, DVector::from_element(1, 1.0), opts(rtol, rtol)).unwrap();
+        let b = radau_b();
+        let (mut q1, mut q2) = (0.0, 0.0);
+        while s.t() < 2.0 {
+            s.step(2.0).unwrap();
+            let h = s.t() - s.t_previous();
+            assert!((h - s.step_size()).abs() <= 1e-15 * s.t().abs().max(1.0));
+            for (i, (ti, yi)) in s.stages().iter().enumerate() {
+                q1 += h * b[i] * yi[0] * yi[0];
+                q2 += h * b[i] * ti * yi[0];
+            }
+        }
+        let e1 = (1.0 - (-4f64).exp()) / 2.0; // int_0^2 e^{-2t} dt
+        let e2 = 1.0 - 3.0 * (-2f64).exp(); // int_0^2 t e^{-t} dt
+                                            // The quadrature inherits the (tolerance-controlled) accuracy of the stages.
+        assert!((q1 - e1).abs() < 10.0 * rtol * e1, "{q1} vs {e1}");
+        assert!((q2 - e2).abs() < 10.0 * rtol * e2, "{q2} vs {e2}");
+    }
+
+    /// y' = -y + sin t with an analytic Jacobian.
+    #[derive(Default)]
+    struct Forced {
+        jac_calls: usize,
+    }
+    impl OdeSystem for Forced {
+        fn dimension(&self) -> usize {
+            1
+        }
+        fn rhs(&mut self, t: f64, x: &DVector<f64>, d: &mut DVector<f64>) -> Result<(), String> {
+            d[0] = -x[0] + t.sin();
+            Ok(())
+        }
+        fn jacobian(
+            &mut self,
+            _: f64,
+            _: &DVector<f64>,
+            _: &DVector<f64>,
+            j: &mut DMatrix<f64>,
+        ) -> bool {
+            self.jac_calls += 1;
+            j[(0, 0)] = -1.0;
+            true
+        }
+    }
+
+    #[test]
+    fn fixed_step_convergence_order_five() {
+        // h = 2^-k lands exactly on the grid; loose tolerances (error estimates ~h^4 << tol')
+        // and max_step = h keep the step fixed. Radau IIA is superconvergent of order 2s-1 = 5
+        // at the grid points.
+        let exact = |t: f64| 0.5 * (t.sin() - t.cos() + (-t).exp());
+        let mut errs = vec![];
+        for k in 1..=4 {
+            let h = 0.5f64.powi(k);
+            let o = RadauOptions {
+                initial_step: Some(h),
+                max_step: h,
+                ..opts(0.1, 0.1)
+            };
+            let mut s = Radau5::new(Forced::default(), 0.0, DVector::zeros(1), o).unwrap();
+            run_to(&mut s, 2.0).unwrap();
+            let st = s.stats();
+            assert_eq!(st.rejected, 0);
+            assert_eq!(st.accepted, (2.0 / h) as usize);
+            errs.push((s.state()[0] - exact(2.0)).abs());
+        }
+        eprintln!("fixed-step errors {errs:?}");
+        for w in errs.windows(2) {
+            let ratio = w[0] / w[1];
+            // 2^5 = 32 (measured 31.3 .. 31.9); the asymptotic regime is reached from
+            // h = 1/2 on.
+            assert!(
+                (28.0..36.0).contains(&ratio),
+                "ratio {ratio}, errors {errs:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn invalid_options_are_named() {
+        let mk = || {
+            sys(2, |_, _, d| {
+                d.fill(0.0);
+                Ok(())
+            })
+        };
+        let x0 = DVector::zeros(2);
+        let cases: Vec<(RadauOptions, &str)> = vec![
+            (opts(-1.0, 1e-6), "rtol = -1"),
+            (opts(1.0, 1e-6), "rtol = 1"),
+            (opts(1e-17, 1e-6), "rtol = "),
+            (opts(f64::NAN, 1e-6), "rtol = NaN"),
+            (opts(1e-6, -1.0), "atol = -1"),
+            (opts(1e-6, f64::INFINITY), "atol = inf"),
+            (
+                RadauOptions {
+                    scale: Some(DVector::from_element(3, 1.0)),
+                    ..opts(1e-6, 1e-6)
+                },
+                "scale has length 3",
+            ),
+            (
+                RadauOptions {
+                    scale: Some(DVector::from_vec(vec![1.0, 0.0])),
+                    ..opts(1e-6, 1e-6)
+                },
+                "scale[1] = 0",
+            ),
+            (
+                RadauOptions {
+                    initial_step: Some(-0.1),
+                    ..opts(1e-6, 1e-6)
+                },
+                "initial_step = -0.1",
+            ),
+            (
+                RadauOptions {
+                    max_step: 0.0,
+                    ..opts(1e-6, 1e-6)
+                },
+                "max_step = 0",
+            ),
+            (
+                RadauOptions {
+                    max_steps: 0,
+                    ..opts(1e-6, 1e-6)
+                },
+                "max_steps = 0",
+            ),
+            (
+                RadauOptions {
+                    max_newton_iterations: 0,
+                    ..opts(1e-6, 1e-6)
+                },
+                "max_newton_iterations = 0",
+            ),
+        ];
+        for (o, needle) in cases {
+            match Radau5::new(mk(), 0.0, x0.clone(), o) {
+                Err(SolverError::InvalidOptions(m)) => {
+                    assert!(m.contains(needle), "{m:?} should contain {needle:?}");
+                    assert!(m.contains("must"), "{m:?} should state the rule");
+                }
+                Err(e) => panic!("{needle}: unexpected {e:?}"),
+                Ok(_) => panic!("{needle}: accepted"),
+            }
+        }
+        // Wrong x0 length, non-finite x0, t_stop in the past.
+        assert!(matches!(
+            Radau5::new(mk(), 0.0, DVector::zeros(3), RadauOptions::default()),
+            Err(SolverError::InvalidOptions(m)) if m.contains("x0 has length 3")
+        ));
+        assert!(matches!(
+            Radau5::new(mk(), 1.0, DVector::from_vec(vec![0.0, f64::NAN]), RadauOptions::default()),
+            Err(SolverError::NonFiniteState { t }) if t == 1.0
+        ));
+        let mut s = Radau5::new(mk(), 1.0, x0.clone(), RadauOptions::default()).unwrap();
+        assert!(
+            matches!(s.step(0.5), Err(SolverError::InvalidOptions(m)) if m.contains("t_stop = 0.5"))
+        );
+        assert_eq!(s.step(1.0), Ok(1.0));
+    }
+
+    #[test]
+    fn failing_rhs_is_reported_near_the_failure_time() {
+        let system = sys(1, |t, x, d| {
+            if t > 0.5 {
+                return Err(format!("cannot assemble at t = {t}"));
+            }
+            d[0] = -x[0];
+            Ok(())
+        });
+        let mut s = Radau5::new(
+            system,
+            0.0,
+            DVector::from_element(1, 1.0),
+            RadauOptions::default(),
+        )
+        .unwrap();
+        let e = run_to(&mut s, 1.0).unwrap_err();
+        let msg = e.to_string();
+        eprintln!("{msg} {:?}", s.stats());
+        match &e {
+            SolverError::RhsFailure { t, message } => {
+                assert!((t - 0.5).abs() < 1e-9 && *t <= 0.5, "{t}");
+                assert!(message.contains("cannot assemble"));
+            }
+            SolverError::StepSizeTooSmall { t, .. } => assert!((t - 0.5).abs() < 1e-9, "{t}"),
+            other => panic!("unexpected {other:?}"),
+        }
+        assert!(
+            msg.contains("t = 0.5") || msg.contains("t = 0.4999"),
+            "{msg}"
+        );
+        // The solution up to the failure is still correct.
+        assert!((s.state()[0] - (-s.t()).exp()).abs() < 1e-5);
+
+        // An rhs that fails at the initial point.
+        let bad = sys(1, |_, _, _| Err("no".to_string()));
+        assert!(matches!(
+            Radau5::new(bad, 0.0, DVector::zeros(1), RadauOptions::default()),
+            Err(SolverError::RhsFailure { t, .. }) if t == 0.0
+        ));
+    }
+
+    #[test]
+    fn non_finite_derivative_is_reported() {
+        let system = sys(1, |t, x, d| {
+            d[0] = if t > 0.5 { f64::NAN } else { -x[0] };
+            Ok(())
+        });
+        let mut s = Radau5::new(
+            system,
+            0.0,
+            DVector::from_element(1, 1.0),
+            RadauOptions::default(),
+        )
+        .unwrap();
+        let e = run_to(&mut s, 1.0).unwrap_err();
+        assert!(
+            matches!(e, SolverError::NonFiniteState { t } if (t - 0.5).abs() < 1e-9),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn too_many_steps() {
+        let system = sys(1, |_, x, d| {
+            d[0] = -x[0];
+            Ok(())
+        });
+        let o = RadauOptions {
+            max_steps: 5,
+            ..opts(1e-10, 1e-10)
+        };
+        let mut s = Radau5::new(system, 0.0, DVector::from_element(1, 1.0), o).unwrap();
+        let e = run_to(&mut s, 100.0).unwrap_err();
+        assert!(
+            matches!(e, SolverError::TooManySteps { max_steps: 5, .. }),
+            "{e:?}"
+        );
+        assert_eq!(s.stats().steps, 5);
+    }
+
+    #[test]
+    fn tiny_stop_intervals_do_not_collapse_the_step() {
+        let decay = || {
+            sys(1, |_, x: &DVector<f64>, d: &mut DVector<f64>| {
+                d[0] = -x[0];
+                Ok(())
+            })
+        };
+        let run = |tiny: bool| {
+            let mut s = Radau5::new(
+                decay(),
+                0.0,
+                DVector::from_element(1, 1.0),
+                opts(1e-8, 1e-8),
+            )
+            .unwrap();
+            run_to(&mut s, 0.3).unwrap();
+            let before = s.stats().accepted;
+            if tiny {
+                // A 1e-10 step (clipped to the stop), then a stop one ulp away (below the
+                // resolvable step: advanced by an Euler update).
+                assert_eq!(s.step(0.3 + 1e-10).unwrap(), 0.3 + 1e-10);
+                let next = f64::from_bits(s.t().to_bits() + 1);
+                assert_eq!(s.step(next).unwrap(), next);
+                assert!((s.state()[0] - (-next).exp()).abs() < 1e-8);
+            }
+            run_to(&mut s, 1.0).unwrap();
+            assert!((s.state()[0] - (-1f64).exp()).abs() < 1e-8);
+            s.stats().accepted - before
+        };
+        let plain = run(false);
+        let tiny = run(true);
+        // The two extra stops cost two steps; the planned step size survives them.
+        assert!(tiny <= plain + 3, "{tiny} vs {plain}");
+    }
+
+    #[test]
+    fn lands_on_every_stop_and_restarts() {
+        let system = sys(1, |_, x, d| {
+            d[0] = -x[0];
+            Ok(())
+        });
+        let mut s =
+            Radau5::new(system, 0.0, DVector::from_element(1, 1.0), opts(1e-8, 1e-8)).unwrap();
+        assert_eq!(s.t_previous(), 0.0);
+        for k in 1..=10 {
+            let stop = 0.1 * k as f64;
+            while s.t() < stop {
+                let t = s.step(stop).unwrap();
+                assert!(t <= stop);
+            }
+            assert_eq!(s.t(), stop);
+        }
+        assert!((s.state()[0] - (-1f64).exp()).abs() < 1e-7);
+        let before = s.stats();
+        // Restart at t = 1 with a doubled state (a discontinuity).
+        let x = s.state() * 2.0;
+        s.restart(1.0, x, None).unwrap();
+        assert_eq!(s.t_previous(), 1.0);
+        assert_eq!(s.step_size(), 0.0);
+        assert_eq!(s.stats().accepted, before.accepted);
+        run_to(&mut s, 2.0).unwrap();
+        assert!((s.state()[0] - 2.0 * (-2f64).exp()).abs() < 1e-7);
+        assert!(s.stats().jacobian_evaluations > before.jacobian_evaluations);
+        let st = s.stats();
+        assert_eq!(st.steps, st.accepted + st.rejected);
+        // Restart with a given step: the first step uses it.
+        let x = s.state().clone();
+        s.restart(2.0, x, Some(1e-3)).unwrap();
+        s.step(3.0).unwrap();
+        assert!((s.step_size() - 1e-3).abs() < 1e-18);
+    }
+
+    #[test]
+    fn analytic_jacobian_is_used() {
+        let mut s =
+            Radau5::new(Forced::default(), 0.0, DVector::zeros(1), opts(1e-8, 1e-8)).unwrap();
+        run_to(&mut s, 5.0).unwrap();
+        let exact = 0.5 * (5f64.sin() - 5f64.cos() + (-5f64).exp());
+        assert!((s.state()[0] - exact).abs() < 1e-7);
+        // Every Jacobian came from the system, so the rhs count contains no
+        // finite-difference columns; the same problem with finite differences takes the
+        // same steps (up to rounding-driven decisions) and one more rhs call per Jacobian.
+        let st = s.stats();
+        assert!(st.jacobian_evaluations >= 1);
+        assert_eq!(st.jacobian_evaluations, s.system().jac_calls);
+        let fd = sys(1, |t, x, d| {
+            d[0] = -x[0] + t.sin();
+            Ok(())
+        });
+        let mut s2 = Radau5::new(fd, 0.0, DVector::zeros(1), opts(1e-8, 1e-8)).unwrap();
+        run_to(&mut s2, 5.0).unwrap();
+        let st2 = s2.stats();
+        eprintln!("analytic {st:?}\nfinite differences {st2:?}");
+        assert!(st2.accepted.abs_diff(st.accepted) <= 2);
+        let fd_free = st2.rhs_evaluations - st2.jacobian_evaluations;
+        assert!(fd_free.abs_diff(st.rhs_evaluations) <= 12, "{fd_free}");
+    }
+
+    #[test]
+    fn natural_scales_make_the_solver_unit_invariant() {
+        // Van der Pol (mu = 10) in O(1) units, and the same with the second component
+        // expressed in a unit 1e10 times larger (values ~1e-10) and scale = 1e-10.
+        let mu = 10.0;
+        let f = move |y0: f64, y1: f64| (y1, mu * ((1.0 - y0 * y0) * y1 - y0));
+        let a = sys(2, move |_, y, d| {
+            let (p, q) = f(y[0], y[1]);
+            d[0] = p;
+            d[1] = q;
+            Ok(())
+        });
+        let k = 1e-10;
+        let b = sys(2, move |_, y, d| {
+            let (p, q) = f(y[0], y[1] / k);
+            d[0] = p;
+            d[1] = q * k;
+            Ok(())
+        });
+        let mut sa =
+            Radau5::new(a, 0.0, DVector::from_vec(vec![2.0, 0.0]), opts(1e-7, 1e-7)).unwrap();
+        let ob = RadauOptions {
+            scale: Some(DVector::from_vec(vec![1.0, k])),
+            ..opts(1e-7, 1e-7)
+        };
+        let mut sb = Radau5::new(b, 0.0, DVector::from_vec(vec![2.0, 0.0]), ob).unwrap();
+        run_to(&mut sa, 20.0).unwrap();
+        run_to(&mut sb, 20.0).unwrap();
+        let (ya, yb) = (sa.state(), sb.state());
+        eprintln!("unit invariance: {:?} {:?}", sa.stats(), sb.stats());
+        // Identical algorithm up to rounding: same step counts (+-2 for rounding-driven
+        // decisions) and the same solution far below the tolerance.
+        assert!(sa.stats().accepted.abs_diff(sb.stats().accepted) <= 2);
+        assert!((ya[0] - yb[0]).abs() < 1e-6);
+        assert!((ya[1] - yb[1] / k).abs() < 1e-6 * ya[1].abs().max(1.0));
+    }
+
+    /// Chain of 10 unit masses between walls with springs k_j (stiffness ratio ~1e4),
+    /// undamped: 20 states, frequencies from ~3 to ~900 rad/s.
+    struct Chain {
+        k: Vec<f64>,
+    }
+    impl Chain {
+        fn new() -> Self {
+            Chain {
+                k: (0..11)
+                    .map(|j| 10.0 * 10f64.powf(4.0 * j as f64 / 10.0))
+                    .collect(),
+            }
+        }
+    }
+    impl OdeSystem for Chain {
+        fn dimension(&self) -> usize {
+            20
+        }
+        fn rhs(&mut self, _: f64, x: &DVector<f64>, d: &mut DVector<f64>) -> Result<(), String> {
+            let m = 10;
+            for i in 0..m {
+                let left = if i == 0 { 0.0 } else { x[i - 1] };
+                let right = if i + 1 == m { 0.0 } else { x[i + 1] };
+                d[i] = x[m + i];
+                d[m + i] = self.k[i] * (left - x[i]) + self.k[i + 1] * (right - x[i]);
+            }
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn chain_of_oscillators_energy() {
+        // 20-dim undamped linear system: the energy is conserved by the exact flow and
+        // Radau IIA dissipates only the unresolved modes (L-stability); with all modes
+        // resolved by the tolerance the energy drift stays small.
+        let x0 = DVector::from_fn(
+            20,
+            |i, _| if i < 10 { 0.01 * (i as f64 + 1.0) } else { 0.0 },
+        );
+        let energy = |c: &Chain, x: &DVector<f64>| {
+            let mut e = 0.0;
+            for i in 0..10 {
+                e += 0.5 * x[10 + i] * x[10 + i];
+            }
+            for j in 0..11 {
+                let l = if j == 0 { 0.0 } else { x[j - 1] };
+                let r = if j == 10 { 0.0 } else { x[j] };
+                e += 0.5 * c.k[j] * (r - l) * (r - l);
+            }
+            e
+        };
+        let mut s = Radau5::new(Chain::new(), 0.0, x0.clone(), opts(1e-8, 1e-8)).unwrap();
+        let e0 = energy(s.system(), &x0);
+        run_to(&mut s, 1.0).unwrap();
+        let e1 = energy(s.system(), s.state());
+        eprintln!("chain: energy {e0} -> {e1}, {:?}", s.stats());
+        assert!(((e1 - e0) / e0).abs() < 1e-4);
+    }
+
+    #[test]
+    #[ignore = "benchmark: cargo test --release -- --ignored --nocapture bench"]
+    fn bench_chain_time_per_step() {
+        let x0 = DVector::from_fn(
+            20,
+            |i, _| if i < 10 { 0.01 * (i as f64 + 1.0) } else { 0.0 },
+        );
+        for (rtol, t_end) in [(1e-6, 1.0), (1e-8, 0.5)] {
+            let mut best = f64::INFINITY;
+            let mut st = SolverStats::default();
+            for _ in 0..5 {
+                let start = Instant::now();
+                let mut s = Radau5::new(Chain::new(), 0.0, x0.clone(), opts(rtol, rtol)).unwrap();
+                run_to(&mut s, t_end).unwrap();
+                best = best.min(start.elapsed().as_secs_f64());
+                st = s.stats();
+            }
+            println!(
+                "chain n=20 rtol {rtol:e} on [0, {t_end}]: {best:.3e} s (best of 5), {:.2} us/step, {st:?}",
+                1e6 * best / st.accepted as f64
+            );
+        }
+        for rtol in [1e-4, 1e-7] {
+            let mut best = f64::INFINITY;
+            let mut stats = SolverStats::default();
+            for _ in 0..5 {
+                let (_, st, el) = van_der_pol(rtol, rtol);
+                best = best.min(el);
+                stats = st;
+            }
+            println!("vdp rtol {rtol:e}: {best:.3e} s, {stats:?}");
+        }
+    }
+
+    /// Best time per call (seconds) of `f` over 7 rounds of `reps` calls.
+    fn best_time(reps: usize, mut f: impl FnMut()) -> f64 {
+        (0..7)
+            .map(|_| {
+                let start = Instant::now();
+                for _ in 0..reps {
+                    f();
+                }
+                start.elapsed().as_secs_f64() / reps as f64
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    #[ignore = "benchmark: cargo test --release -- --ignored --nocapture bench"]
+    fn bench_complex_vs_real_2n() {
+        let n = 20;
+        let mut seed = 987654321u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let jac = DMatrix::from_fn(n, n, |_, _| 100.0 * rnd());
+        let h = 1e-3;
+        let (al, be) = (ALPHA / h, BETA / h);
+        let rhs_re = DVector::from_fn(n, |_, _| rnd());
+        let rhs_im = DVector::from_fn(n, |_, _| rnd());
+        let reps = 5000;
+
+        // Complex n x n, split storage (the solver's choice).
+        let mut er = vec![0.0; n * n];
+        let mut ei = vec![0.0; n * n];
+        let mut piv = vec![0; n];
+        let (mut br, mut bi) = (vec![0.0; n], vec![0.0; n]);
+        let t_fac_s = best_time(reps, || {
+            for (k, &j) in jac.as_slice().iter().enumerate() {
+                er[k] = -j;
+            }
+            ei.fill(0.0);
+            for i in 0..n {
+                er[i * n + i] += al;
+                ei[i * n + i] = be;
+            }
+            assert!(lu_factor_split(n, &mut er, &mut ei, &mut piv));
+        });
+        let t_sol_s = best_time(reps, || {
+            br.copy_from_slice(rhs_re.as_slice());
+            bi.copy_from_slice(rhs_im.as_slice());
+            lu_solve_split(n, &er, &ei, &piv, &mut br, &mut bi);
+        });
+
+        // Complex n x n, interleaved Complex<f64>.
+        let mut e2 = vec![Complex::new(0.0, 0.0); n * n];
+        let mut pivc = vec![0; n];
+        let mut b = vec![Complex::new(0.0, 0.0); n];
+        let t_fac_c = best_time(reps, || {
+            for (k, &j) in jac.as_slice().iter().enumerate() {
+                e2[k] = Complex::new(-j, 0.0);
+            }
+            for i in 0..n {
+                e2[i * n + i] = Complex::new(al - jac[(i, i)], be);
+            }
+            assert!(lu_factor(n, &mut e2, &mut pivc));
+        });
+        let t_sol_c = best_time(reps, || {
+            for i in 0..n {
+                b[i] = Complex::new(rhs_re[i], rhs_im[i]);
+            }
+            lu_solve(n, &e2, &pivc, &mut b);
+        });
+
+        // Real n x n (the gamma/h I - J system), for scale.
+        let mut e1 = vec![0.0; n * n];
+        let mut piv1 = vec![0; n];
+        let mut b1 = vec![0.0; n];
+        let t_fac_1 = best_time(reps, || {
+            for (k, &j) in jac.as_slice().iter().enumerate() {
+                e1[k] = -j;
+            }
+            for i in 0..n {
+                e1[i * n + i] += GAMMA / h;
+            }
+            assert!(lu_factor(n, &mut e1, &mut piv1));
+        });
+        let t_sol_1 = best_time(reps, || {
+            b1.copy_from_slice(rhs_re.as_slice());
+            lu_solve(n, &e1, &piv1, &mut b1);
+        });
+
+        // Real 2n x 2n: [[al I - J, -be I], [be I, al I - J]].
+        let m = 2 * n;
+        let mut e = vec![0.0; m * m];
+        let mut piv2 = vec![0; m];
+        let mut b2 = vec![0.0; m];
+        let t_fac_r = best_time(reps, || {
+            e.fill(0.0);
+            for c in 0..n {
+                for r in 0..n {
+                    let v = -jac[(r, c)];
+                    e[c * m + r] = v;
+                    e[(c + n) * m + r + n] = v;
+                }
+                e[c * m + c] += al;
+                e[(c + n) * m + c + n] += al;
+                e[(c + n) * m + c] = -be;
+                e[c * m + c + n] = be;
+            }
+            assert!(lu_factor(m, &mut e, &mut piv2));
+        });
+        let t_sol_r = best_time(reps, || {
+            b2[..n].copy_from_slice(rhs_re.as_slice());
+            b2[n..].copy_from_slice(rhs_im.as_slice());
+            lu_solve(m, &e, &piv2, &mut b2);
+        });
+        for i in 0..n {
+            assert!((b[i].re - b2[i]).abs() < 1e-12 && (b[i].im - b2[i + n]).abs() < 1e-12);
+            assert!((br[i] - b2[i]).abs() < 1e-12 && (bi[i] - b2[i + n]).abs() < 1e-12);
+        }
+
+        // nalgebra's complex LU (allocating), for reference.
+        let mut acc = 0.0;
+        let t_na = best_time(reps, || {
+            let mut mc = jac.map(|j| Complex::new(-j, 0.0));
+            for i in 0..n {
+                mc[(i, i)] += Complex::new(al, be);
+            }
+            let rhs = DVector::from_fn(n, |i, _| Complex::new(rhs_re[i], rhs_im[i]));
+            acc += mc.lu().solve(&rhs).unwrap()[0].re;
+        });
+        println!("n = {n} (factor / solve, microseconds, best of 7 x {reps}):");
+        println!(
+            "  complex n x n, split re/im (kept): {:.2} / {:.3}",
+            1e6 * t_fac_s,
+            1e6 * t_sol_s
+        );
+        println!(
+            "  complex n x n, Complex<f64>:        {:.2} / {:.3}",
+            1e6 * t_fac_c,
+            1e6 * t_sol_c
+        );
+        println!(
+            "  real 2n x 2n:                       {:.2} / {:.3}",
+            1e6 * t_fac_r,
+            1e6 * t_sol_r
+        );
+        println!(
+            "  real n x n (gamma system):          {:.2} / {:.3}",
+            1e6 * t_fac_1,
+            1e6 * t_sol_1
+        );
+        println!(
+            "  nalgebra complex lu() + solve:      {:.2} (allocating) ({acc:.1e})",
+            1e6 * t_na
+        );
+    }
+}

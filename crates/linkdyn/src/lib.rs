@@ -1,0 +1,44 @@
+//! # linkdyn
+//!
+//! Dynamics of a DC-motor-driven planar four-bar linkage with flexible links (Euler–
+//! Bernoulli beams, pinned–pinned assumed modes in a floating chord frame) and a
+//! crank–coupler joint that can be ideal or have clearance, after Rzine, Moujibi,
+//! El fahime, Radouani and Saka, "Nonlinear dynamic response of flexible mechatronic
+//! system with clearance".
+//!
+//! The crate is organised by physical concept:
+//!
+//! - [`scenario`]: the plain-data run description (TOML-friendly, paper baseline default);
+//! - [`model`]: validation, and the immutable [`model::Model`] the solvers trust;
+//! - [`kinematics`]: rigid-chord loop closure, velocities, accelerations;
+//! - [`link`]: the flexible link bodies (modal mass, stiffness, shape integrals);
+//! - [`joint`]: the crank–coupler joint models;
+//! - [`dynamics`]: assembly of `M(x) ẍ = Q(x, ẋ)` and the energies;
+//! - [`drive`]: the DC motor and gearbox;
+//! - [`integration`]: the adaptive Radau IIA integrator;
+//! - [`simulation`]: a run from t = 0 to the end, with its initial state;
+//! - [`output`]: time series and summary of a run;
+//! - [`analysis`]: spectra and dominant frequencies of outputs.
+//!
+//! ```
+//! use linkdyn::{scenario::Scenario, model::Model, simulation::simulate};
+//! let mut scenario = Scenario::rigid();
+//! scenario.simulation.cycles = 1.0;
+//! let model = Model::new(&scenario).unwrap();
+//! let run = simulate(&model, &mut |_| {}).unwrap();
+//! let peak = run.summary.current.max;
+//! assert!((peak - 14.72).abs() < 0.01);
+//! ```
+#![allow(clippy::needless_range_loop)] // index loops mirror the equations
+
+pub mod analysis;
+pub mod drive;
+pub mod dynamics;
+pub mod integration;
+pub mod joint;
+pub mod kinematics;
+pub mod link;
+pub mod model;
+pub mod output;
+pub mod scenario;
+pub mod simulation;

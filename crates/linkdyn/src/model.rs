@@ -1,0 +1,303 @@
+//! The validated, immutable model of a run.
+//!
+//! [`Model::new`] checks a [`Scenario`] once — every number finite and in range, the
+//! links' mass matrices positive definite, the mechanism able to assemble at every crank
+//! angle the run visits — and builds the link bodies, the motor and the loop geometry.
+//! Inside the library a `Model` is trusted: no solver re-checks its parameters.
+
+use crate::drive::Motor;
+use crate::joint::JointModel;
+use crate::kinematics::{FourBarGeometry, KinematicsError};
+use crate::link::Link;
+use crate::scenario::{DriveMode, InitialDeflection, LinkSpec, Scenario};
+use std::f64::consts::PI;
+use std::fmt;
+
+/// Largest number of assumed modes per link.
+pub const MAX_MODES: usize = 50;
+
+/// Why a scenario cannot be turned into a model.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelError {
+    /// A value breaks a rule: names the key, the value and what was expected.
+    InvalidValue {
+        /// Dotted key path, e.g. `links.coupler.length`.
+        key: String,
+        /// The offending value as written.
+        value: String,
+        /// What was expected.
+        rule: String,
+    },
+    /// The mechanism cannot assemble (or reaches a toggle) at some crank angle of the run.
+    Geometry(KinematicsError),
+}
+
+impl fmt::Display for ModelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ModelError::InvalidValue { key, value, rule } => write!(f, "{key} = {value}: {rule}"),
+            ModelError::Geometry(e) => write!(f, "mechanism: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+fn invalid(key: &str, value: impl fmt::Display, rule: impl Into<String>) -> ModelError {
+    ModelError::InvalidValue {
+        key: key.to_string(),
+        value: value.to_string(),
+        rule: rule.into(),
+    }
+}
+
+/// Check that `value` is finite and satisfies `ok`, else name the rule.
+fn check(key: &str, value: f64, ok: bool, rule: &str) -> Result<f64, ModelError> {
+    if !value.is_finite() {
+        return Err(invalid(key, value, "must be a finite number"));
+    }
+    if !ok {
+        return Err(invalid(key, value, rule));
+    }
+    Ok(value)
+}
+
+fn positive(key: &str, value: f64) -> Result<f64, ModelError> {
+    check(key, value, value > 0.0, "must be > 0")
+}
+
+fn non_negative(key: &str, value: f64) -> Result<f64, ModelError> {
+    check(key, value, value >= 0.0, "must be ≥ 0")
+}
+
+fn finite(key: &str, value: f64) -> Result<f64, ModelError> {
+    check(key, value, true, "")
+}
+
+/// The time span and the integrator settings of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulationSettings {
+    /// Simulated time span `T` (s).
+    pub duration: f64,
+    /// Output sampling interval (s).
+    pub output_step: f64,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance in units of each state's natural scale.
+    pub atol: f64,
+}
+
+/// The drive of the crank.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Drive {
+    /// Drive mode.
+    pub mode: DriveMode,
+    /// Crank speed `ω` (rad/s).
+    pub speed: f64,
+    /// Crank angle at t = 0, `θ2(0)` (rad).
+    pub initial_angle: f64,
+}
+
+impl Drive {
+    /// Prescribed crank angle `θ2(t) = θ2(0) + ω t`.
+    pub fn crank_angle(&self, t: f64) -> f64 {
+        self.initial_angle + self.speed * t
+    }
+}
+
+/// A validated model: mechanism, links, motor, drive and run settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    /// Loop geometry (ground, chord lengths, assembly).
+    pub geometry: FourBarGeometry,
+    /// Gravitational acceleration along −y, `g` (m/s²).
+    pub gravity: f64,
+    /// Model of the crank–coupler joint A.
+    pub joint: JointModel,
+    /// Link 2, driven at O2.
+    pub crank: Link,
+    /// Link 3, from the crank tip A (joint point B) to C.
+    pub coupler: Link,
+    /// Link 4, from O4 to C.
+    pub rocker: Link,
+    /// DC motor and gearbox.
+    pub motor: Motor,
+    /// Crank drive.
+    pub drive: Drive,
+    /// Initial elastic state.
+    pub initial_deflection: InitialDeflection,
+    /// Time span and tolerances.
+    pub simulation: SimulationSettings,
+}
+
+fn build_link(name: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
+    let key = |field: &str| format!("links.{name}.{field}");
+    let length = positive(&key("length"), spec.length)?;
+    let mass = positive(&key("mass"), spec.mass)?;
+    let inertia = positive(&key("inertia"), spec.inertia)?;
+    let flexural_rigidity = positive(&key("flexural_rigidity"), spec.flexural_rigidity)?;
+    let modal_damping = non_negative(&key("modal_damping"), spec.modal_damping)?;
+    if spec.modes > MAX_MODES {
+        return Err(invalid(
+            &key("modes"),
+            spec.modes,
+            format!("must be ≤ {MAX_MODES}"),
+        ));
+    }
+    let link = Link::new(
+        length,
+        mass,
+        inertia,
+        flexural_rigidity,
+        spec.modes,
+        modal_damping,
+    );
+    // The modes can represent part of the rigid rotation about the centre of mass; the
+    // given centroidal inertia must exceed that part or the mass matrix is indefinite.
+    let carried = link.inertia_carried_by_modes();
+    if inertia <= carried {
+        return Err(invalid(
+            &key("inertia"),
+            inertia,
+            format!(
+                "must be > {carried:.6e} kg m², the rotary inertia that {} modes of a uniform beam already carry (use fewer modes or a larger inertia)",
+                spec.modes
+            ),
+        ));
+    }
+    Ok(link)
+}
+
+impl Model {
+    /// Validate a scenario and build the model.
+    pub fn new(scenario: &Scenario) -> Result<Model, ModelError> {
+        let gravity = finite("gravity", scenario.gravity)?;
+        let mech = &scenario.mechanism;
+        let ground_length = positive("mechanism.ground_length", mech.ground_length)?;
+        let ground_angle = finite("mechanism.ground_angle", mech.ground_angle)?;
+        let crank = build_link("crank", &scenario.links.crank)?;
+        let coupler = build_link("coupler", &scenario.links.coupler)?;
+        let rocker = build_link("rocker", &scenario.links.rocker)?;
+
+        let m = &scenario.motor;
+        let motor = Motor {
+            resistance: positive("motor.resistance", m.resistance)?,
+            inductance: non_negative("motor.inductance", m.inductance)?,
+            torque_constant: positive("motor.torque_constant", m.torque_constant)?,
+            emf_constant: non_negative("motor.emf_constant", m.emf_constant)?,
+            inertia: non_negative("motor.inertia", m.inertia)?,
+            load_torque: finite("motor.load_torque", m.load_torque)?,
+            damping: non_negative("motor.damping", m.damping)?,
+            gear_ratio: positive("motor.gear_ratio", m.gear_ratio)?,
+        };
+
+        let d = &scenario.drive;
+        let drive = Drive {
+            mode: d.mode,
+            speed: finite("drive.speed", d.speed)?,
+            initial_angle: finite("drive.initial_angle", d.initial_angle)?,
+        };
+
+        let sim = &scenario.simulation;
+        let duration = match sim.duration {
+            Some(t) => positive("simulation.duration", t)?,
+            None => {
+                let cycles = positive("simulation.cycles", sim.cycles)?;
+                if drive.speed == 0.0 {
+                    return Err(invalid(
+                        "simulation.cycles",
+                        cycles,
+                        "cannot set the span when drive.speed = 0: give simulation.duration",
+                    ));
+                }
+                cycles * 2.0 * PI / drive.speed.abs()
+            }
+        };
+        let output_step = positive("simulation.output_step", sim.output_step)?;
+        if output_step > duration {
+            return Err(invalid(
+                "simulation.output_step",
+                output_step,
+                format!("must be ≤ the simulated span {duration} s"),
+            ));
+        }
+        let rtol = check(
+            "simulation.rtol",
+            sim.rtol,
+            (1e-13..1.0).contains(&sim.rtol),
+            "must be ≥ 1e-13 and < 1",
+        )?;
+        let atol = match sim.atol {
+            Some(a) => positive("simulation.atol", a)?,
+            None => rtol,
+        };
+
+        let geometry = FourBarGeometry::new(
+            ground_length,
+            ground_angle,
+            [crank.length, coupler.length, rocker.length],
+            mech.assembly,
+        );
+        let model = Model {
+            geometry,
+            gravity,
+            joint: JointModel::Ideal,
+            crank,
+            coupler,
+            rocker,
+            motor,
+            drive,
+            initial_deflection: scenario.initial.deflection,
+            simulation: SimulationSettings {
+                duration,
+                output_step,
+                rtol,
+                atol,
+            },
+        };
+        model.check_assembly()?;
+        Ok(model)
+    }
+
+    /// The three links in order crank, coupler, rocker.
+    pub fn links(&self) -> [&Link; 3] {
+        [&self.crank, &self.coupler, &self.rocker]
+    }
+
+    /// The same model with rigid links (the reference for the flexible ripple).
+    pub fn rigid_counterpart(&self) -> Model {
+        Model {
+            crank: self.crank.rigid(),
+            coupler: self.coupler.rigid(),
+            rocker: self.rocker.rigid(),
+            ..self.clone()
+        }
+    }
+
+    /// Whether every link is rigid.
+    pub fn is_rigid(&self) -> bool {
+        self.links().iter().all(|l| l.is_rigid())
+    }
+
+    /// Check that the loop closes, away from a toggle, at every crank angle of the run.
+    fn check_assembly(&self) -> Result<(), ModelError> {
+        let swept = (self.drive.speed * self.simulation.duration).abs();
+        let span = swept.min(2.0 * PI);
+        // 1 mrad resolution, plus the analytic extremes of |O4 − A| (crank along ±O4).
+        let samples = (span / 1e-3).ceil() as usize + 1;
+        let theta1 = self.geometry.ground_angle;
+        let dir = self.drive.speed.signum();
+        let mut angles: Vec<f64> = (0..samples)
+            .map(|k| self.drive.initial_angle + dir * span * k as f64 / (samples - 1).max(1) as f64)
+            .collect();
+        if span >= 2.0 * PI - 1e-12 {
+            angles.extend([theta1, theta1 + PI]);
+        }
+        for theta2 in angles {
+            self.geometry
+                .check_assembles(theta2)
+                .map_err(ModelError::Geometry)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,239 @@
+//! What a run reports: the sampled time series and the summary.
+//!
+//! Every sample holds the crank, coupler and rocker chord angles and rates, the crank
+//! torque `τ`, the motor current `i` and voltage `V`, the current that rigid links would
+//! draw at the same instant, the mid-span deflections, every modal coordinate, the
+//! energies and the energy-balance residual
+//!
+//! ```text
+//! r(t) = ∫₀ᵗ τ θ̇2 dt − ∫₀ᵗ P_diss dt − [E(t) − E(0)],   E = K + U_el + U_g
+//! ```
+//!
+//! which vanishes for exact solutions (section "energy" of the model docs).
+
+use crate::integration::SolverStats;
+use serde::Serialize;
+
+/// A named column of a time series.
+#[derive(Clone, Copy, Debug)]
+pub struct Column<'a> {
+    /// Column name (CSV header).
+    pub name: &'a str,
+    /// SI unit.
+    pub unit: &'static str,
+    /// Values, one per sample.
+    pub values: &'a [f64],
+}
+
+/// Sampled results of a run, one entry per output time.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TimeSeries {
+    /// Time (s).
+    pub t: Vec<f64>,
+    /// Crank angle θ2 (rad).
+    pub theta2: Vec<f64>,
+    /// Crank rate θ̇2 (rad/s).
+    pub omega2: Vec<f64>,
+    /// Coupler chord angle θ3 (rad).
+    pub theta3: Vec<f64>,
+    /// Rocker chord angle θ4 (rad).
+    pub theta4: Vec<f64>,
+    /// Coupler chord rate θ̇3 (rad/s).
+    pub omega3: Vec<f64>,
+    /// Rocker chord rate θ̇4 (rad/s).
+    pub omega4: Vec<f64>,
+    /// Torque the drive delivers to the crank τ (N m).
+    pub torque: Vec<f64>,
+    /// Motor current i (A).
+    pub current: Vec<f64>,
+    /// Motor voltage V (V).
+    pub voltage: Vec<f64>,
+    /// Current that rigid links would draw at the same crank angle (A).
+    pub current_rigid: Vec<f64>,
+    /// Mid-span deflection of the crank (m).
+    pub w_crank_mid: Vec<f64>,
+    /// Mid-span deflection of the coupler (m).
+    pub w_coupler_mid: Vec<f64>,
+    /// Mid-span deflection of the rocker (m).
+    pub w_rocker_mid: Vec<f64>,
+    /// Kinetic energy (J).
+    pub kinetic_energy: Vec<f64>,
+    /// Elastic energy (J).
+    pub elastic_energy: Vec<f64>,
+    /// Gravitational energy (J).
+    pub gravitational_energy: Vec<f64>,
+    /// Work done by the drive on the crank, ∫ τ θ̇2 dt (J).
+    pub input_work: Vec<f64>,
+    /// Energy dissipated inside the mechanism (J).
+    pub dissipated_energy: Vec<f64>,
+    /// Energy-balance residual (J).
+    pub energy_residual: Vec<f64>,
+    /// Modal coordinates, `q_<link>_<i>` (m), in link order.
+    pub modal: Vec<(String, Vec<f64>)>,
+}
+
+impl TimeSeries {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// All columns in output order, with names and units.
+    pub fn columns(&self) -> Vec<Column<'_>> {
+        fn c<'a>(name: &'a str, unit: &'static str, values: &'a [f64]) -> Column<'a> {
+            Column { name, unit, values }
+        }
+        let mut cols = vec![
+            c("t", "s", &self.t),
+            c("theta2", "rad", &self.theta2),
+            c("omega2", "rad/s", &self.omega2),
+            c("theta3", "rad", &self.theta3),
+            c("theta4", "rad", &self.theta4),
+            c("omega3", "rad/s", &self.omega3),
+            c("omega4", "rad/s", &self.omega4),
+            c("torque", "N m", &self.torque),
+            c("current", "A", &self.current),
+            c("voltage", "V", &self.voltage),
+            c("current_rigid", "A", &self.current_rigid),
+            c("w_crank_mid", "m", &self.w_crank_mid),
+            c("w_coupler_mid", "m", &self.w_coupler_mid),
+            c("w_rocker_mid", "m", &self.w_rocker_mid),
+            c("kinetic_energy", "J", &self.kinetic_energy),
+            c("elastic_energy", "J", &self.elastic_energy),
+            c("gravitational_energy", "J", &self.gravitational_energy),
+            c("input_work", "J", &self.input_work),
+            c("dissipated_energy", "J", &self.dissipated_energy),
+            c("energy_residual", "J", &self.energy_residual),
+        ];
+        for (name, values) in &self.modal {
+            cols.push(Column {
+                name,
+                unit: "m",
+                values,
+            });
+        }
+        cols
+    }
+
+    /// A column by name.
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.columns()
+            .into_iter()
+            .find(|c| c.name == name)
+            .map(|c| c.values)
+    }
+}
+
+/// Minimum, maximum, time-weighted mean and rms of a signal.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct SignalStats {
+    pub min: f64,
+    pub max: f64,
+    pub mean: f64,
+    pub rms: f64,
+}
+
+impl SignalStats {
+    /// Statistics of `values` sampled at times `t` (trapezoidal time weights).
+    pub fn new(t: &[f64], values: &[f64]) -> Self {
+        let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let span = t.last().unwrap_or(&0.0) - t.first().unwrap_or(&0.0);
+        if values.len() < 2 || span <= 0.0 {
+            let v = values.first().copied().unwrap_or(f64::NAN);
+            return SignalStats {
+                min,
+                max,
+                mean: v,
+                rms: v.abs(),
+            };
+        }
+        let (mut s1, mut s2) = (0.0, 0.0);
+        for k in 1..values.len() {
+            let dt = t[k] - t[k - 1];
+            s1 += 0.5 * dt * (values[k] + values[k - 1]);
+            s2 += 0.5 * dt * (values[k] * values[k] + values[k - 1] * values[k - 1]);
+        }
+        SignalStats {
+            min,
+            max,
+            mean: s1 / span,
+            rms: (s2 / span).sqrt(),
+        }
+    }
+}
+
+/// Energy bookkeeping over the run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct EnergySummary {
+    /// Largest |energy residual| over the samples (J).
+    pub max_abs_residual: f64,
+    /// Energy throughput ∫ |τ θ̇2| dt over the run (J).
+    pub throughput: f64,
+    /// `max_abs_residual / throughput`.
+    pub relative_residual: f64,
+}
+
+/// Solver statistics as reported.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct SolverSummary {
+    /// Whether the run was integrated (flexible links) or evaluated algebraically (rigid).
+    pub integrated: bool,
+    pub steps: usize,
+    pub accepted_steps: usize,
+    pub rejected_steps: usize,
+    pub rhs_evaluations: usize,
+    pub jacobian_evaluations: usize,
+    pub lu_decompositions: usize,
+}
+
+impl From<SolverStats> for SolverSummary {
+    fn from(s: SolverStats) -> Self {
+        SolverSummary {
+            integrated: true,
+            steps: s.steps,
+            accepted_steps: s.accepted,
+            rejected_steps: s.rejected,
+            rhs_evaluations: s.rhs_evaluations,
+            jacobian_evaluations: s.jacobian_evaluations,
+            lu_decompositions: s.lu_decompositions,
+        }
+    }
+}
+
+/// First natural frequency of one flexible link.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct LinkFrequency {
+    /// Link name.
+    pub link: String,
+    /// Analytic pinned–pinned first frequency `ω_1 / 2π` (Hz).
+    pub first_mode_hz: f64,
+}
+
+/// Summary of a run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Summary {
+    /// Number of samples.
+    pub samples: usize,
+    /// Simulated span (s).
+    pub duration: f64,
+    pub torque: SignalStats,
+    pub current: SignalStats,
+    pub voltage: SignalStats,
+    /// Statistics of `current − current_rigid`.
+    pub current_ripple: SignalStats,
+    /// Frequency of the largest peak of the ripple's amplitude spectrum in the structural
+    /// band (above half the lowest first-mode frequency of the flexible links), in Hz.
+    pub ripple_dominant_frequency_hz: Option<f64>,
+    /// Analytic first frequencies of the flexible links.
+    pub link_first_modes: Vec<LinkFrequency>,
+    pub energy: EnergySummary,
+    pub solver: SolverSummary,
+    /// Wall time of the run (s).
+    pub wall_time_s: f64,
+}

@@ -1,0 +1,364 @@
+//! Scenario: the plain-data description of a run, as read from a TOML file.
+//!
+//! A [`Scenario`] is what the user writes; [`crate::model::Model::new`] validates it once
+//! and turns it into the immutable model the solvers trust. [`Scenario::default`] is the
+//! source paper's baseline (Rzine et al., four-bar with a geared DC motor), with every
+//! parameter that the paper does not state set to the documented assumption.
+//! [`fields`] documents every key (unit, paper symbol, meaning) and is the single source
+//! of the scenario reference, of the commented TOML that `linkdyn scenario` prints and
+//! of the key check of `--set`.
+
+use serde::{Deserialize, Serialize};
+
+/// A complete run description. Every field is required when deserialising; file loaders
+/// merge the user's keys over [`Scenario::default`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Gravitational acceleration along −y (m/s²).
+    pub gravity: f64,
+    pub mechanism: MechanismSpec,
+    pub links: LinksSpec,
+    pub motor: MotorSpec,
+    pub drive: DriveSpec,
+    pub initial: InitialSpec,
+    pub simulation: SimulationSpec,
+}
+
+/// Ground link and assembly branch.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MechanismSpec {
+    /// Distance O2–O4 between the ground pivots, `L1` (m).
+    pub ground_length: f64,
+    /// Direction of O4 seen from O2, `θ1` (rad).
+    pub ground_angle: f64,
+    /// Assembly branch of the loop.
+    pub assembly: Assembly,
+}
+
+/// Which of the two loop-closure solutions the mechanism is assembled in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Assembly {
+    /// C on the left of the directed line B → O4.
+    Open,
+    /// C on the right of the directed line B → O4.
+    Crossed,
+}
+
+/// The three moving links.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinksSpec {
+    pub crank: LinkSpec,
+    pub coupler: LinkSpec,
+    pub rocker: LinkSpec,
+}
+
+/// One link's parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    /// Chord length `L_j` (m).
+    pub length: f64,
+    /// Mass `m_j` (kg).
+    pub mass: f64,
+    /// Centroidal moment of inertia `I_j` (kg m²).
+    pub inertia: f64,
+    /// Flexural rigidity `EI_j` (N m²).
+    pub flexural_rigidity: f64,
+    /// Number of pinned–pinned assumed modes `S` (0 = rigid).
+    pub modes: usize,
+    /// Modal damping ratio `ζ`.
+    pub modal_damping: f64,
+}
+
+/// DC motor and gearbox.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorSpec {
+    /// Armature resistance `R` (Ω).
+    pub resistance: f64,
+    /// Armature inductance `L` (H).
+    pub inductance: f64,
+    /// Torque constant `Km` (N m/A).
+    pub torque_constant: f64,
+    /// Back-EMF constant `Kg` (V s/rad).
+    pub emf_constant: f64,
+    /// Rotor plus gearbox inertia on the motor shaft `J` (kg m²).
+    pub inertia: f64,
+    /// Constant load torque on the motor shaft `TL` (N m).
+    pub load_torque: f64,
+    /// Viscous damping on the motor shaft `B` (N m s/rad).
+    pub damping: f64,
+    /// Gear ratio `n = ω_motor / ω_crank`.
+    pub gear_ratio: f64,
+}
+
+/// How the crank is driven.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSpec {
+    pub mode: DriveMode,
+    /// Crank speed `ω` (rad/s).
+    pub speed: f64,
+    /// Crank angle at t = 0, `θ2(0)` (rad).
+    pub initial_angle: f64,
+}
+
+/// Drive modes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DriveMode {
+    /// The crank turns at exactly `drive.speed`; the motor current that holds it is computed.
+    ConstantSpeed,
+}
+
+/// Initial state of the elastic coordinates.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    pub deflection: InitialDeflection,
+}
+
+/// Start of the elastic coordinates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialDeflection {
+    /// q(0) balances the generalised forces with zero modal accelerations; q̇(0) is the
+    /// rate of that quasi-static solution.
+    QuasiStatic,
+    /// q(0) = 0 and q̇(0) = 0: the links are released straight.
+    Undeformed,
+}
+
+/// Time span, output sampling and solver tolerances.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Number of crank revolutions to simulate.
+    pub cycles: f64,
+    /// Simulated time span (s); overrides `cycles` when given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+    /// Output sampling interval (s).
+    pub output_step: f64,
+    /// Relative tolerance of the integrator.
+    pub rtol: f64,
+    /// Absolute tolerance of the integrator, in units of each state's natural scale;
+    /// equal to `rtol` when not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub atol: Option<f64>,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        let link = |length, mass, inertia| LinkSpec {
+            length,
+            mass,
+            inertia,
+            flexural_rigidity: 47.4e3,
+            modes: 3,
+            modal_damping: 0.0,
+        };
+        Scenario {
+            gravity: 9.81,
+            mechanism: MechanismSpec {
+                ground_length: 0.246,
+                ground_angle: 0.0,
+                assembly: Assembly::Open,
+            },
+            links: LinksSpec {
+                crank: link(0.111, 2.1, 0.002),
+                coupler: link(0.295, 5.54, 0.04),
+                rocker: link(0.186, 3.6, 0.01),
+            },
+            motor: MotorSpec {
+                resistance: 0.4,
+                inductance: 0.05,
+                torque_constant: 0.678,
+                emf_constant: 0.678,
+                inertia: 0.056,
+                load_torque: 0.0,
+                damping: 0.226,
+                gear_ratio: 1.0,
+            },
+            drive: DriveSpec {
+                mode: DriveMode::ConstantSpeed,
+                speed: 2.0 * std::f64::consts::PI,
+                initial_angle: 0.0,
+            },
+            initial: InitialSpec {
+                deflection: InitialDeflection::QuasiStatic,
+            },
+            simulation: SimulationSpec {
+                cycles: 2.0,
+                duration: None,
+                output_step: 2.0e-4,
+                rtol: 1e-6,
+                atol: None,
+            },
+        }
+    }
+}
+
+impl Scenario {
+    /// The paper's baseline with rigid links (S = 0 on every link).
+    pub fn rigid() -> Self {
+        let mut s = Self::default();
+        s.set_all_links(|l| l.modes = 0);
+        s
+    }
+
+    /// The paper's baseline with the same flexural rigidity on every moving link.
+    pub fn flexible(flexural_rigidity: f64) -> Self {
+        let mut s = Self::default();
+        s.set_all_links(|l| l.flexural_rigidity = flexural_rigidity);
+        s
+    }
+
+    /// Apply `f` to the crank, the coupler and the rocker.
+    pub fn set_all_links(&mut self, mut f: impl FnMut(&mut LinkSpec)) {
+        f(&mut self.links.crank);
+        f(&mut self.links.coupler);
+        f(&mut self.links.rocker);
+    }
+}
+
+/// Documentation of one scenario key.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FieldDoc {
+    /// Dotted TOML key path, e.g. `links.coupler.length`.
+    pub key: String,
+    /// SI unit, or `-` for a dimensionless number, or the allowed words.
+    pub unit: &'static str,
+    /// Symbol in the source paper (or in the model docs where the paper has none).
+    pub symbol: &'static str,
+    /// Meaning, and the rule it must satisfy.
+    pub doc: &'static str,
+    /// Whether the key may be absent (it then has no default value).
+    pub optional: bool,
+}
+
+/// Names of the three moving links, as used in keys and output columns.
+pub const LINK_NAMES: [&str; 3] = ["crank", "coupler", "rocker"];
+
+/// Every scenario key, in file order.
+pub fn fields() -> Vec<FieldDoc> {
+    let f = |key: &str, unit, symbol, doc| FieldDoc {
+        key: key.to_string(),
+        unit,
+        symbol,
+        doc,
+        optional: false,
+    };
+    let mut out = vec![
+        f(
+            "gravity",
+            "m/s²",
+            "g",
+            "gravitational acceleration, acting along −y",
+        ),
+        f(
+            "mechanism.ground_length",
+            "m",
+            "L1",
+            "distance between the ground pivots O2 and O4 (> 0)",
+        ),
+        f(
+            "mechanism.ground_angle",
+            "rad",
+            "θ1",
+            "direction of O4 seen from O2",
+        ),
+        f(
+            "mechanism.assembly",
+            "\"open\" | \"crossed\"",
+            "-",
+            "loop-closure branch: C on the left (open) or right (crossed) of the line B → O4",
+        ),
+    ];
+    for link in LINK_NAMES {
+        let k = |name: &str| format!("links.{link}.{name}");
+        out.extend([
+            f(
+                &k("length"),
+                "m",
+                "L_j",
+                "chord length between the link's joints (> 0)",
+            ),
+            f(
+                &k("mass"),
+                "kg",
+                "m_j",
+                "mass, spread uniformly, centre at mid-chord (> 0)",
+            ),
+            f(
+                &k("inertia"),
+                "kg m²",
+                "I_j",
+                "centroidal moment of inertia (> 0; with many modes, > the part the modes carry)",
+            ),
+            f(
+                &k("flexural_rigidity"),
+                "N m²",
+                "EI_j",
+                "bending stiffness E I (> 0)",
+            ),
+            f(
+                &k("modes"),
+                "-",
+                "S",
+                "number of pinned–pinned assumed modes, 0 = rigid (≤ 50)",
+            ),
+            f(
+                &k("modal_damping"),
+                "-",
+                "ζ",
+                "modal damping ratio of every mode (≥ 0)",
+            ),
+        ]);
+    }
+    out.extend([
+        f("motor.resistance", "Ω", "R", "armature resistance (> 0)"),
+        f("motor.inductance", "H", "L", "armature inductance (≥ 0)"),
+        f("motor.torque_constant", "N m/A", "Km", "motor torque constant (> 0)"),
+        f("motor.emf_constant", "V s/rad", "Kg", "back-EMF constant (≥ 0)"),
+        f("motor.inertia", "kg m²", "J", "rotor and gearbox inertia on the motor shaft (≥ 0)"),
+        f("motor.load_torque", "N m", "TL", "constant load torque on the motor shaft"),
+        f("motor.damping", "N m s/rad", "B", "viscous damping on the motor shaft (≥ 0)"),
+        f("motor.gear_ratio", "-", "n", "gear ratio ω_motor / ω_crank (> 0)"),
+        f("drive.mode", "\"constant-speed\"", "-", "the crank turns at exactly drive.speed"),
+        f("drive.speed", "rad/s", "ω", "crank speed (finite; 0 holds the crank still)"),
+        f("drive.initial_angle", "rad", "θ2(0)", "crank angle at t = 0"),
+        f(
+            "initial.deflection",
+            "\"quasi-static\" | \"undeformed\"",
+            "q(0)",
+            "start of the elastic coordinates: balanced with zero modal accelerations, or straight and at rest",
+        ),
+        f("simulation.cycles", "-", "-", "crank revolutions to simulate (> 0)"),
+        FieldDoc {
+            optional: true,
+            ..f(
+                "simulation.duration",
+                "s",
+                "T",
+                "simulated time span; overrides cycles when given (> 0)",
+            )
+        },
+        f("simulation.output_step", "s", "Δt", "output sampling interval (> 0)"),
+        f("simulation.rtol", "-", "rtol", "relative tolerance of the integrator (1e-13 ≤ rtol < 1)"),
+        FieldDoc {
+            optional: true,
+            ..f(
+                "simulation.atol",
+                "-",
+                "atol",
+                "absolute tolerance in units of each state's natural scale (> 0); rtol when not set",
+            )
+        },
+    ]);
+    out
+}

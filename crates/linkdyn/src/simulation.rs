@@ -1,0 +1,705 @@
+//! A run: the initial state, the integration and the sampling of the outputs.
+//!
+//! # Constant crank speed
+//!
+//! The crank is prescribed, `θ2 = θ2(0) + ω t`, `θ̇2 = ω`, `θ̈2 = 0`. With
+//! `x = (θ2, y)` the rows of `M ẍ = Q + τ e_θ2` without θ2 give the motion of the other
+//! coordinates and the θ2 row gives the drive torque:
+//!
+//! ```text
+//! M_yy ÿ = Q_y,        τ = M_θy ÿ − Q_θ
+//! ```
+//!
+//! The first-order state `X = (y, ẏ)` is integrated by the Radau IIA method of
+//! [`crate::integration`]; with rigid links and an ideal joint `y` is empty and τ is an
+//! algebraic function of time, evaluated at each sample without integrating.
+//!
+//! # Current and voltage
+//!
+//! `i = (τ + n TL + n² B ω)/(n Km)` and `V = R i + L di/dt + n Kg ω`. The current rate is
+//! `di/dt = τ̇/(n Km)`, and `τ̇` is the derivative of τ along the flow: a central difference
+//! of the torque function between the states `X ± h Ẋ` at `t ± h`, with `h = 10⁻³/ω_max`
+//! (`ω_max` the larger of the crank speed and the highest modal frequency), so that the
+//! truncation error is below 10⁻⁶ of the fastest component.
+//!
+//! # Initial state
+//!
+//! - quasi-static: `y(0)` solves `ÿ(0, y, ẏ) = 0` (every generalised force on `y` balanced
+//!   with zero accelerations; Newton's method) and `ẏ(0)` is the rate of that solution,
+//!   a central difference of the balanced `y` at `t = ±h_qs`, `h_qs = 10⁻⁴` of a crank
+//!   period, iterated twice so that the velocity-dependent terms use the final `ẏ`;
+//! - undeformed: `y = 0`, `ẏ = 0`.
+//!
+//! # Energy
+//!
+//! The input work `∫ τ θ̇2 dt`, the dissipated energy and the throughput `∫ |τ θ̇2| dt` are
+//! quadratures integrated with the collocation formula of each accepted step (the stage
+//! values; the Radau IIA weights at the step end, the collocation polynomial at samples
+//! inside a step). For the algebraic rigid case they use 4-point Gauss–Legendre on each
+//! output interval.
+
+use crate::analysis::dominant_frequency;
+use crate::dynamics::{Energies, EquationsOfMotion};
+use crate::integration::{radau_b, OdeSystem, Radau5, RadauOptions, SolverError, RADAU_C};
+use crate::kinematics::{ChordKinematics, KinematicsError};
+use crate::model::Model;
+use crate::output::{
+    EnergySummary, LinkFrequency, SignalStats, SolverSummary, Summary, TimeSeries,
+};
+use crate::scenario::{InitialDeflection, LINK_NAMES};
+use nalgebra::{DMatrix, DVector};
+use std::f64::consts::PI;
+use std::fmt;
+use std::time::Instant;
+
+/// Why a run failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimulationError {
+    /// The loop could not be solved at time `t`.
+    Kinematics { t: f64, source: KinematicsError },
+    /// The integrator failed (its message names the time).
+    Solver(SolverError),
+    /// The quasi-static start did not converge.
+    QuasiStatic { t: f64, reason: String },
+}
+
+impl fmt::Display for SimulationError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimulationError::Kinematics { t, source } => write!(f, "at t = {t:.6} s: {source}"),
+            SimulationError::Solver(e) => write!(f, "integrator failed: {e}"),
+            SimulationError::QuasiStatic { t, reason } => write!(
+                f,
+                "quasi-static start failed at t = {t:.6} s: {reason}; try initial.deflection = \"undeformed\""
+            ),
+        }
+    }
+}
+
+impl std::error::Error for SimulationError {}
+
+impl From<SolverError> for SimulationError {
+    fn from(e: SolverError) -> Self {
+        SimulationError::Solver(e)
+    }
+}
+
+/// The result of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Run {
+    /// Sampled outputs.
+    pub series: TimeSeries,
+    /// Summary statistics.
+    pub summary: Summary,
+}
+
+/// The mechanism with its crank prescribed at constant speed, as a first-order system in
+/// `X = (y, ẏ)`.
+pub struct ConstantSpeed<'m> {
+    eom: EquationsOfMotion<'m>,
+    x: Vec<f64>,
+    v: Vec<f64>,
+    accel: Vec<f64>,
+    torque: f64,
+    shifted: Vec<f64>,
+}
+
+impl<'m> ConstantSpeed<'m> {
+    /// The system for a model.
+    pub fn new(model: &'m Model) -> Self {
+        let eom = EquationsOfMotion::new(model);
+        let n = eom.layout().len;
+        ConstantSpeed {
+            eom,
+            x: vec![0.0; n],
+            v: vec![0.0; n],
+            accel: vec![0.0; n - 1],
+            torque: 0.0,
+            shifted: vec![0.0; 3 * (n - 1)],
+        }
+    }
+
+    /// Number of free coordinates `y` (all but θ2).
+    pub fn free_coordinates(&self) -> usize {
+        self.accel.len()
+    }
+
+    /// The equations of motion (their buffers hold the last evaluation).
+    pub fn equations(&self) -> &EquationsOfMotion<'m> {
+        &self.eom
+    }
+
+    /// Generalised coordinates and velocities of the last evaluation.
+    pub fn generalised(&self) -> (&[f64], &[f64]) {
+        (&self.x, &self.v)
+    }
+
+    /// Evaluate `ÿ` and τ at time `t` for free coordinates `y` and rates `ẏ`.
+    pub fn evaluate(&mut self, t: f64, y: &[f64], ydot: &[f64]) -> Result<(), KinematicsError> {
+        let drive = &self.eom.model().drive;
+        self.x[0] = drive.crank_angle(t);
+        self.v[0] = drive.speed;
+        self.x[1..].copy_from_slice(y);
+        self.v[1..].copy_from_slice(ydot);
+        self.eom.assemble(&self.x, &self.v)?;
+        self.eom
+            .solve_partitioned(1, &self.eom.force.as_slice()[1..], &mut self.accel);
+        let m = &self.eom.mass;
+        self.torque = (0..self.accel.len())
+            .map(|k| m[(0, 1 + k)] * self.accel[k])
+            .sum::<f64>()
+            - self.eom.force[0];
+        Ok(())
+    }
+
+    /// `dτ/dt` along the flow at `(t, y, ẏ)`: a central difference of τ between the
+    /// states `(y ± h ẏ, ẏ ± h ÿ)` at `t ± h` (N m/s). Call right after
+    /// [`Self::evaluate`] at the same point (its `ÿ` is used).
+    fn torque_rate_from_evaluated(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        ydot: &[f64],
+        h: f64,
+    ) -> Result<f64, KinematicsError> {
+        let n = y.len();
+        let mut buf = std::mem::take(&mut self.shifted);
+        let (centre, shifted) = buf.split_at_mut(n);
+        centre.copy_from_slice(&self.accel);
+        let mut torque = [0.0; 2];
+        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+            for i in 0..n {
+                shifted[i] = y[i] + sign * h * ydot[i];
+                shifted[n + i] = ydot[i] + sign * h * centre[i];
+            }
+            let (ys, vs) = shifted.split_at(n);
+            let result = self.evaluate(t + sign * h, ys, vs);
+            if let Err(e) = result {
+                self.shifted = buf;
+                return Err(e);
+            }
+            torque[k] = self.torque;
+        }
+        self.shifted = buf;
+        Ok((torque[0] - torque[1]) / (2.0 * h))
+    }
+
+    /// `ÿ` of the last evaluation.
+    pub fn accelerations(&self) -> &[f64] {
+        &self.accel
+    }
+
+    /// Drive torque on the crank τ of the last evaluation (N m).
+    pub fn torque(&self) -> f64 {
+        self.torque
+    }
+
+    /// Natural scale of each state component: modal coordinates in units of their static
+    /// deflection under the link's weight, their rates in units of that deflection times
+    /// the mode's frequency.
+    pub fn state_scale(&self) -> DVector<f64> {
+        let ny = self.free_coordinates();
+        let mut scale = DVector::from_element(2 * ny, 1.0);
+        let layout = self.eom.layout();
+        for (j, link) in self.eom.model().links().into_iter().enumerate() {
+            let r = layout.modal(j);
+            for ((k, q), w) in r.zip(link.modal_scale()).zip(link.natural_frequencies()) {
+                scale[k - 1] = q;
+                scale[ny + k - 1] = q * w;
+            }
+        }
+        scale
+    }
+
+    /// Largest rate in the system: crank speed or highest modal frequency (rad/s).
+    fn fastest_rate(&self) -> f64 {
+        let model = self.eom.model();
+        model
+            .links()
+            .iter()
+            .flat_map(|l| l.natural_frequencies().iter().copied())
+            .fold(model.drive.speed.abs(), f64::max)
+    }
+
+    /// Input power, dissipated power and |input power| at `(t, y, ẏ)` (W).
+    fn powers(&mut self, t: f64, y: &[f64], ydot: &[f64]) -> Result<[f64; 3], KinematicsError> {
+        self.evaluate(t, y, ydot)?;
+        let p = self.torque * self.v[0];
+        Ok([p, self.eom.dissipation(&self.v), p.abs()])
+    }
+}
+
+impl OdeSystem for ConstantSpeed<'_> {
+    fn dimension(&self) -> usize {
+        2 * self.free_coordinates()
+    }
+
+    fn rhs(&mut self, t: f64, x: &DVector<f64>, dxdt: &mut DVector<f64>) -> Result<(), String> {
+        let ny = self.free_coordinates();
+        let (y, ydot) = x.as_slice().split_at(ny);
+        self.evaluate(t, y, ydot).map_err(|e| e.to_string())?;
+        dxdt.as_mut_slice()[..ny].copy_from_slice(ydot);
+        dxdt.as_mut_slice()[ny..].copy_from_slice(&self.accel);
+        Ok(())
+    }
+}
+
+/// Quadratures carried along the run: input work, dissipated energy, throughput (J).
+type Work = [f64; 3];
+
+/// `∫₀^θ ℓ_i(s) ds` for the Lagrange basis on the Radau nodes.
+fn collocation_weights(theta: f64) -> [f64; 3] {
+    let c = RADAU_C;
+    let mut w = [0.0; 3];
+    for i in 0..3 {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        let den = (c[i] - c[j]) * (c[i] - c[k]);
+        w[i] =
+            (theta.powi(3) / 3.0 - (c[j] + c[k]) * theta * theta / 2.0 + c[j] * c[k] * theta) / den;
+    }
+    w
+}
+
+/// Appends samples to a time series.
+struct Recorder<'m> {
+    series: TimeSeries,
+    /// Rigid counterpart for the reference current (none when the model is rigid).
+    rigid: Option<ConstantSpeed<'m>>,
+    derivative_step: f64,
+    initial_energy: Option<f64>,
+    throughput: f64,
+    modal_values: Vec<f64>,
+}
+
+impl<'m> Recorder<'m> {
+    fn new(model: &Model, rigid_model: &'m Model, system: &ConstantSpeed) -> Self {
+        let mut series = TimeSeries::default();
+        for (j, link) in model.links().into_iter().enumerate() {
+            for i in 0..link.modes() {
+                series
+                    .modal
+                    .push((format!("q_{}_{}", LINK_NAMES[j], i + 1), Vec::new()));
+            }
+        }
+        Recorder {
+            series,
+            rigid: (!model.is_rigid()).then(|| ConstantSpeed::new(rigid_model)),
+            derivative_step: 1e-3 / system.fastest_rate().max(1e-300),
+            initial_energy: None,
+            throughput: 0.0,
+            modal_values: Vec::new(),
+        }
+    }
+
+    /// Evaluate every output at `(t, y, ẏ)`. The modal coordinates are kept in
+    /// `self.modal_values`.
+    fn measure(
+        &mut self,
+        sys: &mut ConstantSpeed,
+        t: f64,
+        y: &[f64],
+        ydot: &[f64],
+    ) -> Result<Sample, SimulationError> {
+        let kin_err = |source| SimulationError::Kinematics { t, source };
+        let model = sys.eom.model();
+        let omega = model.drive.speed;
+        sys.evaluate(t, y, ydot).map_err(kin_err)?;
+        let kinematics = sys.eom.kinematics;
+        let torque = sys.torque;
+        let energies = sys.eom.energies(&sys.x, &sys.v).map_err(kin_err)?;
+        let deflections = [0, 1, 2].map(|j| sys.eom.mid_span_deflection(j, &sys.x));
+        self.modal_values.clear();
+        let first_modal = 1 + sys.eom.layout().joint;
+        self.modal_values.extend_from_slice(&sys.x[first_modal..]);
+        // τ̇ along the flow (this moves the system's buffers off the sample state).
+        let torque_rate = if omega == 0.0 && y.is_empty() {
+            0.0
+        } else {
+            sys.torque_rate_from_evaluated(t, y, ydot, self.derivative_step)
+                .map_err(kin_err)?
+        };
+        let motor = &model.motor;
+        let current = motor.current_for_torque(torque, omega, 0.0);
+        let voltage = motor.voltage(
+            current,
+            motor.current_rate_for_torque_rate(torque_rate),
+            omega,
+        );
+        let current_rigid = match &mut self.rigid {
+            Some(rigid) => {
+                rigid.evaluate(t, &[], &[]).map_err(kin_err)?;
+                motor.current_for_torque(rigid.torque, omega, 0.0)
+            }
+            None => current,
+        };
+        Ok(Sample {
+            t,
+            kinematics,
+            torque,
+            torque_rate,
+            current,
+            voltage,
+            current_rigid,
+            deflections,
+            energies,
+        })
+    }
+
+    /// Append a measured sample with the quadratures up to its time.
+    fn push(&mut self, sample: &Sample, work: Work) {
+        let energy = sample.energies.mechanical();
+        let e0 = *self.initial_energy.get_or_insert(energy);
+        let kin = &sample.kinematics;
+        let s = &mut self.series;
+        s.t.push(sample.t);
+        s.theta2.push(kin.angles[0]);
+        s.omega2.push(kin.rates[0]);
+        s.theta3.push(kin.angles[1]);
+        s.theta4.push(kin.angles[2]);
+        s.omega3.push(kin.rates[1]);
+        s.omega4.push(kin.rates[2]);
+        s.torque.push(sample.torque);
+        s.current.push(sample.current);
+        s.voltage.push(sample.voltage);
+        s.current_rigid.push(sample.current_rigid);
+        s.w_crank_mid.push(sample.deflections[0]);
+        s.w_coupler_mid.push(sample.deflections[1]);
+        s.w_rocker_mid.push(sample.deflections[2]);
+        s.kinetic_energy.push(sample.energies.kinetic);
+        s.elastic_energy.push(sample.energies.elastic);
+        s.gravitational_energy.push(sample.energies.gravitational);
+        s.input_work.push(work[0]);
+        s.dissipated_energy.push(work[1]);
+        s.energy_residual.push(work[0] - work[1] - (energy - e0));
+        self.throughput = work[2];
+        for ((_, col), q) in s.modal.iter_mut().zip(&self.modal_values) {
+            col.push(*q);
+        }
+    }
+}
+
+/// Instantaneous outputs at one output time.
+struct Sample {
+    t: f64,
+    kinematics: ChordKinematics,
+    torque: f64,
+    torque_rate: f64,
+    current: f64,
+    voltage: f64,
+    current_rigid: f64,
+    deflections: [f64; 3],
+    energies: Energies,
+}
+
+impl Sample {
+    /// Input power, dissipated power, |input power| and the rate of the input power.
+    fn powers(&self) -> ([f64; 3], f64) {
+        let omega = self.kinematics.rates[0];
+        let p = self.torque * omega;
+        (
+            [p, self.energies.dissipation, p.abs()],
+            self.torque_rate * omega,
+        )
+    }
+}
+
+/// Output times `0, Δt, 2Δt, …` and the end time.
+fn output_times(duration: f64, step: f64) -> Vec<f64> {
+    let n = (duration / step * (1.0 + 1e-12)).floor() as usize;
+    let mut times: Vec<f64> = (0..=n).map(|k| k as f64 * step).collect();
+    if duration - times[n] > 1e-9 * step {
+        times.push(duration);
+    }
+    times
+}
+
+/// Balanced free coordinates at time `t` for given rates: solve `ÿ(t, y, ẏ) = 0`.
+fn balance(
+    sys: &mut ConstantSpeed,
+    t: f64,
+    ydot: &[f64],
+    guess: &[f64],
+    scale: &[f64],
+) -> Result<Vec<f64>, SimulationError> {
+    let ny = guess.len();
+    let fail = |reason: String| SimulationError::QuasiStatic { t, reason };
+    let kin_err = |e: KinematicsError| fail(e.to_string());
+    let mut y = guess.to_vec();
+    let mut jac = DMatrix::zeros(ny, ny);
+    for _ in 0..30 {
+        sys.evaluate(t, &y, ydot).map_err(kin_err)?;
+        let f = DVector::from_column_slice(&sys.accel);
+        for j in 0..ny {
+            let delta = 1e-6 * scale[j].max(y[j].abs());
+            let saved = y[j];
+            y[j] += delta;
+            sys.evaluate(t, &y, ydot).map_err(kin_err)?;
+            y[j] = saved;
+            for i in 0..ny {
+                jac[(i, j)] = (sys.accel[i] - f[i]) / delta;
+            }
+        }
+        let step = jac
+            .clone()
+            .lu()
+            .solve(&(-f))
+            .ok_or_else(|| fail("the balance equations are singular".into()))?;
+        let mut size: f64 = 0.0;
+        for j in 0..ny {
+            y[j] += step[j];
+            size = size.max(step[j].abs() / scale[j]);
+        }
+        if !size.is_finite() {
+            return Err(fail("Newton's method diverged".into()));
+        }
+        if size < 1e-12 {
+            return Ok(y);
+        }
+    }
+    Err(fail(
+        "Newton's method did not converge in 30 iterations".into(),
+    ))
+}
+
+/// Initial `(y, ẏ)` by the rule of the model.
+fn initial_state(sys: &mut ConstantSpeed) -> Result<(Vec<f64>, Vec<f64>), SimulationError> {
+    let ny = sys.free_coordinates();
+    let model = sys.eom.model();
+    let zero = vec![0.0; ny];
+    match model.initial_deflection {
+        InitialDeflection::Undeformed => Ok((zero.clone(), zero)),
+        InitialDeflection::QuasiStatic => {
+            let scale = sys.state_scale();
+            let scale = &scale.as_slice()[..ny];
+            let omega = model.drive.speed;
+            let mut ydot = zero.clone();
+            let mut y = balance(sys, 0.0, &ydot, &zero, scale)?;
+            if omega != 0.0 {
+                let h = 1e-4 * 2.0 * PI / omega.abs();
+                for _ in 0..2 {
+                    let plus = balance(sys, h, &ydot, &y, scale)?;
+                    let minus = balance(sys, -h, &ydot, &y, scale)?;
+                    ydot = plus
+                        .iter()
+                        .zip(&minus)
+                        .map(|(p, m)| (p - m) / (2.0 * h))
+                        .collect();
+                    y = balance(sys, 0.0, &ydot, &y, scale)?;
+                }
+            }
+            Ok((y, ydot))
+        }
+    }
+}
+
+/// Run a model from t = 0 to its end time. `progress` receives the fraction done.
+pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, SimulationError> {
+    let clock = Instant::now();
+    let rigid_model = model.rigid_counterpart();
+    let mut sys = ConstantSpeed::new(model);
+    let mut recorder = Recorder::new(model, &rigid_model, &sys);
+    let settings = &model.simulation;
+    let times = output_times(settings.duration, settings.output_step);
+    let ny = sys.free_coordinates();
+
+    let solver_summary = if ny == 0 {
+        integrate_algebraic(&mut sys, &mut recorder, &times, progress)?
+    } else {
+        integrate_dynamic(sys, &mut recorder, &times, progress)?
+    };
+    progress(1.0);
+    let summary = summarize(
+        model,
+        &recorder.series,
+        recorder.throughput,
+        solver_summary,
+        clock.elapsed().as_secs_f64(),
+    );
+    Ok(Run {
+        series: recorder.series,
+        summary,
+    })
+}
+
+/// Rigid links, ideal joint: τ is algebraic in t. The quadratures use the two-point
+/// Hermite rule on each output interval, `∫ p dt ≈ h (p₀ + p₁)/2 + h² (ṗ₀ − ṗ₁)/12`
+/// (error `h⁵ p⁗/720`: below 1e-12 relative for a crank-frequency signal at the default
+/// output step), with `ṗ = τ̇ θ̇2` from the flow derivative of each sample.
+fn integrate_algebraic(
+    sys: &mut ConstantSpeed,
+    recorder: &mut Recorder,
+    times: &[f64],
+    progress: &mut dyn FnMut(f64),
+) -> Result<SolverSummary, SimulationError> {
+    let mut work: Work = [0.0; 3];
+    let end = *times.last().unwrap_or(&0.0);
+    let mut previous: Option<(f64, [f64; 3], f64)> = None;
+    for (k, &t) in times.iter().enumerate() {
+        let sample = recorder.measure(sys, t, &[], &[])?;
+        let (p, p_rate) = sample.powers();
+        if let Some((t0, p0, r0)) = previous {
+            let h = t - t0;
+            // Slope terms: the input power's; none for the (zero) dissipation; |p|'s
+            // where p keeps its sign (trapezoid across a sign change).
+            let same_sign = p0[0].signum() == p[0].signum();
+            let slopes = [
+                r0 - p_rate,
+                0.0,
+                if same_sign {
+                    p0[0].signum() * (r0 - p_rate)
+                } else {
+                    0.0
+                },
+            ];
+            for q in 0..3 {
+                work[q] += 0.5 * h * (p0[q] + p[q]) + h * h / 12.0 * slopes[q];
+            }
+        }
+        recorder.push(&sample, work);
+        previous = Some((t, p, p_rate));
+        if k % 256 == 0 && end > 0.0 {
+            progress(t / end);
+        }
+    }
+    Ok(SolverSummary::default())
+}
+
+/// Largest step for which the dense output keeps the tolerance: the collocation
+/// polynomial is exact at the step points but only of stage order 3 inside a step, where
+/// its error on the slow, crank-driven motion grows like `(h ω)⁴`. Stiff links turn a
+/// relative error in `q` into the same relative error in the elastic forces that carry
+/// the joint loads, so the bound is `h ≤ 0.5 rtol^{1/4} / |ω|` (2.5 ms at one
+/// revolution per second and rtol = 1e-6). No bound when the crank is still.
+pub fn dense_output_step_bound(rtol: f64, crank_speed: f64) -> f64 {
+    if crank_speed == 0.0 {
+        f64::INFINITY
+    } else {
+        0.5 * rtol.powf(0.25) / crank_speed.abs()
+    }
+}
+
+/// Flexible links (or joint coordinates): integrate `X = (y, ẏ)` with Radau IIA.
+fn integrate_dynamic(
+    mut sys: ConstantSpeed,
+    recorder: &mut Recorder,
+    times: &[f64],
+    progress: &mut dyn FnMut(f64),
+) -> Result<SolverSummary, SimulationError> {
+    let ny = sys.free_coordinates();
+    let (y0, ydot0) = initial_state(&mut sys)?;
+    let settings = &sys.eom.model().simulation;
+    let options = RadauOptions {
+        rtol: settings.rtol,
+        atol: settings.atol,
+        scale: Some(sys.state_scale()),
+        max_step: dense_output_step_bound(settings.rtol, sys.eom.model().drive.speed),
+        ..RadauOptions::default()
+    };
+    let mut x0 = DVector::zeros(2 * ny);
+    x0.as_mut_slice()[..ny].copy_from_slice(&y0);
+    x0.as_mut_slice()[ny..].copy_from_slice(&ydot0);
+    let end = *times.last().unwrap_or(&0.0);
+    let mut solver = Radau5::new(sys, 0.0, x0.clone(), options)?;
+    let mut work: Work = [0.0; 3];
+    let sample = recorder.measure(solver.system_mut(), 0.0, &y0, &ydot0)?;
+    recorder.push(&sample, work);
+    let b = radau_b();
+    let mut next = 1;
+    let mut dense = DVector::zeros(2 * ny);
+    while next < times.len() {
+        let t_new = solver.step(end)?;
+        let t_old = solver.t_previous();
+        let h = t_new - t_old;
+        // Stage powers of this step.
+        let stages: Vec<(f64, DVector<f64>)> = solver
+            .stages()
+            .iter()
+            .map(|(t, y)| (*t, (*y).clone()))
+            .collect();
+        let mut g = [[0.0; 3]; 3];
+        for (i, (ts, ys)) in stages.iter().enumerate() {
+            let (y, ydot) = ys.as_slice().split_at(ny);
+            g[i] = solver
+                .system_mut()
+                .powers(*ts, y, ydot)
+                .map_err(|source| SimulationError::Kinematics { t: *ts, source })?;
+        }
+        while next < times.len() && times[next] <= t_new {
+            let ts = times[next];
+            let w = collocation_weights((ts - t_old) / h);
+            let mut sample_work = work;
+            for q in 0..3 {
+                sample_work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
+            }
+            solver.interpolate(ts, &mut dense);
+            let (y, ydot) = dense.as_slice().split_at(ny);
+            let (y, ydot) = (y.to_vec(), ydot.to_vec());
+            let sample = recorder.measure(solver.system_mut(), ts, &y, &ydot)?;
+            recorder.push(&sample, sample_work);
+            next += 1;
+        }
+        for q in 0..3 {
+            work[q] += h * (0..3).map(|i| b[i] * g[i][q]).sum::<f64>();
+        }
+        progress(t_new / end);
+    }
+    Ok(solver.stats().into())
+}
+
+fn summarize(
+    model: &Model,
+    s: &TimeSeries,
+    throughput: f64,
+    solver: SolverSummary,
+    wall: f64,
+) -> Summary {
+    let ripple: Vec<f64> = s
+        .current
+        .iter()
+        .zip(&s.current_rigid)
+        .map(|(a, b)| a - b)
+        .collect();
+    // The structural band: above half the lowest first-mode frequency of a flexible link.
+    let band_start = model
+        .links()
+        .iter()
+        .filter(|l| !l.is_rigid())
+        .map(|l| 0.5 * l.natural_frequencies()[0] / (2.0 * PI))
+        .fold(f64::INFINITY, f64::min);
+    let has_ripple = ripple.iter().any(|r| r.abs() > 0.0);
+    let max_abs_residual = s
+        .energy_residual
+        .iter()
+        .fold(0.0, |m: f64, r| m.max(r.abs()));
+    let throughput = throughput.max(f64::MIN_POSITIVE);
+    Summary {
+        samples: s.len(),
+        duration: model.simulation.duration,
+        torque: SignalStats::new(&s.t, &s.torque),
+        current: SignalStats::new(&s.t, &s.current),
+        voltage: SignalStats::new(&s.t, &s.voltage),
+        current_ripple: SignalStats::new(&s.t, &ripple),
+        ripple_dominant_frequency_hz: if has_ripple && band_start.is_finite() {
+            dominant_frequency(model.simulation.output_step, &ripple, band_start)
+        } else {
+            None
+        },
+        link_first_modes: model
+            .links()
+            .iter()
+            .zip(LINK_NAMES)
+            .filter(|(l, _)| !l.is_rigid())
+            .map(|(l, name)| LinkFrequency {
+                link: name.to_string(),
+                first_mode_hz: l.natural_frequencies()[0] / (2.0 * PI),
+            })
+            .collect(),
+        energy: EnergySummary {
+            max_abs_residual,
+            throughput,
+            relative_residual: max_abs_residual / throughput,
+        },
+        solver,
+        wall_time_s: wall,
+    }
+}
