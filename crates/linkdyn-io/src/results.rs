@@ -31,11 +31,15 @@ pub fn write_timeseries_csv(path: &Path, series: &TimeSeries) -> Result<(), IoEr
     let cols = series.columns();
     w.write_record(cols.iter().map(|c| c.name))
         .map_err(|e| file_error(path, e))?;
-    let mut row: Vec<String> = Vec::with_capacity(cols.len());
+    // ryu gives the shortest representation that parses back to the same f64.
+    let mut buffer = ryu::Buffer::new();
     for k in 0..series.len() {
-        row.clear();
-        row.extend(cols.iter().map(|c| format!("{:e}", c.values[k])));
-        w.write_record(&row).map_err(|e| file_error(path, e))?;
+        for c in &cols {
+            w.write_field(buffer.format(c.values[k]))
+                .map_err(|e| file_error(path, e))?;
+        }
+        w.write_record(None::<&[u8]>)
+            .map_err(|e| file_error(path, e))?;
     }
     w.flush().map_err(|e| file_error(path, e))
 }

@@ -199,32 +199,39 @@ impl<'m> EquationsOfMotion<'m> {
     pub fn assemble(&mut self, x: &[f64], v: &[f64]) -> Result<(), KinematicsError> {
         self.solve_kinematics(x, v)?;
         let nz = self.layout.kinematic();
-        self.mass.fill(0.0);
-        self.force.fill(0.0);
+        // Only the kinematic block accumulates over links; every modal entry is set once
+        // (the modal-modal off-diagonal entries are zero from construction).
+        for a in 0..nz {
+            self.force[a] = 0.0;
+            for b in 0..nz {
+                self.mass[(a, b)] = 0.0;
+            }
+        }
         let model = self.model;
         for (j, link) in model.links().into_iter().enumerate() {
             let frame = link_frame(&self.kinematics, j, model.geometry.o4);
             let motion = self.link_motion(j, &frame, x, v);
             link.forces(&motion, model.gravity, &mut self.link_force[j]);
             let f = &self.link_force[j];
-            let g = &frame.jacobian;
             let rigid = link.rigid_block(frame.axis, motion.modal);
-            let mzz = g.transpose() * rigid * g;
-            let fz = g.transpose() * (Vector3::new(f[0], f[1], f[2]) - rigid * frame.convective);
+            let net = Vector3::new(f[0], f[1], f[2]) - rigid * frame.convective;
+            let columns: [Vector3<f64>; MAX_KINEMATIC] =
+                std::array::from_fn(|a| frame.jacobian.column(a).into_owned());
             for a in 0..nz {
-                self.force[a] += fz[a];
+                let r_ga = rigid * columns[a];
+                self.force[a] += columns[a].dot(&net);
                 for b in 0..nz {
-                    self.mass[(a, b)] += mzz[(a, b)];
+                    self.mass[(b, a)] += columns[b].dot(&r_ga);
                 }
             }
             let start = self.layout.modal_start[j];
             for i in 0..link.modes() {
                 let row = link.modal_coupling(frame.axis, i);
-                let coupling = g.transpose() * row;
                 let qi = start + i;
                 for a in 0..nz {
-                    self.mass[(a, qi)] = coupling[a];
-                    self.mass[(qi, a)] = coupling[a];
+                    let coupling = columns[a].dot(&row);
+                    self.mass[(a, qi)] = coupling;
+                    self.mass[(qi, a)] = coupling;
                 }
                 self.mass[(qi, qi)] = link.modal_mass();
                 self.force[qi] = f[3 + i] - row.dot(&frame.convective);
@@ -236,6 +243,12 @@ impl<'m> EquationsOfMotion<'m> {
     /// Energies and dissipated power at `(x, ẋ)` (solves the kinematics itself).
     pub fn energies(&mut self, x: &[f64], v: &[f64]) -> Result<Energies, KinematicsError> {
         self.solve_kinematics(x, v)?;
+        Ok(self.energies_of_last(x, v))
+    }
+
+    /// Energies at `(x, ẋ)`, the state of the last [`Self::assemble`] or
+    /// [`Self::solve_kinematics`] (whose kinematics it reuses).
+    pub fn energies_of_last(&self, x: &[f64], v: &[f64]) -> Energies {
         let model = self.model;
         let mut e = Energies::default();
         for (j, link) in model.links().into_iter().enumerate() {
@@ -246,7 +259,7 @@ impl<'m> EquationsOfMotion<'m> {
             e.gravitational += link.gravitational_energy(&motion, model.gravity);
             e.dissipation += link.damping_power(motion.modal_rates);
         }
-        Ok(e)
+        e
     }
 
     /// Solve `M[r, r] a = b` for the trailing block `r = from..n` of the last assembled mass
@@ -278,10 +291,14 @@ impl<'m> EquationsOfMotion<'m> {
                 }
             }
         }
-        let ak = schur
-            .cholesky()
-            .map(|ch| ch.solve(&rk))
-            .unwrap_or_else(|| Vector3::from_element(f64::NAN));
+        let ak = if nk == 0 {
+            Vector3::zeros()
+        } else {
+            schur
+                .cholesky()
+                .map(|ch| ch.solve(&rk))
+                .unwrap_or_else(|| Vector3::from_element(f64::NAN))
+        };
         a[..nk].copy_from_slice(&ak.as_slice()[..nk]);
         for i in nz..n {
             let mut bi = b[i - from];

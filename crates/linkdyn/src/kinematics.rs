@@ -106,8 +106,8 @@ pub struct Eccentricity {
 /// Positions, rates, Jacobians and convective accelerations of the chords.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ChordKinematics {
-    /// Chord angles θ2, θ3, θ4 (rad).
-    pub angles: [f64; 3],
+    /// Crank angle θ2 as given (rad).
+    pub crank_angle: f64,
     /// Chord axes e(θ2), e(θ3), e(θ4).
     pub axes: [Vector2<f64>; 3],
     /// Chord rates θ̇2, θ̇3, θ̇4 (rad/s).
@@ -128,6 +128,14 @@ pub struct ChordKinematics {
     pub b_jacobian: [Vector2<f64>; MAX_KINEMATIC],
     /// Convective acceleration of B (m/s²).
     pub b_convective: Vector2<f64>,
+}
+
+impl ChordKinematics {
+    /// Chord angles θ2, θ3, θ4 (rad); θ3 and θ4 in (−π, π].
+    pub fn angles(&self) -> [f64; 3] {
+        let [_, e3, e4] = self.axes;
+        [self.crank_angle, e3.y.atan2(e3.x), e4.y.atan2(e4.x)]
+    }
 }
 
 impl FourBarGeometry {
@@ -200,8 +208,6 @@ impl FourBarGeometry {
         let a = e2 * l2;
         let b = a + joint.offset;
         let c = self.close(crank_angle, b)?;
-        let theta3 = (c.y - b.y).atan2(c.x - b.x);
-        let theta4 = (c.y - self.o4.y).atan2(c.x - self.o4.x);
         let e3 = (c - b) / l3;
         let e4 = (c - self.o4) / l4;
         let (n3, n4) = (normal(e3), normal(e4));
@@ -220,7 +226,7 @@ impl FourBarGeometry {
         };
 
         let mut out = ChordKinematics {
-            angles: [crank_angle, theta3, theta4],
+            crank_angle,
             axes: [e2, e3, e4],
             a,
             b,

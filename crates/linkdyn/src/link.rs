@@ -73,6 +73,7 @@ pub struct Link {
     pub modal_damping: f64,
     modal_stiffness: Vec<f64>,
     natural_frequencies: Vec<f64>,
+    damping_coefficients: Vec<f64>,
     shape_mean: Vec<f64>,
     shape_moment: Vec<f64>,
 }
@@ -115,6 +116,7 @@ impl Link {
             modal_damping,
             modal_stiffness: Vec::with_capacity(modes),
             natural_frequencies: Vec::with_capacity(modes),
+            damping_coefficients: Vec::with_capacity(modes),
             shape_mean: Vec::with_capacity(modes),
             shape_moment: Vec::with_capacity(modes),
         };
@@ -123,8 +125,10 @@ impl Link {
             let wavenumber = ipi / length;
             let stiffness = flexural_rigidity * wavenumber.powi(4) * length / 2.0;
             link.modal_stiffness.push(stiffness);
-            link.natural_frequencies
-                .push((stiffness / modal_mass).sqrt());
+            let omega = (stiffness / modal_mass).sqrt();
+            link.natural_frequencies.push(omega);
+            link.damping_coefficients
+                .push(2.0 * modal_damping * omega * modal_mass);
             let cos_ipi = if i % 2 == 0 { 1.0 } else { -1.0 };
             link.shape_mean.push(mu * length * (1.0 - cos_ipi) / ipi);
             link.shape_moment
@@ -177,7 +181,7 @@ impl Link {
 
     /// Modal damping coefficients `c_i = 2 ζ ω_i μ L / 2` (N s/m).
     pub fn modal_damping_coefficient(&self, mode: usize) -> f64 {
-        2.0 * self.modal_damping * self.natural_frequencies[mode] * self.modal_mass()
+        self.damping_coefficients[mode]
     }
 
     /// Shape integrals `a_i = ∫ μ φ_i ds` (kg).

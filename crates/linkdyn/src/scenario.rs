@@ -195,8 +195,8 @@ impl Default for Scenario {
             simulation: SimulationSpec {
                 cycles: 2.0,
                 duration: None,
-                output_step: 2.0e-4,
-                rtol: 1e-6,
+                output_step: 5.0e-4,
+                rtol: 1e-8,
                 atol: None,
             },
         }

@@ -17,10 +17,11 @@
 //! # Current and voltage
 //!
 //! `i = (τ + n TL + n² B ω)/(n Km)` and `V = R i + L di/dt + n Kg ω`. The current rate is
-//! `di/dt = τ̇/(n Km)`, and `τ̇` is the derivative of τ along the flow: a central difference
-//! of the torque function between the states `X ± h Ẋ` at `t ± h`, with `h = 10⁻³/ω_max`
-//! (`ω_max` the larger of the crank speed and the highest modal frequency), so that the
-//! truncation error is below 10⁻⁶ of the fastest component.
+//! `di/dt = τ̇/(n Km)`, and `τ̇` is the derivative of τ along the flow: the fourth-order
+//! central difference of the torque function over the states `X + s Ẋ` at `t + s`,
+//! `s ∈ {±h, ±2h}`, with `h = 10⁻³/ω_max` (`ω_max` the larger of the crank speed and the
+//! highest modal frequency): truncation `≈ (h ω)⁴/30 < 10⁻¹²` of the fastest component,
+//! round-off `≈ 10⁻¹⁶/(h ω_max) = 10⁻¹³`.
 //!
 //! # Initial state
 //!
@@ -152,9 +153,10 @@ impl<'m> ConstantSpeed<'m> {
         Ok(())
     }
 
-    /// `dτ/dt` along the flow at `(t, y, ẏ)`: a central difference of τ between the
-    /// states `(y ± h ẏ, ẏ ± h ÿ)` at `t ± h` (N m/s). Call right after
-    /// [`Self::evaluate`] at the same point (its `ÿ` is used).
+    /// `dτ/dt` along the flow at `(t, y, ẏ)`: the fourth-order central difference
+    /// `[8 (τ(h) − τ(−h)) − (τ(2h) − τ(−2h))] / (12 h)` of τ between the states
+    /// `(y + s ẏ, ẏ + s ÿ)` at `t + s` (N m/s). Call right after [`Self::evaluate`] at the
+    /// same point (its `ÿ` is used).
     fn torque_rate_from_evaluated(
         &mut self,
         t: f64,
@@ -162,26 +164,27 @@ impl<'m> ConstantSpeed<'m> {
         ydot: &[f64],
         h: f64,
     ) -> Result<f64, KinematicsError> {
+        const STENCIL: [(f64, f64); 4] = [(1.0, 8.0), (-1.0, -8.0), (2.0, -1.0), (-2.0, 1.0)];
         let n = y.len();
         let mut buf = std::mem::take(&mut self.shifted);
         let (centre, shifted) = buf.split_at_mut(n);
         centre.copy_from_slice(&self.accel);
-        let mut torque = [0.0; 2];
-        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+        let mut sum = 0.0;
+        for (offset, weight) in STENCIL {
+            let s = offset * h;
             for i in 0..n {
-                shifted[i] = y[i] + sign * h * ydot[i];
-                shifted[n + i] = ydot[i] + sign * h * centre[i];
+                shifted[i] = y[i] + s * ydot[i];
+                shifted[n + i] = ydot[i] + s * centre[i];
             }
             let (ys, vs) = shifted.split_at(n);
-            let result = self.evaluate(t + sign * h, ys, vs);
-            if let Err(e) = result {
+            if let Err(e) = self.evaluate(t + s, ys, vs) {
                 self.shifted = buf;
                 return Err(e);
             }
-            torque[k] = self.torque;
+            sum += weight * self.torque;
         }
         self.shifted = buf;
-        Ok((torque[0] - torque[1]) / (2.0 * h))
+        Ok(sum / (12.0 * h))
     }
 
     /// `ÿ` of the last evaluation.
@@ -306,7 +309,7 @@ impl<'m> Recorder<'m> {
         sys.evaluate(t, y, ydot).map_err(kin_err)?;
         let kinematics = sys.eom.kinematics;
         let torque = sys.torque;
-        let energies = sys.eom.energies(&sys.x, &sys.v).map_err(kin_err)?;
+        let energies = sys.eom.energies_of_last(&sys.x, &sys.v);
         let deflections = [0, 1, 2].map(|j| sys.eom.mid_span_deflection(j, &sys.x));
         self.modal_values.clear();
         let first_modal = 1 + sys.eom.layout().joint;
@@ -350,12 +353,13 @@ impl<'m> Recorder<'m> {
         let energy = sample.energies.mechanical();
         let e0 = *self.initial_energy.get_or_insert(energy);
         let kin = &sample.kinematics;
+        let angles = kin.angles();
         let s = &mut self.series;
         s.t.push(sample.t);
-        s.theta2.push(kin.angles[0]);
+        s.theta2.push(angles[0]);
         s.omega2.push(kin.rates[0]);
-        s.theta3.push(kin.angles[1]);
-        s.theta4.push(kin.angles[2]);
+        s.theta3.push(angles[1]);
+        s.theta4.push(angles[2]);
         s.omega3.push(kin.rates[1]);
         s.omega4.push(kin.rates[2]);
         s.torque.push(sample.torque);

@@ -89,10 +89,11 @@ fn mass_matrix_matches_quadrature_of_material_points() {
             .unwrap();
         let link = model.links()[j];
         let origin = [nalgebra::Vector2::zeros(), kin.b, model.geometry.o4][j];
-        let (e, nrm) = frame(kin.angles[j]);
+        let angle = kin.angles()[j];
+        let (e, nrm) = frame(angle);
         let s = u * link.length;
         let w = link.deflection(s, &xs[layout.modal(j)]);
-        (origin + e * s + nrm * w, kin.angles[j])
+        (origin + e * s + nrm * w, angle)
     };
     let (nodes, weights) = gauss_legendre(24);
     let h = 1e-6;

@@ -59,9 +59,11 @@
 //! h <- 0.8 q^(-1/(4 + NIT - 1 - k)) h, q = predicted/kappa), after NIT iterations, when
 //! the right-hand side returns an error, or when a value becomes non-finite (h <- h/2).
 //!
-//! **Tolerances.** As RADAU5, the user's rtol, atol are mapped to rtol' = 0.1 rtol^(2/3),
-//! atol'_i = rtol' * atol * s_i / rtol (s_i the component's natural scale), and the
-//! weights are scal_i = atol'_i + rtol' |x_i|. Norms are RMS norms of v_i / scal_i.
+//! **Tolerances.** As RADAU5, the user's rtol is mapped to rtol' = 0.1 rtol^(2/3) (the
+//! estimate is of order 4 while the method has order 5), and atol in the same way,
+//! atol'_i = 0.1 atol^(2/3) s_i (s_i the component's natural scale; RADAU5 uses
+//! rtol' atol / rtol, which equals this when atol = rtol but loosens a fixed atol as
+//! rtol tightens). The weights are scal_i = atol'_i + rtol' |x_i|. Norms are RMS norms of v_i / scal_i.
 //!
 //! **Error estimate** (ESTRAD, identity mass matrix): with
 //! d_1 = -(13 + 7 s6)/3, d_2 = (-13 + 7 s6)/3, d_3 = -1/3,

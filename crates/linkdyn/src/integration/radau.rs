@@ -295,13 +295,16 @@ impl<S: OdeSystem> Radau5<S> {
         validate_options(&options, n)?;
         check_state(t0, &x0, n, "x0")?;
 
-        // RADAU5's tolerance transformation.
+        // RADAU5's tolerance transformation, applied to rtol and atol alike (RADAU5 scales
+        // atol by rtol'/rtol, which loosens a fixed atol as rtol tightens; both forms agree
+        // when atol = rtol).
         let rtol = 0.1 * options.rtol.powf(2.0 / 3.0);
+        let atol_internal = 0.1 * options.atol.powf(2.0 / 3.0);
         let scale = options
             .scale
             .clone()
             .unwrap_or_else(|| DVector::from_element(n, 1.0));
-        let atol = scale.map(|s| rtol * (options.atol * s / options.rtol));
+        let atol = scale.map(|s| atol_internal * s);
         let fnewt = (10.0 * UROUND / rtol).max(0.03f64.min(rtol.sqrt()));
 
         let mut f0 = DVector::zeros(n);

@@ -1,0 +1,211 @@
+//! One test per validation rule: the error names the key, the value and the rule.
+use linkdyn::model::Model;
+use linkdyn::scenario::Scenario;
+
+fn error(f: impl FnOnce(&mut Scenario)) -> String {
+    let mut s = Scenario::default();
+    f(&mut s);
+    match Model::new(&s) {
+        Ok(_) => panic!("the scenario should be rejected"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_message(msg: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(msg.contains(p), "`{msg}` lacks `{p}`");
+    }
+}
+
+#[test]
+fn lengths_must_be_positive() {
+    let msg = error(|s| s.links.coupler.length = -0.3);
+    assert_eq!(msg, "links.coupler.length = -0.3: must be > 0");
+    let msg = error(|s| s.mechanism.ground_length = 0.0);
+    assert_eq!(msg, "mechanism.ground_length = 0: must be > 0");
+}
+
+#[test]
+fn masses_and_inertias_must_be_positive() {
+    assert_eq!(
+        error(|s| s.links.rocker.mass = 0.0),
+        "links.rocker.mass = 0: must be > 0"
+    );
+    assert_eq!(
+        error(|s| s.links.crank.inertia = -1.0),
+        "links.crank.inertia = -1: must be > 0"
+    );
+}
+
+#[test]
+fn flexural_rigidity_must_be_positive() {
+    assert_eq!(
+        error(|s| s.links.crank.flexural_rigidity = 0.0),
+        "links.crank.flexural_rigidity = 0: must be > 0"
+    );
+}
+
+#[test]
+fn non_finite_numbers_are_rejected() {
+    assert_eq!(
+        error(|s| s.gravity = f64::NAN),
+        "gravity = NaN: must be a finite number"
+    );
+    assert_eq!(
+        error(|s| s.drive.speed = f64::INFINITY),
+        "drive.speed = inf: must be a finite number"
+    );
+    assert_eq!(
+        error(|s| s.mechanism.ground_angle = f64::NEG_INFINITY),
+        "mechanism.ground_angle = -inf: must be a finite number"
+    );
+}
+
+#[test]
+fn modal_damping_must_not_be_negative() {
+    assert_eq!(
+        error(|s| s.links.coupler.modal_damping = -0.1),
+        "links.coupler.modal_damping = -0.1: must be ≥ 0"
+    );
+}
+
+#[test]
+fn modes_are_limited() {
+    assert_eq!(
+        error(|s| s.links.rocker.modes = 51),
+        "links.rocker.modes = 51: must be ≤ 50"
+    );
+}
+
+/// With many modes a uniform beam's even modes carry almost all of its rotary inertia
+/// about the centre (m L²/12 = 0.04018 kg m² for the coupler); a smaller centroidal
+/// inertia would make the mass matrix indefinite.
+#[test]
+fn inertia_must_exceed_the_part_the_modes_carry() {
+    let msg = error(|s| {
+        s.links.coupler.modes = 40;
+        s.links.coupler.inertia = 0.035;
+    });
+    assert_message(
+        &msg,
+        &["links.coupler.inertia = 0.035: must be > ", "40 modes"],
+    );
+    // The paper's 0.04 kg m² is fine with the default 3 modes.
+    assert!(Model::new(&Scenario::default()).is_ok());
+}
+
+#[test]
+fn motor_parameters_are_checked() {
+    assert_eq!(
+        error(|s| s.motor.resistance = 0.0),
+        "motor.resistance = 0: must be > 0"
+    );
+    assert_eq!(
+        error(|s| s.motor.inductance = -1e-3),
+        "motor.inductance = -0.001: must be ≥ 0"
+    );
+    assert_eq!(
+        error(|s| s.motor.torque_constant = 0.0),
+        "motor.torque_constant = 0: must be > 0"
+    );
+    assert_eq!(
+        error(|s| s.motor.emf_constant = -0.1),
+        "motor.emf_constant = -0.1: must be ≥ 0"
+    );
+    assert_eq!(
+        error(|s| s.motor.inertia = -0.1),
+        "motor.inertia = -0.1: must be ≥ 0"
+    );
+    assert_eq!(
+        error(|s| s.motor.damping = -0.1),
+        "motor.damping = -0.1: must be ≥ 0"
+    );
+    assert_eq!(
+        error(|s| s.motor.gear_ratio = 0.0),
+        "motor.gear_ratio = 0: must be > 0"
+    );
+    assert_eq!(
+        error(|s| s.motor.load_torque = f64::NAN),
+        "motor.load_torque = NaN: must be a finite number"
+    );
+}
+
+#[test]
+fn simulation_span_and_sampling_are_checked() {
+    assert_eq!(
+        error(|s| s.simulation.cycles = 0.0),
+        "simulation.cycles = 0: must be > 0"
+    );
+    assert_eq!(
+        error(|s| s.simulation.duration = Some(-1.0)),
+        "simulation.duration = -1: must be > 0"
+    );
+    assert_eq!(
+        error(|s| s.simulation.output_step = 0.0),
+        "simulation.output_step = 0: must be > 0"
+    );
+    assert_message(
+        &error(|s| s.simulation.output_step = 5.0),
+        &["simulation.output_step = 5: must be ≤ the simulated span 2 s"],
+    );
+    assert_message(
+        &error(|s| s.drive.speed = 0.0),
+        &["simulation.cycles = 2: cannot set the span when drive.speed = 0"],
+    );
+}
+
+#[test]
+fn tolerances_are_checked() {
+    assert_eq!(
+        error(|s| s.simulation.rtol = 0.0),
+        "simulation.rtol = 0: must be ≥ 1e-13 and < 1"
+    );
+    assert_eq!(
+        error(|s| s.simulation.rtol = 1.0),
+        "simulation.rtol = 1: must be ≥ 1e-13 and < 1"
+    );
+    assert_eq!(
+        error(|s| s.simulation.atol = Some(0.0)),
+        "simulation.atol = 0: must be > 0"
+    );
+}
+
+/// A coupler too short to reach the rocker over part of the revolution: the error names the
+/// first crank angle where the loop cannot close and the admissible distance range.
+#[test]
+fn a_mechanism_that_cannot_assemble_names_the_crank_angle() {
+    let msg = error(|s| s.links.coupler.length = 0.1);
+    assert_message(
+        &msg,
+        &[
+            "mechanism: the loop cannot close at crank angle θ2 = ",
+            "rad (",
+            "°)",
+            "|O4 − B| = ",
+            "[|L3 − L4|, L3 + L4] = [0.086000, 0.286000] m",
+        ],
+    );
+}
+
+/// Link lengths for which the loop passes through a toggle (coupler and rocker aligned,
+/// |O4 − A| = L3 + L4 at θ2 = π): an error naming that crank angle.
+#[test]
+fn a_toggle_is_an_error_naming_the_crank_angle() {
+    let msg = error(|s| {
+        // |O4 − A| at θ2 = π is L1 + L2 = 0.357 m = L3 + L4.
+        s.links.coupler.length = 0.2;
+        s.links.rocker.length = 0.157;
+    });
+    assert_message(&msg, &["toggle at crank angle θ2 = 3.14", "(180.000°)"]);
+}
+
+/// A run shorter than a revolution only needs to assemble over the angles it visits.
+#[test]
+fn only_the_visited_crank_angles_must_assemble() {
+    let mut s = Scenario::rigid();
+    s.links.coupler.length = 0.1;
+    s.simulation.duration = Some(0.05);
+    s.simulation.output_step = 0.01;
+    s.drive.initial_angle = -0.5;
+    assert!(Model::new(&s).is_ok());
+}
