@@ -41,7 +41,11 @@ enum Command {
         quiet: bool,
     },
     /// Print the built-in baseline scenario as commented TOML.
-    Scenario,
+    Scenario {
+        /// Print the scenario reference as a Markdown table instead.
+        #[arg(long)]
+        markdown: bool,
+    },
 }
 
 /// A progress bar on stderr that appears once a run has taken more than a second (and
@@ -127,6 +131,18 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
     } else {
         println!("  rigid links, ideal joint: evaluated algebraically (no integration)");
     }
+    let nyquist = 0.5 * (s.samples.max(2) - 1) as f64 / s.duration;
+    for m in &s.numerical_damping {
+        if m.frequency_hz < nyquist && m.amplitude_retained < 0.9 {
+            println!(
+                "  note: {} mode {} ({:.1} Hz) is within the output band but the integrator keeps only {:.0} % of its free vibration; tighten simulation.rtol or set simulation.max_step to resolve it",
+                m.link,
+                m.mode,
+                m.frequency_hz,
+                100.0 * m.amplitude_retained
+            );
+        }
+    }
     println!("  wrote {}/timeseries.csv and summary.json", out.display());
 }
 
@@ -158,8 +174,12 @@ fn main() -> ExitCode {
             out,
             quiet,
         } => run(scenario, sets, out, quiet),
-        Command::Scenario => {
-            print!("{}", linkdyn_io::commented_baseline());
+        Command::Scenario { markdown } => {
+            if markdown {
+                print!("{}", linkdyn_io::reference_markdown());
+            } else {
+                print!("{}", linkdyn_io::commented_baseline());
+            }
             Ok(())
         }
     };

@@ -85,6 +85,8 @@ pub struct SimulationSettings {
     pub rtol: f64,
     /// Absolute tolerance in units of each state's natural scale.
     pub atol: f64,
+    /// Largest integration step the user asks for (s).
+    pub max_step: Option<f64>,
 }
 
 /// The drive of the crank.
@@ -227,6 +229,10 @@ impl Model {
             (1e-13..1.0).contains(&sim.rtol),
             "must be ≥ 1e-13 and < 1",
         )?;
+        let max_step = sim
+            .max_step
+            .map(|h| positive("simulation.max_step", h))
+            .transpose()?;
         let atol = match sim.atol {
             Some(a) => positive("simulation.atol", a)?,
             None => rtol,
@@ -253,6 +259,7 @@ impl Model {
                 output_step,
                 rtol,
                 atol,
+                max_step,
             },
         };
         model.check_assembly()?;

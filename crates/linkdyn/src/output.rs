@@ -215,6 +215,20 @@ pub struct LinkFrequency {
     pub first_mode_hz: f64,
 }
 
+/// How much of a free vibration of one mode survives the integrator's numerical damping
+/// over the run: `Π_steps |R(i h ω)|` with `R` the Radau IIA stability function.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ModeRetention {
+    /// Link name.
+    pub link: String,
+    /// Mode number (1-based).
+    pub mode: usize,
+    /// Natural frequency `ω_i / 2π` (Hz).
+    pub frequency_hz: f64,
+    /// Fraction of a free vibration's amplitude the integration keeps (1 = none lost).
+    pub amplitude_retained: f64,
+}
+
 /// Summary of a run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Summary {
@@ -234,6 +248,8 @@ pub struct Summary {
     pub link_first_modes: Vec<LinkFrequency>,
     pub energy: EnergySummary,
     pub solver: SolverSummary,
+    /// Numerical damping of each mode's free vibration (empty when nothing is integrated).
+    pub numerical_damping: Vec<ModeRetention>,
     /// Wall time of the run (s).
     pub wall_time_s: f64,
 }

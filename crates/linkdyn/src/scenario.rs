@@ -146,6 +146,9 @@ pub struct SimulationSpec {
     pub output_step: f64,
     /// Relative tolerance of the integrator.
     pub rtol: f64,
+    /// Largest integration step (s); by default only the dense-output bound applies.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_step: Option<f64>,
     /// Absolute tolerance of the integrator, in units of each state's natural scale;
     /// equal to `rtol` when not given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -198,6 +201,7 @@ impl Default for Scenario {
                 output_step: 5.0e-4,
                 rtol: 1e-8,
                 atol: None,
+                max_step: None,
             },
         }
     }
@@ -349,6 +353,15 @@ pub fn fields() -> Vec<FieldDoc> {
             )
         },
         f("simulation.output_step", "s", "Δt", "output sampling interval (> 0)"),
+        FieldDoc {
+            optional: true,
+            ..f(
+                "simulation.max_step",
+                "s",
+                "h_max",
+                "largest integration step (> 0): resolves free vibrations that the L-stable integrator would damp (see the summary's numerical_damping)",
+            )
+        },
         f("simulation.rtol", "-", "rtol", "relative tolerance of the integrator (1e-13 ≤ rtol < 1)"),
         FieldDoc {
             optional: true,

@@ -41,11 +41,13 @@
 
 use crate::analysis::dominant_frequency;
 use crate::dynamics::{Energies, EquationsOfMotion};
-use crate::integration::{radau_b, OdeSystem, Radau5, RadauOptions, SolverError, RADAU_C};
+use crate::integration::{
+    oscillation_amplification, radau_b, OdeSystem, Radau5, RadauOptions, SolverError, RADAU_C,
+};
 use crate::kinematics::{ChordKinematics, KinematicsError};
 use crate::model::Model;
 use crate::output::{
-    EnergySummary, LinkFrequency, SignalStats, SolverSummary, Summary, TimeSeries,
+    EnergySummary, LinkFrequency, ModeRetention, SignalStats, SolverSummary, Summary, TimeSeries,
 };
 use crate::scenario::{InitialDeflection, LINK_NAMES};
 use nalgebra::{DMatrix, DVector};
@@ -506,8 +508,11 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
     let times = output_times(settings.duration, settings.output_step);
     let ny = sys.free_coordinates();
 
-    let solver_summary = if ny == 0 {
-        integrate_algebraic(&mut sys, &mut recorder, &times, progress)?
+    let (solver_summary, numerical_damping) = if ny == 0 {
+        (
+            integrate_algebraic(&mut sys, &mut recorder, &times, progress)?,
+            Vec::new(),
+        )
     } else {
         integrate_dynamic(sys, &mut recorder, &times, progress)?
     };
@@ -517,6 +522,7 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
         &recorder.series,
         recorder.throughput,
         solver_summary,
+        numerical_damping,
         clock.elapsed().as_secs_f64(),
     );
     Ok(Run {
@@ -588,7 +594,7 @@ fn integrate_dynamic(
     recorder: &mut Recorder,
     times: &[f64],
     progress: &mut dyn FnMut(f64),
-) -> Result<SolverSummary, SimulationError> {
+) -> Result<(SolverSummary, Vec<ModeRetention>), SimulationError> {
     let ny = sys.free_coordinates();
     let (y0, ydot0) = initial_state(&mut sys)?;
     let settings = &sys.eom.model().simulation;
@@ -596,7 +602,8 @@ fn integrate_dynamic(
         rtol: settings.rtol,
         atol: settings.atol,
         scale: Some(sys.state_scale()),
-        max_step: dense_output_step_bound(settings.rtol, sys.eom.model().drive.speed),
+        max_step: dense_output_step_bound(settings.rtol, sys.eom.model().drive.speed)
+            .min(settings.max_step.unwrap_or(f64::INFINITY)),
         ..RadauOptions::default()
     };
     let mut x0 = DVector::zeros(2 * ny);
@@ -610,10 +617,12 @@ fn integrate_dynamic(
     let b = radau_b();
     let mut next = 1;
     let mut dense = DVector::zeros(2 * ny);
+    let mut damping = NumericalDamping::new(solver.system().eom.model());
     while next < times.len() {
         let t_new = solver.step(end)?;
         let t_old = solver.t_previous();
         let h = t_new - t_old;
+        damping.step(h);
         // Stage powers of this step.
         let stages: Vec<(f64, DVector<f64>)> = solver
             .stages()
@@ -647,7 +656,51 @@ fn integrate_dynamic(
         }
         progress(t_new / end);
     }
-    Ok(solver.stats().into())
+    Ok((solver.stats().into(), damping.finish()))
+}
+
+/// Accumulates `ln |R(i h ω)|` per mode over the accepted steps.
+struct NumericalDamping {
+    modes: Vec<ModeRetention>,
+    omega: Vec<f64>,
+    log_retained: Vec<f64>,
+}
+
+impl NumericalDamping {
+    fn new(model: &Model) -> Self {
+        let mut modes = Vec::new();
+        let mut omega = Vec::new();
+        for (link, name) in model.links().into_iter().zip(LINK_NAMES) {
+            for (i, w) in link.natural_frequencies().iter().enumerate() {
+                modes.push(ModeRetention {
+                    link: name.to_string(),
+                    mode: i + 1,
+                    frequency_hz: w / (2.0 * PI),
+                    amplitude_retained: 1.0,
+                });
+                omega.push(*w);
+            }
+        }
+        let log_retained = vec![0.0; omega.len()];
+        NumericalDamping {
+            modes,
+            omega,
+            log_retained,
+        }
+    }
+
+    fn step(&mut self, h: f64) {
+        for (l, w) in self.log_retained.iter_mut().zip(&self.omega) {
+            *l += oscillation_amplification(h * w).ln();
+        }
+    }
+
+    fn finish(mut self) -> Vec<ModeRetention> {
+        for (m, l) in self.modes.iter_mut().zip(&self.log_retained) {
+            m.amplitude_retained = l.exp();
+        }
+        self.modes
+    }
 }
 
 fn summarize(
@@ -655,6 +708,7 @@ fn summarize(
     s: &TimeSeries,
     throughput: f64,
     solver: SolverSummary,
+    numerical_damping: Vec<ModeRetention>,
     wall: f64,
 ) -> Summary {
     let ripple: Vec<f64> = s
@@ -704,6 +758,7 @@ fn summarize(
             relative_residual: max_abs_residual / throughput,
         },
         solver,
+        numerical_damping,
         wall_time_s: wall,
     }
 }

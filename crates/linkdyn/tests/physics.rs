@@ -314,3 +314,43 @@ fn flexible_current_converges_in_the_tolerance() {
     // Measured 4.0e-3, 2.5e-3, 6.6e-4, 1.9e-4, 3.5e-5 A.
     assert!(errors[4] < 0.05 * errors[1], "errors {errors:?}");
 }
+
+/// The reported numerical damping predicts what the integration does to a free vibration:
+/// the coupler released straight under gravity, crank at rest, at a loose tolerance
+/// (rtol 1e-3, so that the L-stable method visibly damps it over 200 periods) — the
+/// measured loss of oscillation amplitude equals the reported one within 5 %
+/// (measured 0.0502 against 0.0507).
+#[test]
+fn reported_numerical_damping_matches_the_decay_of_a_free_vibration() {
+    let mut s = Scenario::default();
+    s.set_all_links(|l| l.modes = 0);
+    s.links.coupler.modes = 1;
+    let link = &s.links.coupler;
+    let omega1 =
+        (PI / link.length).powi(2) * (link.flexural_rigidity * link.length / link.mass).sqrt();
+    let period = 2.0 * PI / omega1;
+    s.drive.speed = 0.0;
+    s.initial.deflection = InitialDeflection::Undeformed;
+    s.simulation.duration = Some(200.0 * period);
+    s.simulation.output_step = period / 40.0;
+    s.simulation.rtol = 1e-3;
+    let r = run(&s);
+    let retained = r.summary.numerical_damping[0].amplitude_retained;
+    assert!(
+        (0.5..0.99).contains(&retained),
+        "retention {retained}: not a damping test"
+    );
+    let q = r.series.column("q_coupler_1").unwrap();
+    // Static deflection: the mean over the run's first period (the oscillation is centred on it).
+    let per = 40;
+    let centre = q[..per].iter().sum::<f64>() / per as f64;
+    let amplitude = |w: &[f64]| w.iter().map(|v| (v - centre).abs()).fold(0.0, f64::max);
+    let first = amplitude(&q[..per]);
+    let last = amplitude(&q[q.len() - per..]);
+    let measured = last / first;
+    let (lost, predicted) = (1.0 - measured, 1.0 - retained);
+    assert!(
+        (lost - predicted).abs() < 0.05 * predicted,
+        "measured decay {measured}, reported {retained}"
+    );
+}

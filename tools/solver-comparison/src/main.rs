@@ -11,7 +11,7 @@
 //! per-component absolute tolerance `atol_i = atol * scale_i` (`scale` =
 //! `ConstantSpeed::state_scale`, atol = rtol) and the same output times. The error is
 //! `max |i(t_k) − i_ref(t_k)|` over the output times, `i_ref` from linkdyn's `simulate` at
-//! rtol = 1e-11.
+//! rtol = 1e-12 (cross-checked against linkdyn at 1e-11 and diffsol at 1e-10, 1e-11).
 
 use diffsol::{
     NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, VectorCommon,
@@ -29,7 +29,10 @@ use std::time::Instant;
 
 const EIS: [f64; 3] = [2.37e3, 47.4e3, 47.4e6];
 const RTOLS: [f64; 6] = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9];
-const REF_RTOL: f64 = 1e-11;
+/// Reference tolerance. 1e-11 (the first choice) is not converged enough for the
+/// tightest rows: it differs from 1e-12 by up to ~1e-5 A, where diffsol BDF at 1e-11 and
+/// linkdyn at 1e-12 agree to a few 1e-6 A (see the cross-validation lines).
+const REF_RTOL: f64 = 1e-12;
 /// Wall-clock cap of one run (s): a run past it is reported as failed.
 const CAP_S: f64 = 20.0;
 /// Unit roundoff.
@@ -57,10 +60,18 @@ enum Method {
     /// linkdyn's `simulate` (all outputs sampled, energies, quadratures).
     LinkdynSimulate,
     /// Radau5 + interpolate + current: the like-for-like loop.
-    LinkdynRadau { max_step: bool },
-    DiffsolBdf { max_step: bool },
-    DiffsolTrBdf2 { max_step: bool },
-    DiffsolEsdirk34 { max_step: bool },
+    LinkdynRadau {
+        max_step: bool,
+    },
+    DiffsolBdf {
+        max_step: bool,
+    },
+    DiffsolTrBdf2 {
+        max_step: bool,
+    },
+    DiffsolEsdirk34 {
+        max_step: bool,
+    },
 }
 
 impl Method {
@@ -81,13 +92,15 @@ const METHODS: [Method; 8] = [
     Method::LinkdynRadau { max_step: true },
     Method::LinkdynRadau { max_step: false },
     Method::DiffsolBdf { max_step: false },
-    Method::DiffsolBdf { max_step: true },
     Method::DiffsolTrBdf2 { max_step: false },
     Method::DiffsolTrBdf2 { max_step: true },
     Method::DiffsolEsdirk34 { max_step: false },
+    Method::DiffsolEsdirk34 { max_step: true },
 ];
 
-const EXTRA_METHODS: [Method; 1] = [Method::DiffsolEsdirk34 { max_step: true }];
+/// BDF's steps stay far below h_max (its stability, not accuracy, limits them); with
+/// `--extra` it is run with the bound too, to show that.
+const EXTRA_METHODS: [Method; 1] = [Method::DiffsolBdf { max_step: true }];
 
 /// The scenario of a family at a flexural rigidity and tolerance.
 fn scenario(family: Family, ei: f64, rtol: f64) -> Scenario {
@@ -96,6 +109,10 @@ fn scenario(family: Family, ei: f64, rtol: f64) -> Scenario {
         s.initial.deflection = InitialDeflection::Undeformed;
         s.set_all_links(|l| l.modal_damping = 0.002);
     }
+    // Two crank cycles (ω = 2π rad/s), outputs every 0.2 ms: set explicitly, not taken
+    // from the library defaults.
+    s.simulation.duration = Some(2.0);
+    s.simulation.output_step = 2e-4;
     s.simulation.rtol = rtol;
     s.simulation.atol = Some(rtol);
     s
@@ -120,6 +137,8 @@ struct Measurement {
     rhs: usize,
     jacobians: usize,
     wall_s: f64,
+    /// Steps taken at each order (diffsol: BDF's variable order; SDIRK fixed).
+    orders: Option<[usize; 6]>,
 }
 
 /// Current at a state (A).
@@ -250,6 +269,7 @@ fn measure_simulate(p: &Problem, rtol: f64) -> Result<Measurement, String> {
         rhs: s.rhs_evaluations,
         jacobians: s.jacobian_evaluations,
         wall_s: wall,
+        orders: None,
     })
 }
 
@@ -298,6 +318,7 @@ fn measure_radau(p: &Problem, rtol: f64, max_step: bool) -> Result<Measurement, 
         rhs: s.rhs_evaluations,
         jacobians: s.jacobian_evaluations,
         wall_s,
+        orders: None,
     })
 }
 
@@ -323,18 +344,18 @@ macro_rules! drive {
         current.push(current_at(&mut $sys.borrow_mut(), &p.model, 0.0, &p.x0)?);
         solver.set_stop_time(end).map_err(|e| e.to_string())?;
         let mut y = solver.state().y.clone();
+        let mut orders = [0usize; 6];
         let mut next = 1;
         loop {
             {
                 let st = solver.state();
                 let (t, h) = (st.t, st.h);
                 if h > h_max && t + h_max < end * (1.0 - 1e-12) {
-                    solver
-                        .set_stop_time(t + h_max)
-                        .map_err(|e| e.to_string())?;
+                    solver.set_stop_time(t + h_max).map_err(|e| e.to_string())?;
                 }
             }
             let reason = solver.step().map_err(|e| e.to_string())?;
+            orders[solver.order().min(5)] += 1;
             let t_new = solver.state().t;
             while next < times.len() && times[next] <= t_new {
                 solver
@@ -356,11 +377,16 @@ macro_rules! drive {
             }
         }
         let st = solver.get_statistics().clone();
-        (current, st)
+        (current, st, orders)
     }};
 }
 
-fn measure_diffsol(p: &Problem, rtol: f64, kind: DsKind, max_step: bool) -> Result<Measurement, String> {
+fn measure_diffsol(
+    p: &Problem,
+    rtol: f64,
+    kind: DsKind,
+    max_step: bool,
+) -> Result<Measurement, String> {
     let model = &p.model;
     let nx = p.x0.len();
     let ny = nx / 2;
@@ -423,7 +449,10 @@ fn measure_diffsol(p: &Problem, rtol: f64, kind: DsKind, max_step: bool) -> Resu
             |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| eval(x, t, y),
             jvp,
         )
-        .init(move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&x0), nx)
+        .init(
+            move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&x0),
+            nx,
+        )
         .build()
         .map_err(|e| e.to_string())?;
     problem.ode_options.max_number_timesteps = 100_000_000;
@@ -434,7 +463,7 @@ fn measure_diffsol(p: &Problem, rtol: f64, kind: DsKind, max_step: bool) -> Resu
     };
     let start = Instant::now();
     let outcome = panic::catch_unwind(AssertUnwindSafe(
-        || -> Result<(Vec<f64>, diffsol::ode_solver::OdeSolverStatistics), String> {
+        || -> Result<(Vec<f64>, diffsol::ode_solver::OdeSolverStatistics, [usize; 6]), String> {
             Ok(match kind {
                 DsKind::Bdf => drive!(problem.bdf::<NalgebraLU<f64>>(), p, probe, h_max, start),
                 DsKind::TrBdf2 => {
@@ -447,7 +476,7 @@ fn measure_diffsol(p: &Problem, rtol: f64, kind: DsKind, max_step: bool) -> Resu
         },
     ));
     let wall_s = start.elapsed().as_secs_f64();
-    let (current, st) = match outcome {
+    let (current, st, orders) = match outcome {
         Ok(r) => r?,
         Err(_) => return Err("panicked".into()),
     };
@@ -461,6 +490,7 @@ fn measure_diffsol(p: &Problem, rtol: f64, kind: DsKind, max_step: bool) -> Resu
         rhs: rhs_count.get(),
         jacobians: jvp_count.get() / nx,
         wall_s,
+        orders: Some(orders),
     })
 }
 
@@ -476,18 +506,34 @@ fn measure_once(p: &Problem, method: Method, rtol: f64) -> Result<Measurement, S
     }
 }
 
-/// Median wall time of `repeats` runs (the first run's counters and current).
-fn measure(p: &Problem, method: Method, rtol: f64, repeats: usize) -> Result<Measurement, String> {
+/// Median wall time of `repeats` runs (the first run's counters and current); runs of
+/// more than 1 s are repeated 3 times, of more than 5 s once.
+fn measure(
+    p: &Problem,
+    method: Method,
+    rtol: f64,
+    repeats: usize,
+) -> Result<(Measurement, usize), String> {
     let first = measure_once(p, method, rtol)?;
+    let repeats = if first.wall_s > 5.0 {
+        1
+    } else if first.wall_s > 1.0 {
+        repeats.min(3)
+    } else {
+        repeats
+    };
     let mut walls = vec![first.wall_s];
     for _ in 1..repeats {
         walls.push(measure_once(p, method, rtol)?.wall_s);
     }
     walls.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    Ok(Measurement {
-        wall_s: walls[walls.len() / 2],
-        ..first
-    })
+    Ok((
+        Measurement {
+            wall_s: walls[walls.len() / 2],
+            ..first
+        },
+        repeats,
+    ))
 }
 
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
@@ -555,7 +601,10 @@ fn main() {
     for &family in &args.families {
         for &ei in &args.eis {
             let reference_model = Model::new(&scenario(family, ei, REF_RTOL)).unwrap();
-            eprintln!("[{}] EI = {ei:e}: reference at rtol {REF_RTOL:e}", family.label());
+            eprintln!(
+                "[{}] EI = {ei:e}: reference at rtol {REF_RTOL:e}",
+                family.label()
+            );
             let (reference, ref_wall) = run_simulate(&reference_model, f64::INFINITY).unwrap();
             let i_ref = reference.series.current.clone();
             let x0 = initial_state(&reference_model).unwrap();
@@ -596,7 +645,7 @@ fn main() {
             let mut checks = Vec::new();
             for (method, rtol) in [
                 (Method::LinkdynRadau { max_step: true }, REF_RTOL),
-                (Method::LinkdynRadau { max_step: true }, 1e-12),
+                (Method::LinkdynRadau { max_step: true }, 1e-11),
                 (Method::DiffsolBdf { max_step: false }, 1e-10),
                 (Method::DiffsolBdf { max_step: false }, 1e-11),
                 (Method::DiffsolEsdirk34 { max_step: false }, 1e-10),
@@ -614,25 +663,48 @@ fn main() {
                 };
                 checks.push(format!("- {} at rtol {rtol:e}: {text}", method.label()));
             }
-            let _ = writeln!(md, "Cross-validation, max |i − i_ref|:\n\n{}\n", checks.join("\n"));
+            let _ = writeln!(
+                md,
+                "Cross-validation, max |i − i_ref|:\n\n{}\n",
+                checks.join("\n")
+            );
             let _ = writeln!(
                 md,
                 "| solver | rtol | max \\|i − i_ref\\| (A) | wall (ms) | steps (rej.) | rhs evals | Jacobians |\n|---|---|---|---|---|---|---|"
             );
+            let mut order_notes = Vec::new();
             for &method in &methods {
                 for &rtol in &args.rtols {
                     eprintln!("  {} rtol {rtol:e}", method.label());
                     let row = match measure(&problem, method, rtol, args.repeats) {
-                        Ok(m) => format!(
-                            "| {} | {rtol:.0e} | {:.2e} | {:.1} | {} ({}) | {} | {} |",
-                            method.label(),
-                            max_abs_diff(&m.current, &i_ref),
-                            1e3 * m.wall_s,
-                            m.accepted,
-                            m.rejected,
-                            m.rhs,
-                            m.jacobians
-                        ),
+                        Ok((m, runs)) => {
+                            if let (Method::DiffsolBdf { max_step: false }, Some(o)) =
+                                (method, m.orders)
+                            {
+                                let total: usize = o.iter().sum();
+                                let shares: Vec<String> = (1..6)
+                                    .map(|k| {
+                                        format!("{k}: {:.0} %", 100.0 * o[k] as f64 / total as f64)
+                                    })
+                                    .collect();
+                                order_notes.push(format!("rtol {rtol:.0e}: {}", shares.join(", ")));
+                            }
+                            format!(
+                                "| {} | {rtol:.0e} | {:.2e} | {:.1}{} | {} ({}) | {} | {} |",
+                                method.label(),
+                                max_abs_diff(&m.current, &i_ref),
+                                1e3 * m.wall_s,
+                                if runs < args.repeats {
+                                    format!(" ({runs}×)")
+                                } else {
+                                    String::new()
+                                },
+                                m.accepted,
+                                m.rejected,
+                                m.rhs,
+                                m.jacobians
+                            )
+                        }
                         Err(e) => format!(
                             "| {} | {rtol:.0e} | **failed**: {e} | | | | |",
                             method.label()
@@ -641,6 +713,13 @@ fn main() {
                     eprintln!("    {row}");
                     let _ = writeln!(md, "{row}");
                 }
+            }
+            if !order_notes.is_empty() {
+                let _ = writeln!(
+                    md,
+                    "\nBDF steps by order (share of accepted steps): {}.",
+                    order_notes.join("; ")
+                );
             }
             print!("{md}");
             md.clear();

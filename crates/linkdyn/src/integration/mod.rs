@@ -104,6 +104,17 @@ mod radau;
 
 pub use radau::{radau_b, Radau5, RADAU_B, RADAU_C};
 
+/// Amplitude factor `|R(i y)|` of one Radau IIA step on an undamped oscillation
+/// `x'' = −ω² x` with `y = h ω`, where `R(z) = (1 + 2z/5 + z²/20) / (1 − 3z/5 + 3z²/20 − z³/60)`
+/// is the method's stability function. `|R(iy)| < 1` for `y > 0` (numerical damping,
+/// `≈ 1 − y⁶/7200` for small `y`) and `→ 0` as `y → ∞` (L-stability).
+pub fn oscillation_amplification(y: f64) -> f64 {
+    let y2 = y * y;
+    let num = (1.0 - y2 / 20.0).powi(2) + (0.4 * y).powi(2);
+    let den = (1.0 - 0.15 * y2).powi(2) + (y * y2 / 60.0 - 0.6 * y).powi(2);
+    (num / den).sqrt()
+}
+
 use nalgebra::{DMatrix, DVector};
 
 /// A first-order system dx/dt = f(t, x).
@@ -229,6 +240,33 @@ impl std::error::Error for SolverError {}
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn oscillation_amplification_is_the_stability_function_on_the_imaginary_axis() {
+        use super::oscillation_amplification as a;
+        assert!((a(0.0) - 1.0).abs() < 1e-15);
+        // Small steps: 1 − y⁶/7200 to leading order.
+        let y: f64 = 0.3;
+        assert!(((1.0 - a(y)) / (y.powi(6) / 7200.0) - 1.0).abs() < 0.05);
+        // Damping grows with y and the method is L-stable.
+        assert!(a(1.0) < a(0.5) && a(3.0) < a(1.0) && a(1e4) < 1e-3);
+        // Against an explicit complex evaluation of R(iy) at y = 2.
+        let (zr, zi) = (0.0f64, 2.0f64);
+        let num = (
+            1.0 + 0.4 * zr + (zr * zr - zi * zi) / 20.0,
+            0.4 * zi + 2.0 * zr * zi / 20.0,
+        );
+        let z3 = (
+            zr * (zr * zr - 3.0 * zi * zi),
+            zi * (3.0 * zr * zr - zi * zi),
+        );
+        let den = (
+            1.0 - 0.6 * zr + 0.15 * (zr * zr - zi * zi) - z3.0 / 60.0,
+            -0.6 * zi + 0.3 * zr * zi - z3.1 / 60.0,
+        );
+        let expected = (num.0.hypot(num.1)) / (den.0.hypot(den.1));
+        assert!((a(2.0) - expected).abs() < 1e-14);
+    }
+
     use super::*;
 
     #[test]

@@ -1,0 +1,158 @@
+//! The `linkdyn` command as a user runs it.
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn linkdyn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_linkdyn"))
+        .args(args)
+        .output()
+        .expect("run linkdyn")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("linkdyn-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+const REQUIRED_COLUMNS: [&str; 11] = [
+    "t",
+    "theta2",
+    "omega2",
+    "theta3",
+    "theta4",
+    "torque",
+    "current",
+    "voltage",
+    "w_coupler_mid",
+    "w_rocker_mid",
+    "energy_residual",
+];
+
+#[test]
+fn run_writes_the_time_series_and_the_summary() {
+    let out = temp_dir("run");
+    let o = linkdyn(&[
+        "run",
+        "--set",
+        "simulation.cycles=0.25",
+        "--set",
+        "links.coupler.flexural_rigidity=2.37e3",
+        "--set",
+        "links.crank.modes=2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("current") && stdout.contains("energy residual"),
+        "{stdout}"
+    );
+
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for c in REQUIRED_COLUMNS {
+        assert!(header.contains(&c), "missing column {c} in {header:?}");
+    }
+    let modal: Vec<&&str> = header.iter().filter(|h| h.starts_with("q_")).collect();
+    assert_eq!(
+        modal,
+        [
+            &"q_crank_1",
+            &"q_crank_2",
+            &"q_coupler_1",
+            &"q_coupler_2",
+            &"q_coupler_3",
+            &"q_rocker_1",
+            &"q_rocker_2",
+            &"q_rocker_3"
+        ]
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
+        .collect();
+    // 0.25 s at the default 0.5 ms step: 501 samples, every value finite.
+    assert_eq!(rows.len(), 501);
+    assert!(rows.iter().flatten().all(|v| v.is_finite()));
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = &summary["summary"];
+    for stat in ["min", "max", "mean", "rms"] {
+        assert!(
+            s["current"][stat].is_f64() && s["torque"][stat].is_f64(),
+            "{stat}"
+        );
+    }
+    for key in [
+        "steps",
+        "rejected_steps",
+        "rhs_evaluations",
+        "jacobian_evaluations",
+        "lu_decompositions",
+    ] {
+        assert!(
+            s["solver"][key].as_u64().unwrap() > 0 || key == "rejected_steps",
+            "{key}"
+        );
+    }
+    assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(
+        summary["scenario"]["links"]["coupler"]["flexural_rigidity"],
+        2370.0
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn bad_input_is_a_clear_error_and_a_failure_exit() {
+    let o = linkdyn(&[
+        "run",
+        "--set",
+        "links.coupler.length=-0.3",
+        "--out",
+        temp_dir("bad").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("links.coupler.length = -0.3: must be > 0"),
+        "{err}"
+    );
+
+    let o = linkdyn(&["run", "--set", "motor.resistence=1"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("unknown key `motor.resistence`") && err.contains("`motor.resistance`"),
+        "{err}"
+    );
+
+    let o = linkdyn(&["run", "/nonexistent/scenario.toml"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/scenario.toml"));
+}
+
+#[test]
+fn the_printed_baseline_is_a_scenario_file() {
+    let o = linkdyn(&["scenario"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("[links.coupler]") && text.contains("# chord length"));
+    let dir = temp_dir("scenario");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("baseline.toml");
+    std::fs::write(&file, text.replace("cycles = 2.0", "cycles = 0.1")).unwrap();
+    let o = linkdyn(&[
+        "run",
+        file.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.stdout.is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
