@@ -131,6 +131,18 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
     } else {
         println!("  rigid links, ideal joint: evaluated algebraically (no integration)");
     }
+    if let Some(c) = &s.clearance_link {
+        println!(
+            "  clearance link: largest lag behind the joint force {:.3} rad",
+            c.max_lag_rad
+        );
+        if c.compressed_fraction > 0.0 {
+            println!(
+                "  warning: the clearance link is compressed {:.1} % of the time (lag > π/2): pin and bearing would separate there, outside the constant-contact model's range",
+                100.0 * c.compressed_fraction
+            );
+        }
+    }
     let nyquist = 0.5 * (s.samples.max(2) - 1) as f64 / s.duration;
     for m in &s.numerical_damping {
         if m.frequency_hz < nyquist && m.amplitude_retained < 0.9 {

@@ -237,6 +237,7 @@ impl<'m> EquationsOfMotion<'m> {
                 self.force[qi] = f[3 + i] - row.dot(&frame.convective);
             }
         }
+        self.model.joint.add_forces(v, self.force.as_mut_slice());
         Ok(())
     }
 
@@ -259,6 +260,7 @@ impl<'m> EquationsOfMotion<'m> {
             e.gravitational += link.gravitational_energy(&motion, model.gravity);
             e.dissipation += link.damping_power(motion.modal_rates);
         }
+        e.dissipation += model.joint.dissipation(v);
         e
     }
 
@@ -309,14 +311,55 @@ impl<'m> EquationsOfMotion<'m> {
         }
     }
 
-    /// Power dissipated by modal damping at generalised velocities `v` (W).
+    /// Power dissipated by modal and joint damping at generalised velocities `v` (W).
     pub fn dissipation(&self, v: &[f64]) -> f64 {
         self.model
             .links()
             .iter()
             .enumerate()
             .map(|(j, link)| link.damping_power(&v[self.layout.modal(j)]))
-            .sum()
+            .sum::<f64>()
+            + self.model.joint.dissipation(v)
+    }
+
+    /// Force that the crank applies to the coupler at the joint (N), at the last assembled
+    /// state `x` with generalised accelerations `a`. Each link's equations in its own
+    /// coordinates, `M_link p̈ − f_link`, equal the generalised forces of the joint forces on
+    /// it. For the coupler (joint forces `F_B` at s = 0 and `F_C` at s = L3) the `P` rows give
+    /// `F_B + F_C` and the θ row `L3 n3·F_C`; for the rocker (force `−F_C` at s = L4) the θ row
+    /// gives `−L4 n4·F_C`. The last two fix `F_C`, then `F_B`.
+    pub fn joint_force_on_coupler(&self, x: &[f64], a: &[f64]) -> Vector2<f64> {
+        let nz = self.layout.kinematic();
+        let mut z_acc = Vector3::zeros();
+        for k in 0..nz {
+            z_acc[k] = a[k];
+        }
+        let model = self.model;
+        let residual = |j: usize| -> Vector3<f64> {
+            let link = model.links()[j];
+            let frame = link_frame(&self.kinematics, j, model.geometry.o4);
+            let modal = &x[self.layout.modal(j)];
+            let p_acc = frame.jacobian * z_acc + frame.convective;
+            let mut r = link.rigid_block(frame.axis, modal) * p_acc;
+            for (i, k) in self.layout.modal(j).enumerate() {
+                r += link.modal_coupling(frame.axis, i) * a[k];
+            }
+            let f = &self.link_force[j];
+            r - Vector3::new(f[0], f[1], f[2])
+        };
+        let (r3, r4) = (residual(1), residual(2));
+        let [_, e3, e4] = self.kinematics.axes;
+        let rows = nalgebra::Matrix2::new(
+            -e3.y * self.model.coupler.length,
+            e3.x * self.model.coupler.length,
+            e4.y * self.model.rocker.length,
+            -e4.x * self.model.rocker.length,
+        );
+        let force_c = rows
+            .lu()
+            .solve(&Vector2::new(r3[2], r4[2]))
+            .unwrap_or_else(|| Vector2::from_element(f64::NAN));
+        Vector2::new(r3[0], r3[1]) - force_c
     }
 
     /// Mid-span deflection `w_j(L_j/2)` of link `j` (m).

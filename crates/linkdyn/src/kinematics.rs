@@ -158,12 +158,12 @@ impl FourBarGeometry {
         }
     }
 
-    /// Solve the loop for C given B.
-    fn close(&self, crank_angle: f64, b: Vector2<f64>) -> Result<Vector2<f64>, KinematicsError> {
-        let (l3, l4) = (self.coupler, self.rocker);
-        let to_o4 = self.o4 - b;
-        let d = to_o4.norm();
-        let (min, max) = ((l3 - l4).abs(), l3 + l4);
+    /// Check that the distance `d = |O4 − B|` lets the loop close away from a toggle.
+    fn check_distance(&self, crank_angle: f64, d: f64) -> Result<(), KinematicsError> {
+        let (min, max) = (
+            (self.coupler - self.rocker).abs(),
+            self.coupler + self.rocker,
+        );
         // A toggle (d at a bound) makes the velocity problem singular: treat a relative
         // margin of 1e-9 as reaching it.
         let margin = 1e-9 * max;
@@ -178,6 +178,15 @@ impl FourBarGeometry {
         if d < min + margin || d > max - margin {
             return Err(KinematicsError::Toggle { crank_angle });
         }
+        Ok(())
+    }
+
+    /// Solve the loop for C given B.
+    fn close(&self, crank_angle: f64, b: Vector2<f64>) -> Result<Vector2<f64>, KinematicsError> {
+        let (l3, l4) = (self.coupler, self.rocker);
+        let to_o4 = self.o4 - b;
+        let d = to_o4.norm();
+        self.check_distance(crank_angle, d)?;
         let u = to_o4 / d;
         let a = (l3 * l3 - l4 * l4 + d * d) / (2.0 * d);
         let h = (l3 * l3 - a * a).max(0.0).sqrt();
@@ -189,10 +198,13 @@ impl FourBarGeometry {
         Ok(b + u * a + perp * (side * h))
     }
 
-    /// Check that the ideal loop closes away from a toggle at this crank angle.
-    pub fn check_assembles(&self, crank_angle: f64) -> Result<(), KinematicsError> {
+    /// Check that the loop closes away from a toggle at this crank angle for every joint
+    /// point B within `slack` of the crank tip A (the joint's largest eccentricity).
+    pub fn check_assembles(&self, crank_angle: f64, slack: f64) -> Result<(), KinematicsError> {
         let (e2, _) = frame(crank_angle);
-        self.close(crank_angle, e2 * self.crank).map(|_| ())
+        let d = (self.o4 - e2 * self.crank).norm();
+        self.check_distance(crank_angle, d - slack)?;
+        self.check_distance(crank_angle, d + slack)
     }
 
     /// Full chord kinematics for the kinematic coordinates `z = (θ2, joint…)` with rates

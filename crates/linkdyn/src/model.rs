@@ -6,10 +6,10 @@
 //! Inside the library a `Model` is trusted: no solver re-checks its parameters.
 
 use crate::drive::Motor;
-use crate::joint::JointModel;
+use crate::joint::{ClearanceLink, JointModel};
 use crate::kinematics::{FourBarGeometry, KinematicsError};
 use crate::link::Link;
-use crate::scenario::{DriveMode, InitialDeflection, LinkSpec, Scenario};
+use crate::scenario::{DriveMode, InitialDeflection, JointKind, JointSpec, LinkSpec, Scenario};
 use std::f64::consts::PI;
 use std::fmt;
 
@@ -132,6 +132,28 @@ pub struct Model {
     pub simulation: SimulationSettings,
 }
 
+fn build_joint(spec: &JointSpec) -> Result<JointModel, ModelError> {
+    let clearance = positive("joint.clearance", spec.clearance)?;
+    let damping = non_negative("joint.damping", spec.damping)?;
+    let initial_angle = spec
+        .initial_angle
+        .map(|a| finite("joint.initial_angle", a))
+        .transpose()?;
+    let initial_rate = spec
+        .initial_rate
+        .map(|a| finite("joint.initial_rate", a))
+        .transpose()?;
+    Ok(match spec.model {
+        JointKind::Ideal => JointModel::Ideal,
+        JointKind::ClearanceLink => JointModel::ClearanceLink(ClearanceLink {
+            clearance,
+            damping,
+            initial_angle,
+            initial_rate,
+        }),
+    })
+}
+
 fn build_link(name: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
     let key = |field: &str| format!("links.{name}.{field}");
     let length = positive(&key("length"), spec.length)?;
@@ -180,6 +202,7 @@ impl Model {
         let crank = build_link("crank", &scenario.links.crank)?;
         let coupler = build_link("coupler", &scenario.links.coupler)?;
         let rocker = build_link("rocker", &scenario.links.rocker)?;
+        let joint = build_joint(&scenario.joint)?;
 
         let m = &scenario.motor;
         let motor = Motor {
@@ -247,7 +270,7 @@ impl Model {
         let model = Model {
             geometry,
             gravity,
-            joint: JointModel::Ideal,
+            joint,
             crank,
             coupler,
             rocker,
@@ -271,14 +294,21 @@ impl Model {
         [&self.crank, &self.coupler, &self.rocker]
     }
 
-    /// The same model with rigid links (the reference for the flexible ripple).
-    pub fn rigid_counterpart(&self) -> Model {
+    /// The same mechanism with rigid links and an ideal joint: the reference for the
+    /// current ripple that flexibility and clearance add.
+    pub fn ideal_rigid_counterpart(&self) -> Model {
         Model {
             crank: self.crank.rigid(),
             coupler: self.coupler.rigid(),
             rocker: self.rocker.rigid(),
+            joint: JointModel::Ideal,
             ..self.clone()
         }
+    }
+
+    /// Whether the links are rigid and the joint ideal (nothing to integrate).
+    pub fn is_ideal_rigid(&self) -> bool {
+        self.is_rigid() && self.joint == JointModel::Ideal
     }
 
     /// Whether every link is rigid.
@@ -302,7 +332,7 @@ impl Model {
         }
         for theta2 in angles {
             self.geometry
-                .check_assembles(theta2)
+                .check_assembles(theta2, self.joint.max_eccentricity())
                 .map_err(ModelError::Geometry)?;
         }
         Ok(())

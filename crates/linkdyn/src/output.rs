@@ -48,8 +48,14 @@ pub struct TimeSeries {
     pub current: Vec<f64>,
     /// Motor voltage V (V).
     pub voltage: Vec<f64>,
-    /// Current that rigid links would draw at the same crank angle (A).
+    /// Current that rigid links with an ideal joint would draw at the same crank angle (A).
     pub current_rigid: Vec<f64>,
+    /// Force of the crank on the coupler at the joint, x component (N).
+    pub joint_force_x: Vec<f64>,
+    /// Force of the crank on the coupler at the joint, y component (N).
+    pub joint_force_y: Vec<f64>,
+    /// Clearance-link angle α2 (rad), continuous; empty for other joint models.
+    pub alpha2: Vec<f64>,
     /// Mid-span deflection of the crank (m).
     pub w_crank_mid: Vec<f64>,
     /// Mid-span deflection of the coupler (m).
@@ -100,6 +106,8 @@ impl TimeSeries {
             c("current", "A", &self.current),
             c("voltage", "V", &self.voltage),
             c("current_rigid", "A", &self.current_rigid),
+            c("joint_force_x", "N", &self.joint_force_x),
+            c("joint_force_y", "N", &self.joint_force_y),
             c("w_crank_mid", "m", &self.w_crank_mid),
             c("w_coupler_mid", "m", &self.w_coupler_mid),
             c("w_rocker_mid", "m", &self.w_rocker_mid),
@@ -110,6 +118,9 @@ impl TimeSeries {
             c("dissipated_energy", "J", &self.dissipated_energy),
             c("energy_residual", "J", &self.energy_residual),
         ];
+        if !self.alpha2.is_empty() {
+            cols.push(c("alpha2", "rad", &self.alpha2));
+        }
         for (name, values) in &self.modal {
             cols.push(Column {
                 name,
@@ -229,6 +240,17 @@ pub struct ModeRetention {
     pub amplitude_retained: f64,
 }
 
+/// How the clearance link follows the joint force.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct ClearanceLinkSummary {
+    /// Largest angle between the link and the direction of the force it must transmit,
+    /// `|α2 − arg(−F_joint)|` (rad). Beyond π/2 the link would push, which pin and bearing
+    /// cannot: the constant-contact model has left its range there.
+    pub max_lag_rad: f64,
+    /// Fraction of the samples with the link compressed (lag beyond π/2).
+    pub compressed_fraction: f64,
+}
+
 /// Summary of a run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Summary {
@@ -250,6 +272,8 @@ pub struct Summary {
     pub solver: SolverSummary,
     /// Numerical damping of each mode's free vibration (empty when nothing is integrated).
     pub numerical_damping: Vec<ModeRetention>,
+    /// Clearance link: how well the link follows the joint force.
+    pub clearance_link: Option<ClearanceLinkSummary>,
     /// Wall time of the run (s).
     pub wall_time_s: f64,
 }

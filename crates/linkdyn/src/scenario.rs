@@ -19,6 +19,7 @@ pub struct Scenario {
     pub gravity: f64,
     pub mechanism: MechanismSpec,
     pub links: LinksSpec,
+    pub joint: JointSpec,
     pub motor: MotorSpec,
     pub drive: DriveSpec,
     pub initial: InitialSpec,
@@ -72,6 +73,34 @@ pub struct LinkSpec {
     pub modes: usize,
     /// Modal damping ratio `ζ`.
     pub modal_damping: f64,
+}
+
+/// The crank–coupler joint A.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    /// Joint model.
+    pub model: JointKind,
+    /// Radial clearance `c = r2` (m).
+    pub clearance: f64,
+    /// Clearance-link damping `C_α` on `α̇2 − θ̇2` (N m s).
+    pub damping: f64,
+    /// Given clearance-link angle at t = 0, `α2(0)` (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_angle: Option<f64>,
+    /// Given clearance-link rate at t = 0, `α̇2(0)` (rad/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_rate: Option<f64>,
+}
+
+/// Joint models.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum JointKind {
+    /// Ideal revolute joint.
+    Ideal,
+    /// Constant-contact clearance link (the paper's model).
+    ClearanceLink,
 }
 
 /// DC motor and gearbox.
@@ -176,6 +205,13 @@ impl Default for Scenario {
                 crank: link(0.111, 2.1, 0.002),
                 coupler: link(0.295, 5.54, 0.04),
                 rocker: link(0.186, 3.6, 0.01),
+            },
+            joint: JointSpec {
+                model: JointKind::Ideal,
+                clearance: 0.2e-3,
+                damping: 1e-4,
+                initial_angle: None,
+                initial_rate: None,
             },
             motor: MotorSpec {
                 resistance: 0.4,
@@ -324,7 +360,36 @@ pub fn fields() -> Vec<FieldDoc> {
             ),
         ]);
     }
+    let optional = |doc: FieldDoc| FieldDoc {
+        optional: true,
+        ..doc
+    };
     out.extend([
+        f(
+            "joint.model",
+            "\"ideal\" | \"clearance-link\"",
+            "-",
+            "crank–coupler joint: ideal revolute, or the constant-contact clearance link",
+        ),
+        f("joint.clearance", "m", "c = r2", "radial clearance, the clearance link's length (> 0)"),
+        f(
+            "joint.damping",
+            "N m s",
+            "C_α",
+            "clearance-link damping on α̇2 − θ̇2 (≥ 0; 1e-4 is about critical at the paper's loads)",
+        ),
+        optional(f(
+            "joint.initial_angle",
+            "rad",
+            "α2(0)",
+            "clearance-link angle at t = 0; by default the stable quasi-static root",
+        )),
+        optional(f(
+            "joint.initial_rate",
+            "rad/s",
+            "α̇2(0)",
+            "clearance-link rate at t = 0; by default the crank rate",
+        )),
         f("motor.resistance", "Ω", "R", "armature resistance (> 0)"),
         f("motor.inductance", "H", "L", "armature inductance (≥ 0)"),
         f("motor.torque_constant", "N m/A", "Km", "motor torque constant (> 0)"),

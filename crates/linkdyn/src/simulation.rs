@@ -44,10 +44,12 @@ use crate::dynamics::{Energies, EquationsOfMotion};
 use crate::integration::{
     oscillation_amplification, radau_b, OdeSystem, Radau5, RadauOptions, SolverError, RADAU_C,
 };
+use crate::joint::JointModel;
 use crate::kinematics::{ChordKinematics, KinematicsError};
 use crate::model::Model;
 use crate::output::{
-    EnergySummary, LinkFrequency, ModeRetention, SignalStats, SolverSummary, Summary, TimeSeries,
+    ClearanceLinkSummary, EnergySummary, LinkFrequency, ModeRetention, SignalStats, SolverSummary,
+    Summary, TimeSeries,
 };
 use crate::scenario::{InitialDeflection, LINK_NAMES};
 use nalgebra::{DMatrix, DVector};
@@ -206,6 +208,10 @@ impl<'m> ConstantSpeed<'m> {
         let ny = self.free_coordinates();
         let mut scale = DVector::from_element(2 * ny, 1.0);
         let layout = self.eom.layout();
+        // Joint angles in radians, their rates in units of the crank speed.
+        for k in 0..layout.joint {
+            scale[ny + k] = self.eom.model().drive.speed.abs().max(1.0);
+        }
         for (j, link) in self.eom.model().links().into_iter().enumerate() {
             let r = layout.modal(j);
             for ((k, q), w) in r.zip(link.modal_scale()).zip(link.natural_frequencies()) {
@@ -274,6 +280,7 @@ struct Recorder<'m> {
     initial_energy: Option<f64>,
     throughput: f64,
     modal_values: Vec<f64>,
+    full_accel: Vec<f64>,
 }
 
 impl<'m> Recorder<'m> {
@@ -288,11 +295,12 @@ impl<'m> Recorder<'m> {
         }
         Recorder {
             series,
-            rigid: (!model.is_rigid()).then(|| ConstantSpeed::new(rigid_model)),
+            rigid: (!model.is_ideal_rigid()).then(|| ConstantSpeed::new(rigid_model)),
             derivative_step: 1e-3 / system.fastest_rate().max(1e-300),
             initial_energy: None,
             throughput: 0.0,
             modal_values: Vec::new(),
+            full_accel: Vec::new(),
         }
     }
 
@@ -313,6 +321,11 @@ impl<'m> Recorder<'m> {
         let torque = sys.torque;
         let energies = sys.eom.energies_of_last(&sys.x, &sys.v);
         let deflections = [0, 1, 2].map(|j| sys.eom.mid_span_deflection(j, &sys.x));
+        self.full_accel.clear();
+        self.full_accel.push(0.0);
+        self.full_accel.extend_from_slice(&sys.accel);
+        let joint_force = sys.eom.joint_force_on_coupler(&sys.x, &self.full_accel);
+        let joint_angle = matches!(model.joint, JointModel::ClearanceLink(_)).then(|| sys.x[1]);
         self.modal_values.clear();
         let first_modal = 1 + sys.eom.layout().joint;
         self.modal_values.extend_from_slice(&sys.x[first_modal..]);
@@ -347,6 +360,8 @@ impl<'m> Recorder<'m> {
             current_rigid,
             deflections,
             energies,
+            joint_force,
+            joint_angle,
         })
     }
 
@@ -368,6 +383,11 @@ impl<'m> Recorder<'m> {
         s.current.push(sample.current);
         s.voltage.push(sample.voltage);
         s.current_rigid.push(sample.current_rigid);
+        s.joint_force_x.push(sample.joint_force.x);
+        s.joint_force_y.push(sample.joint_force.y);
+        if let Some(alpha) = sample.joint_angle {
+            s.alpha2.push(alpha);
+        }
         s.w_crank_mid.push(sample.deflections[0]);
         s.w_coupler_mid.push(sample.deflections[1]);
         s.w_rocker_mid.push(sample.deflections[2]);
@@ -395,6 +415,8 @@ struct Sample {
     current_rigid: f64,
     deflections: [f64; 3],
     energies: Energies,
+    joint_force: nalgebra::Vector2<f64>,
+    joint_angle: Option<f64>,
 }
 
 impl Sample {
@@ -419,31 +441,44 @@ fn output_times(duration: f64, step: f64) -> Vec<f64> {
     times
 }
 
-/// Balanced free coordinates at time `t` for given rates: solve `ÿ(t, y, ẏ) = 0`.
+/// Balanced free coordinates at time `t` for given rates: solve `Q_k(t, y, ẏ) = 0` (the
+/// generalised force, so that `ÿ_k = 0`) for the coordinates `k` with `free[k]`, the others
+/// held at `guess`. Newton's method on the forces rather than on the accelerations avoids
+/// the mass matrix, whose clearance-link row is nearly singular (the link is light).
 fn balance(
     sys: &mut ConstantSpeed,
     t: f64,
     ydot: &[f64],
     guess: &[f64],
     scale: &[f64],
+    free: &[bool],
 ) -> Result<Vec<f64>, SimulationError> {
-    let ny = guess.len();
     let fail = |reason: String| SimulationError::QuasiStatic { t, reason };
     let kin_err = |e: KinematicsError| fail(e.to_string());
+    let idx: Vec<usize> = (0..guess.len()).filter(|&k| free[k]).collect();
+    let m = idx.len();
     let mut y = guess.to_vec();
-    let mut jac = DMatrix::zeros(ny, ny);
+    if m == 0 {
+        return Ok(y);
+    }
+    let mut jac = DMatrix::zeros(m, m);
     for _ in 0..30 {
-        sys.evaluate(t, &y, ydot).map_err(kin_err)?;
-        let f = DVector::from_column_slice(&sys.accel);
-        for j in 0..ny {
+        let mut forces =
+            |sys: &mut ConstantSpeed, y: &[f64]| -> Result<DVector<f64>, SimulationError> {
+                sys.evaluate(t, y, ydot).map_err(kin_err)?;
+                Ok(DVector::from_iterator(
+                    m,
+                    idx.iter().map(|&k| sys.eom.force[1 + k]),
+                ))
+            };
+        let f = forces(sys, &y)?;
+        for (c, &j) in idx.iter().enumerate() {
             let delta = 1e-6 * scale[j].max(y[j].abs());
             let saved = y[j];
             y[j] += delta;
-            sys.evaluate(t, &y, ydot).map_err(kin_err)?;
+            let fp = forces(sys, &y)?;
             y[j] = saved;
-            for i in 0..ny {
-                jac[(i, j)] = (sys.accel[i] - f[i]) / delta;
-            }
+            jac.set_column(c, &((fp - &f) / delta));
         }
         let step = jac
             .clone()
@@ -451,9 +486,9 @@ fn balance(
             .solve(&(-f))
             .ok_or_else(|| fail("the balance equations are singular".into()))?;
         let mut size: f64 = 0.0;
-        for j in 0..ny {
-            y[j] += step[j];
-            size = size.max(step[j].abs() / scale[j]);
+        for (c, &j) in idx.iter().enumerate() {
+            y[j] += step[c];
+            size = size.max(step[c].abs() / scale[j]);
         }
         if !size.is_finite() {
             return Err(fail("Newton's method diverged".into()));
@@ -467,41 +502,95 @@ fn balance(
     ))
 }
 
-/// Initial `(y, ẏ)` by the rule of the model.
+/// The stable root of the clearance-link equation `α̈2 = 0` at `t`, the other free
+/// coordinates held: scan 72 angles for a sign change of `α̈2` from + to − (a restoring
+/// moment: the link in tension along the joint force), refine by bisection.
+fn stable_clearance_angle(
+    sys: &mut ConstantSpeed,
+    t: f64,
+    y: &[f64],
+    ydot: &[f64],
+) -> Result<f64, SimulationError> {
+    let mut y = y.to_vec();
+    let mut alpha_acc = |sys: &mut ConstantSpeed, alpha: f64| -> Result<f64, SimulationError> {
+        y[0] = alpha;
+        sys.evaluate(t, &y, ydot)
+            .map_err(|source| SimulationError::Kinematics { t, source })?;
+        Ok(sys.accel[0])
+    };
+    const SAMPLES: usize = 72;
+    let angle = |k: usize| 2.0 * PI * k as f64 / SAMPLES as f64;
+    let values: Vec<f64> = (0..=SAMPLES)
+        .map(|k| alpha_acc(sys, angle(k)))
+        .collect::<Result<_, _>>()?;
+    let bracket = (0..SAMPLES)
+        .filter(|&k| values[k] > 0.0 && values[k + 1] <= 0.0)
+        .max_by(|&a, &b| {
+            (values[a] - values[a + 1]).total_cmp(&(values[b] - values[b + 1]))
+        })
+        .ok_or_else(|| SimulationError::QuasiStatic {
+            t,
+            reason: "the clearance link has no stable angle (no restoring joint force); give joint.initial_angle".into(),
+        })?;
+    let (mut lo, mut hi) = (angle(bracket), angle(bracket + 1));
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if alpha_acc(sys, mid)? > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(0.5 * (lo + hi))
+}
+
+/// Initial `(y, ẏ)` by the rules of the model: the clearance link (if any) turning with the
+/// crank at its stable quasi-static angle (or as given), the modes quasi-static or
+/// undeformed.
 fn initial_state(sys: &mut ConstantSpeed) -> Result<(Vec<f64>, Vec<f64>), SimulationError> {
     let ny = sys.free_coordinates();
     let model = sys.eom.model();
-    let zero = vec![0.0; ny];
-    match model.initial_deflection {
-        InitialDeflection::Undeformed => Ok((zero.clone(), zero)),
-        InitialDeflection::QuasiStatic => {
-            let scale = sys.state_scale();
-            let scale = &scale.as_slice()[..ny];
-            let omega = model.drive.speed;
-            let mut ydot = zero.clone();
-            let mut y = balance(sys, 0.0, &ydot, &zero, scale)?;
-            if omega != 0.0 {
-                let h = 1e-4 * 2.0 * PI / omega.abs();
-                for _ in 0..2 {
-                    let plus = balance(sys, h, &ydot, &y, scale)?;
-                    let minus = balance(sys, -h, &ydot, &y, scale)?;
-                    ydot = plus
-                        .iter()
-                        .zip(&minus)
-                        .map(|(p, m)| (p - m) / (2.0 * h))
-                        .collect();
-                    y = balance(sys, 0.0, &ydot, &y, scale)?;
-                }
+    let nj = sys.eom.layout().joint;
+    let omega = model.drive.speed;
+    let mut y = vec![0.0; ny];
+    let mut ydot = vec![0.0; ny];
+    let mut free = vec![false; ny];
+    if let JointModel::ClearanceLink(link) = &model.joint {
+        ydot[0] = link.initial_rate.unwrap_or(omega);
+        match link.initial_angle {
+            Some(a) => y[0] = a,
+            None => {
+                y[0] = stable_clearance_angle(sys, 0.0, &y, &ydot)?;
+                free[0] = true;
             }
-            Ok((y, ydot))
         }
     }
+    let quasi_static = model.initial_deflection == InitialDeflection::QuasiStatic;
+    for f in &mut free[nj..] {
+        *f = quasi_static;
+    }
+    let scale = sys.state_scale();
+    let scale = &scale.as_slice()[..ny];
+    y = balance(sys, 0.0, &ydot, &y, scale, &free)?;
+    if quasi_static && omega != 0.0 {
+        // Modal rates: the rate of the balanced solution (the joint rate keeps its rule).
+        let h = 1e-4 * 2.0 * PI / omega.abs();
+        for _ in 0..2 {
+            let plus = balance(sys, h, &ydot, &y, scale, &free)?;
+            let minus = balance(sys, -h, &ydot, &y, scale, &free)?;
+            for k in nj..ny {
+                ydot[k] = (plus[k] - minus[k]) / (2.0 * h);
+            }
+            y = balance(sys, 0.0, &ydot, &y, scale, &free)?;
+        }
+    }
+    Ok((y, ydot))
 }
 
 /// Run a model from t = 0 to its end time. `progress` receives the fraction done.
 pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, SimulationError> {
     let clock = Instant::now();
-    let rigid_model = model.rigid_counterpart();
+    let rigid_model = model.ideal_rigid_counterpart();
     let mut sys = ConstantSpeed::new(model);
     let mut recorder = Recorder::new(model, &rigid_model, &sys);
     let settings = &model.simulation;
@@ -703,6 +792,29 @@ impl NumericalDamping {
     }
 }
 
+/// How well the clearance link follows the joint force. The link can only pull: the
+/// force on the coupler is `−F e(α2)` with `F > 0` while pin and bearing press together.
+/// The lag `α2 − arg(−F_joint)` (wrapped to (−π, π]) beyond ±π/2 means the link is
+/// compressed — a real joint would separate there.
+fn clearance_link_summary(s: &TimeSeries) -> Option<ClearanceLinkSummary> {
+    if s.alpha2.is_empty() {
+        return None;
+    }
+    let lags: Vec<f64> = (0..s.len())
+        .map(|k| {
+            let force_dir = (-s.joint_force_y[k]).atan2(-s.joint_force_x[k]);
+            let d = s.alpha2[k] - force_dir;
+            d.sin().atan2(d.cos())
+        })
+        .collect();
+    let max_lag = lags.iter().fold(0.0f64, |m, l| m.max(l.abs()));
+    let compressed = lags.iter().filter(|l| l.abs() > 0.5 * PI).count();
+    Some(ClearanceLinkSummary {
+        max_lag_rad: max_lag,
+        compressed_fraction: compressed as f64 / lags.len().max(1) as f64,
+    })
+}
+
 fn summarize(
     model: &Model,
     s: &TimeSeries,
@@ -759,6 +871,7 @@ fn summarize(
         },
         solver,
         numerical_damping,
+        clearance_link: clearance_link_summary(s),
         wall_time_s: wall,
     }
 }

@@ -109,6 +109,15 @@ fn rigid_torque_current_and_voltage_match_newton_euler() {
             let theta = r.series.theta2[k];
             let ne = newton_euler::solve(&fb, theta, omega, 0.0);
             let err = (r.series.torque[k] - ne.torque).abs();
+            // The joint force of the crank on the coupler, from the coupler's and the
+            // rocker's own equations, equals the free-body pin force at A.
+            let fpeak = 400.0;
+            let ferr = (r.series.joint_force_x[k] - ne.force_a[0])
+                .hypot(r.series.joint_force_y[k] - ne.force_a[1]);
+            assert!(
+                ferr <= 1e-9 * fpeak,
+                "θ2 = {theta}: joint force error {ferr:e} N"
+            );
             assert!(
                 err <= 1e-9 * peak,
                 "θ2 = {theta}: τ = {} vs NE {}",
