@@ -463,7 +463,7 @@ fn balance(
     }
     let mut jac = DMatrix::zeros(m, m);
     for _ in 0..30 {
-        let mut forces =
+        let forces =
             |sys: &mut ConstantSpeed, y: &[f64]| -> Result<DVector<f64>, SimulationError> {
                 sys.evaluate(t, y, ydot).map_err(kin_err)?;
                 Ok(DVector::from_iterator(
