@@ -191,6 +191,11 @@ impl<'m> ConstantSpeed<'m> {
         Ok(sum / (12.0 * h))
     }
 
+    /// The initial `(y, ẏ)` of a run by the rules of the model (see the module docs).
+    pub fn initial_state(&mut self) -> Result<(Vec<f64>, Vec<f64>), SimulationError> {
+        initial_state(self)
+    }
+
     /// `ÿ` of the last evaluation.
     pub fn accelerations(&self) -> &[f64] {
         &self.accel

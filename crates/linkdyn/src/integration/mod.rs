@@ -100,6 +100,13 @@
 //! and u'(t) is its exact time derivative. The same polynomial, evaluated beyond the
 //! step, gives the Newton starting values of the next step.
 
+//! **Dense output caveat.** The collocation polynomial is exact to the method's order at
+//! the step points only; inside a step it has the stage order 3. For stiff components that
+//! follow a slow forcing (a structure loaded quasi-statically) the step-point values stay
+//! accurate with very long steps while the interpolant does not: callers that sample
+//! inside steps should bound the step (linkdyn's simulation does, see
+//! `simulation::dense_output_step_bound`).
+
 mod radau;
 
 pub use radau::{radau_b, Radau5, RADAU_B, RADAU_C};
