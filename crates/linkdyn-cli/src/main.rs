@@ -143,6 +143,15 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
             );
         }
     }
+    if let Some(c) = &s.contact {
+        println!(
+            "  contact: {} impacts, in contact {:.1} % of the samples, max penetration {:.3e} m, max contact force {:.1} N",
+            c.impacts,
+            100.0 * c.contact_fraction,
+            c.max_penetration,
+            c.max_contact_force
+        );
+    }
     let nyquist = 0.5 * (s.samples.max(2) - 1) as f64 / s.duration;
     for m in &s.numerical_damping {
         if m.frequency_hz < nyquist && m.amplitude_retained < 0.9 {

@@ -17,7 +17,7 @@
 //! loop, the rocker's `P4 = O4` is fixed. Only the kinematic block (θ2 and the joint
 //! coordinates, at most 3) couples links; the modal blocks are the links' own.
 
-use crate::joint::JointModel;
+use crate::joint::{ContactState, JointLoad, JointModel};
 use crate::kinematics::{ChordKinematics, KinematicsError, MAX_KINEMATIC};
 use crate::link::{Link, LinkMotion};
 use crate::model::Model;
@@ -73,14 +73,17 @@ pub struct Energies {
     pub elastic: f64,
     /// Gravitational energy (J), zero at y = 0.
     pub gravitational: f64,
-    /// Power dissipated inside the mechanism: modal and joint damping (W).
+    /// Elastic energy of the joint contact (J).
+    pub contact: f64,
+    /// Power dissipated inside the mechanism: modal and joint damping, contact
+    /// hysteresis and friction (W).
     pub dissipation: f64,
 }
 
 impl Energies {
-    /// Mechanical energy `K + U_el + U_g` (J).
+    /// Mechanical energy `K + U_el + U_g + U_contact` (J).
     pub fn mechanical(&self) -> f64 {
-        self.kinetic + self.elastic + self.gravitational
+        self.kinetic + self.elastic + self.gravitational + self.contact
     }
 }
 
@@ -135,6 +138,10 @@ pub struct EquationsOfMotion<'m> {
     pub force: DVector<f64>,
     /// Chord kinematics of the last assembly.
     pub kinematics: ChordKinematics,
+    /// Contact state of a contact joint (set by the simulation at events).
+    pub contact: ContactState,
+    /// What the joint did in the last assembly.
+    pub joint_load: JointLoad,
     link_force: [Vec<f64>; 3],
 }
 
@@ -149,6 +156,8 @@ impl<'m> EquationsOfMotion<'m> {
             mass: DMatrix::zeros(n, n),
             force: DVector::zeros(n),
             kinematics: ChordKinematics::default(),
+            contact: ContactState::default(),
+            joint_load: JointLoad::default(),
             link_force: modes.map(|s| vec![0.0; 3 + s]),
             layout,
         }
@@ -237,11 +246,75 @@ impl<'m> EquationsOfMotion<'m> {
                 self.force[qi] = f[3 + i] - row.dot(&frame.convective);
             }
         }
-        self.model.joint.add_forces(v, self.force.as_mut_slice());
+        self.joint_load = self.apply_joint(x, v);
         Ok(())
     }
 
-    /// Energies and dissipated power at `(x, ẋ)` (solves the kinematics itself).
+    /// Add the joint's generalised forces to [`Self::force`] (after the kinematics).
+    fn apply_joint(&mut self, x: &[f64], v: &[f64]) -> JointLoad {
+        match &self.model.joint {
+            JointModel::Ideal => JointLoad::default(),
+            JointModel::ClearanceLink(link) => {
+                let torque = link.damping * (v[1] - v[0]);
+                self.force[0] += torque;
+                self.force[1] -= torque;
+                JointLoad {
+                    dissipation: torque * (v[1] - v[0]),
+                    ..JointLoad::default()
+                }
+            }
+            JointModel::Contact(contact) => {
+                let eps = Vector2::new(x[1], x[2]);
+                let eps_rate = Vector2::new(v[1], v[2]);
+                let r = eps.norm();
+                let penetration = r - contact.clearance;
+                if !self.contact.active || penetration <= 0.0 || r == 0.0 {
+                    return JointLoad {
+                        penetration,
+                        ..JointLoad::default()
+                    };
+                }
+                let u = eps / r;
+                let t = Vector2::new(-u.y, u.x);
+                let rate = u.dot(&eps_rate);
+                let normal = contact.normal_force(penetration, rate, self.contact.approach_speed);
+                // Sliding speed of the coupler's bearing over the crank's pin at the contact
+                // point, and its partial velocities: ω_b = θ̇3 + w3'(0, t).
+                let rb = contact.journal_radius + contact.clearance;
+                let coupler = &self.model.coupler;
+                let modal = self.layout.modal(1);
+                let slope_gain = |i: usize| (i + 1) as f64 * std::f64::consts::PI / coupler.length;
+                let section_rate = self.kinematics.rates[1]
+                    + modal
+                        .clone()
+                        .enumerate()
+                        .map(|(i, k)| slope_gain(i) * v[k])
+                        .sum::<f64>();
+                let sliding = t.dot(&eps_rate) - rb * section_rate + contact.journal_radius * v[0];
+                let friction = contact.friction_force(sliding, normal);
+                let jac = &self.kinematics.angle_jacobian[1];
+                self.force[0] += friction * (contact.journal_radius - rb * jac[0]);
+                self.force[1] += -normal * u.x + friction * (t.x - rb * jac[1]);
+                self.force[2] += -normal * u.y + friction * (t.y - rb * jac[2]);
+                for (i, k) in modal.enumerate() {
+                    self.force[k] -= friction * rb * slope_gain(i);
+                }
+                let elastic = contact.stiffness * penetration.powf(1.5);
+                JointLoad {
+                    penetration,
+                    normal_force: normal,
+                    friction_force: friction,
+                    sliding_speed: sliding,
+                    dissipation: (normal - elastic) * rate - friction * sliding,
+                    potential: contact.contact_energy(penetration),
+                    coupler_moment: -rb * friction,
+                }
+            }
+        }
+    }
+
+    /// Energies and dissipated power at `(x, ẋ)` (solves the kinematics itself; the joint's
+    /// share is that of the last assembly).
     pub fn energies(&mut self, x: &[f64], v: &[f64]) -> Result<Energies, KinematicsError> {
         self.solve_kinematics(x, v)?;
         Ok(self.energies_of_last(x, v))
@@ -260,7 +333,8 @@ impl<'m> EquationsOfMotion<'m> {
             e.gravitational += link.gravitational_energy(&motion, model.gravity);
             e.dissipation += link.damping_power(motion.modal_rates);
         }
-        e.dissipation += model.joint.dissipation(v);
+        e.dissipation += self.joint_load.dissipation;
+        e.contact = self.joint_load.potential;
         e
     }
 
@@ -311,7 +385,8 @@ impl<'m> EquationsOfMotion<'m> {
         }
     }
 
-    /// Power dissipated by modal and joint damping at generalised velocities `v` (W).
+    /// Power dissipated by modal damping at generalised velocities `v`, plus the joint's
+    /// at the last assembly (W).
     pub fn dissipation(&self, v: &[f64]) -> f64 {
         self.model
             .links()
@@ -319,7 +394,7 @@ impl<'m> EquationsOfMotion<'m> {
             .enumerate()
             .map(|(j, link)| link.damping_power(&v[self.layout.modal(j)]))
             .sum::<f64>()
-            + self.model.joint.dissipation(v)
+            + self.joint_load.dissipation
     }
 
     /// Force that the crank applies to the coupler at the joint (N), at the last assembled
@@ -357,7 +432,7 @@ impl<'m> EquationsOfMotion<'m> {
         );
         let force_c = rows
             .lu()
-            .solve(&Vector2::new(r3[2], r4[2]))
+            .solve(&Vector2::new(r3[2] - self.joint_load.coupler_moment, r4[2]))
             .unwrap_or_else(|| Vector2::from_element(f64::NAN));
         Vector2::new(r3[0], r3[1]) - force_c
     }

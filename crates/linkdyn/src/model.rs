@@ -6,10 +6,13 @@
 //! Inside the library a `Model` is trusted: no solver re-checks its parameters.
 
 use crate::drive::Motor;
-use crate::joint::{ClearanceLink, JointModel};
+use crate::joint::{ClearanceLink, ContactJoint, JointModel};
 use crate::kinematics::{FourBarGeometry, KinematicsError};
 use crate::link::Link;
-use crate::scenario::{DriveMode, InitialDeflection, JointKind, JointSpec, LinkSpec, Scenario};
+use crate::scenario::{
+    ContactLaw, DriveMode, InitialDeflection, JointKind, JointSpec, JournalStart, LinkSpec,
+    Scenario,
+};
 use std::f64::consts::PI;
 use std::fmt;
 
@@ -151,6 +154,52 @@ fn build_joint(spec: &JointSpec) -> Result<JointModel, ModelError> {
             initial_angle,
             initial_rate,
         }),
+        JointKind::Contact => JointModel::Contact(build_contact(spec, clearance)?),
+    })
+}
+
+fn build_contact(spec: &JointSpec, clearance: f64) -> Result<ContactJoint, ModelError> {
+    let journal_radius = positive("joint.journal_radius", spec.journal_radius)?;
+    let ce = spec.restitution;
+    let restitution = check(
+        "joint.restitution",
+        ce,
+        ce > 0.0 && ce <= 1.0,
+        "must be > 0 and ≤ 1",
+    )?;
+    let e = positive("joint.youngs_modulus", spec.youngs_modulus)?;
+    let nu = spec.poisson_ratio;
+    let nu = check(
+        "joint.poisson_ratio",
+        nu,
+        (0.0..0.5).contains(&nu),
+        "must be ≥ 0 and < 0.5",
+    )?;
+    let friction = non_negative("joint.friction", spec.friction)?;
+    let friction_v0 = non_negative("joint.friction_v0", spec.friction_v0)?;
+    let v1 = spec.friction_v1;
+    let friction_v1 = check(
+        "joint.friction_v1",
+        v1,
+        v1 > friction_v0,
+        &format!("must be > joint.friction_v0 = {friction_v0}"),
+    )?;
+    let hysteresis = match spec.contact_law {
+        ContactLaw::LankaraniNikravesh => 0.75 * (1.0 - restitution * restitution),
+        ContactLaw::Flores => 1.6 * (1.0 - restitution) / restitution,
+        ContactLaw::HuntCrossley => 1.5 * (1.0 - restitution),
+    };
+    Ok(ContactJoint {
+        clearance,
+        journal_radius,
+        stiffness: ContactJoint::hertz_stiffness(journal_radius, clearance, e, nu),
+        hysteresis,
+        restitution,
+        friction,
+        friction_v0,
+        friction_v1,
+        min_approach_speed: 0.0,
+        start_in_contact: spec.initial == JournalStart::InContact,
     })
 }
 
@@ -202,7 +251,7 @@ impl Model {
         let crank = build_link("crank", &scenario.links.crank)?;
         let coupler = build_link("coupler", &scenario.links.coupler)?;
         let rocker = build_link("rocker", &scenario.links.rocker)?;
-        let joint = build_joint(&scenario.joint)?;
+        let mut joint = build_joint(&scenario.joint)?;
 
         let m = &scenario.motor;
         let motor = Motor {
@@ -261,6 +310,11 @@ impl Model {
             None => rtol,
         };
 
+        if let JointModel::Contact(c) = &mut joint {
+            // The journal's natural speed: the clearance turned at the crank speed (at
+            // least 1 rad/s for a crank at rest).
+            c.min_approach_speed = c.clearance * drive.speed.abs().max(1.0);
+        }
         let geometry = FourBarGeometry::new(
             ground_length,
             ground_angle,

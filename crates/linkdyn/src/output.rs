@@ -56,6 +56,18 @@ pub struct TimeSeries {
     pub joint_force_y: Vec<f64>,
     /// Clearance-link angle α2 (rad), continuous; empty for other joint models.
     pub alpha2: Vec<f64>,
+    /// Contact model: eccentricity of the bearing centre from the journal centre, x (m).
+    pub ex: Vec<f64>,
+    /// Contact model: eccentricity, y (m).
+    pub ey: Vec<f64>,
+    /// Contact model: penetration `|ε| − c` (m; negative in free flight).
+    pub penetration: Vec<f64>,
+    /// Contact model: normal contact force (N).
+    pub contact_force: Vec<f64>,
+    /// Contact model: friction force along the tangent (N).
+    pub friction_force: Vec<f64>,
+    /// Contact model: 1 in contact, 0 in free flight.
+    pub in_contact: Vec<f64>,
     /// Mid-span deflection of the crank (m).
     pub w_crank_mid: Vec<f64>,
     /// Mid-span deflection of the coupler (m).
@@ -120,6 +132,16 @@ impl TimeSeries {
         ];
         if !self.alpha2.is_empty() {
             cols.push(c("alpha2", "rad", &self.alpha2));
+        }
+        if !self.ex.is_empty() {
+            cols.extend([
+                c("ex", "m", &self.ex),
+                c("ey", "m", &self.ey),
+                c("penetration", "m", &self.penetration),
+                c("contact_force", "N", &self.contact_force),
+                c("friction_force", "N", &self.friction_force),
+                c("in_contact", "-", &self.in_contact),
+            ]);
         }
         for (name, values) in &self.modal {
             cols.push(Column {
@@ -251,6 +273,21 @@ pub struct ClearanceLinkSummary {
     pub compressed_fraction: f64,
 }
 
+/// Impacts and peaks of the contact joint.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct ContactSummary {
+    /// Contact onsets after t = 0 (located events).
+    pub impacts: usize,
+    /// Largest penetration at a sample (m).
+    pub max_penetration: f64,
+    /// Largest normal contact force at a sample (N).
+    pub max_contact_force: f64,
+    /// Largest `|ε| / c` at a sample.
+    pub max_eccentricity_ratio: f64,
+    /// Fraction of the samples in contact.
+    pub contact_fraction: f64,
+}
+
 /// Summary of a run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Summary {
@@ -274,6 +311,8 @@ pub struct Summary {
     pub numerical_damping: Vec<ModeRetention>,
     /// Clearance link: how well the link follows the joint force.
     pub clearance_link: Option<ClearanceLinkSummary>,
+    /// Contact joint: impacts and peaks.
+    pub contact: Option<ContactSummary>,
     /// Wall time of the run (s).
     pub wall_time_s: f64,
 }

@@ -91,6 +91,46 @@ pub struct JointSpec {
     /// Given clearance-link rate at t = 0, `α̇2(0)` (rad/s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub initial_rate: Option<f64>,
+    /// Contact model: journal (pin) radius `R_j` (m).
+    pub journal_radius: f64,
+    /// Contact model: coefficient of restitution `c_e`.
+    pub restitution: f64,
+    /// Contact model: the hysteresis-damping law.
+    pub contact_law: ContactLaw,
+    /// Contact model: Young's modulus of pin and bearing `E` (Pa).
+    pub youngs_modulus: f64,
+    /// Contact model: Poisson's ratio of pin and bearing `ν`.
+    pub poisson_ratio: f64,
+    /// Contact model: friction coefficient `μ`.
+    pub friction: f64,
+    /// Contact model: sliding speed where friction starts, `v0` (m/s).
+    pub friction_v0: f64,
+    /// Contact model: sliding speed where friction is fully developed, `v1` (m/s).
+    pub friction_v1: f64,
+    /// Contact model: initial journal position.
+    pub initial: JournalStart,
+}
+
+/// Contact-force laws (hysteresis damping factor `D`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactLaw {
+    /// `D = 3 (1 − c_e²)/4`.
+    LankaraniNikravesh,
+    /// `D = 8 (1 − c_e)/(5 c_e)`.
+    Flores,
+    /// `D = 3 (1 − c_e)/2`.
+    HuntCrossley,
+}
+
+/// Initial journal position of the contact model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum JournalStart {
+    /// Pressed against the bearing along the joint force, in quasi-static balance.
+    InContact,
+    /// At the bearing centre (ε = 0), in free flight.
+    Centred,
 }
 
 /// Joint models.
@@ -101,6 +141,8 @@ pub enum JointKind {
     Ideal,
     /// Constant-contact clearance link (the paper's model).
     ClearanceLink,
+    /// Free flight, impact and contact of the journal in the bearing.
+    Contact,
 }
 
 /// DC motor and gearbox.
@@ -212,6 +254,15 @@ impl Default for Scenario {
                 damping: 1e-4,
                 initial_angle: None,
                 initial_rate: None,
+                journal_radius: 0.01,
+                restitution: 0.9,
+                contact_law: ContactLaw::LankaraniNikravesh,
+                youngs_modulus: 2.07e11,
+                poisson_ratio: 0.3,
+                friction: 0.0,
+                friction_v0: 1e-4,
+                friction_v1: 1e-3,
+                initial: JournalStart::InContact,
             },
             motor: MotorSpec {
                 resistance: 0.4,
@@ -367,9 +418,9 @@ pub fn fields() -> Vec<FieldDoc> {
     out.extend([
         f(
             "joint.model",
-            "\"ideal\" | \"clearance-link\"",
+            "\"ideal\" | \"clearance-link\" | \"contact\"",
             "-",
-            "crank–coupler joint: ideal revolute, or the constant-contact clearance link",
+            "crank–coupler joint: ideal revolute, the constant-contact clearance link, or journal-bearing contact (free flight, impact, contact)",
         ),
         f("joint.clearance", "m", "c = r2", "radial clearance, the clearance link's length (> 0)"),
         f(
@@ -390,6 +441,25 @@ pub fn fields() -> Vec<FieldDoc> {
             "α̇2(0)",
             "clearance-link rate at t = 0; by default the crank rate",
         )),
+        f("joint.journal_radius", "m", "R_j", "contact: pin radius; the bearing's is R_j + c (> 0)"),
+        f("joint.restitution", "-", "c_e", "contact: coefficient of restitution (0 < c_e ≤ 1)"),
+        f(
+            "joint.contact_law",
+            "\"lankarani-nikravesh\" | \"flores\" | \"hunt-crossley\"",
+            "D",
+            "contact: hysteresis damping law, D = 3(1 − c_e²)/4, 8(1 − c_e)/(5 c_e) or 3(1 − c_e)/2",
+        ),
+        f("joint.youngs_modulus", "Pa", "E", "contact: Young's modulus of pin and bearing (> 0)"),
+        f("joint.poisson_ratio", "-", "ν", "contact: Poisson's ratio of pin and bearing (0 ≤ ν < 0.5)"),
+        f("joint.friction", "-", "μ", "contact: friction coefficient (≥ 0)"),
+        f("joint.friction_v0", "m/s", "v0", "contact: sliding speed below which friction vanishes (≥ 0)"),
+        f("joint.friction_v1", "m/s", "v1", "contact: sliding speed of fully developed friction (> v0)"),
+        f(
+            "joint.initial",
+            "\"in-contact\" | \"centred\"",
+            "ε(0)",
+            "contact: journal pressed along the joint force in balance, or centred in free flight",
+        ),
         f("motor.resistance", "Ω", "R", "armature resistance (> 0)"),
         f("motor.inductance", "H", "L", "armature inductance (≥ 0)"),
         f("motor.torque_constant", "N m/A", "Km", "motor torque constant (> 0)"),

@@ -44,12 +44,12 @@ use crate::dynamics::{Energies, EquationsOfMotion};
 use crate::integration::{
     oscillation_amplification, radau_b, OdeSystem, Radau5, RadauOptions, SolverError, RADAU_C,
 };
-use crate::joint::JointModel;
+use crate::joint::{ContactState, JointLoad, JointModel};
 use crate::kinematics::{ChordKinematics, KinematicsError};
 use crate::model::Model;
 use crate::output::{
-    ClearanceLinkSummary, EnergySummary, LinkFrequency, ModeRetention, SignalStats, SolverSummary,
-    Summary, TimeSeries,
+    ClearanceLinkSummary, ContactSummary, EnergySummary, LinkFrequency, ModeRetention, SignalStats,
+    SolverSummary, Summary, TimeSeries,
 };
 use crate::scenario::{InitialDeflection, LINK_NAMES};
 use nalgebra::{DMatrix, DVector};
@@ -191,6 +191,23 @@ impl<'m> ConstantSpeed<'m> {
         Ok(sum / (12.0 * h))
     }
 
+    /// Toggle the contact state at an event, with the state `X = (y, ẏ)` there: an onset
+    /// records the approach speed `δ̇⁻ = u·ε̇` (at least the model's floor).
+    fn switch_contact(&mut self, state: &DVector<f64>) {
+        let JointModel::Contact(contact) = &self.eom.model().joint else {
+            return;
+        };
+        let ny = self.free_coordinates();
+        let eps = nalgebra::Vector2::new(state[0], state[1]);
+        let rate = nalgebra::Vector2::new(state[ny], state[ny + 1]);
+        let state = &mut self.eom.contact;
+        state.active = !state.active;
+        if state.active {
+            let approach = eps.normalize().dot(&rate);
+            state.approach_speed = approach.max(contact.min_approach_speed);
+        }
+    }
+
     /// The initial `(y, ẏ)` of a run by the rules of the model (see the module docs).
     pub fn initial_state(&mut self) -> Result<(Vec<f64>, Vec<f64>), SimulationError> {
         initial_state(self)
@@ -213,9 +230,15 @@ impl<'m> ConstantSpeed<'m> {
         let ny = self.free_coordinates();
         let mut scale = DVector::from_element(2 * ny, 1.0);
         let layout = self.eom.layout();
-        // Joint angles in radians, their rates in units of the crank speed.
+        // Joint angles in radians, eccentricities in units of the clearance; their rates
+        // in those units per radian of crank.
+        let position = match &self.eom.model().joint {
+            JointModel::Contact(c) => c.clearance,
+            _ => 1.0,
+        };
         for k in 0..layout.joint {
-            scale[ny + k] = self.eom.model().drive.speed.abs().max(1.0);
+            scale[k] = position;
+            scale[ny + k] = position * self.eom.model().drive.speed.abs().max(1.0);
         }
         for (j, link) in self.eom.model().links().into_iter().enumerate() {
             let r = layout.modal(j);
@@ -227,14 +250,25 @@ impl<'m> ConstantSpeed<'m> {
         scale
     }
 
-    /// Largest rate in the system: crank speed or highest modal frequency (rad/s).
+    /// Largest rate in the system: crank speed, the joint's own rate or the highest modal
+    /// frequency, at least 1 rad/s (rad/s).
     fn fastest_rate(&self) -> f64 {
         let model = self.eom.model();
+        let mass = model.coupler.mass;
+        // The joint's own rate: the clearance link's swing under the coupler's weight,
+        // sqrt(g₀/c); the journal's vibration on the Hertz contact at 1 % of the clearance.
+        let joint = match &model.joint {
+            JointModel::Ideal => 0.0,
+            JointModel::ClearanceLink(l) => (9.81 / l.clearance).sqrt(),
+            JointModel::Contact(c) => {
+                (1.5 * c.stiffness * (0.01 * c.clearance).sqrt() / mass).sqrt()
+            }
+        };
         model
             .links()
             .iter()
             .flat_map(|l| l.natural_frequencies().iter().copied())
-            .fold(model.drive.speed.abs(), f64::max)
+            .fold(model.drive.speed.abs().max(joint).max(1.0), f64::max)
     }
 
     /// Input power, dissipated power and |input power| at `(t, y, ẏ)` (W).
@@ -286,6 +320,8 @@ struct Recorder<'m> {
     throughput: f64,
     modal_values: Vec<f64>,
     full_accel: Vec<f64>,
+    /// Contact onsets after t = 0.
+    impacts: usize,
 }
 
 impl<'m> Recorder<'m> {
@@ -306,6 +342,7 @@ impl<'m> Recorder<'m> {
             throughput: 0.0,
             modal_values: Vec::new(),
             full_accel: Vec::new(),
+            impacts: 0,
         }
     }
 
@@ -331,6 +368,11 @@ impl<'m> Recorder<'m> {
         self.full_accel.extend_from_slice(&sys.accel);
         let joint_force = sys.eom.joint_force_on_coupler(&sys.x, &self.full_accel);
         let joint_angle = matches!(model.joint, JointModel::ClearanceLink(_)).then(|| sys.x[1]);
+        let journal = matches!(model.joint, JointModel::Contact(_)).then(|| Journal {
+            eccentricity: [sys.x[1], sys.x[2]],
+            load: sys.eom.joint_load,
+            in_contact: sys.eom.contact.active,
+        });
         self.modal_values.clear();
         let first_modal = 1 + sys.eom.layout().joint;
         self.modal_values.extend_from_slice(&sys.x[first_modal..]);
@@ -367,6 +409,7 @@ impl<'m> Recorder<'m> {
             energies,
             joint_force,
             joint_angle,
+            journal,
         })
     }
 
@@ -392,6 +435,14 @@ impl<'m> Recorder<'m> {
         s.joint_force_y.push(sample.joint_force.y);
         if let Some(alpha) = sample.joint_angle {
             s.alpha2.push(alpha);
+        }
+        if let Some(j) = &sample.journal {
+            s.ex.push(j.eccentricity[0]);
+            s.ey.push(j.eccentricity[1]);
+            s.penetration.push(j.load.penetration);
+            s.contact_force.push(j.load.normal_force);
+            s.friction_force.push(j.load.friction_force);
+            s.in_contact.push(if j.in_contact { 1.0 } else { 0.0 });
         }
         s.w_crank_mid.push(sample.deflections[0]);
         s.w_coupler_mid.push(sample.deflections[1]);
@@ -422,6 +473,14 @@ struct Sample {
     energies: Energies,
     joint_force: nalgebra::Vector2<f64>,
     joint_angle: Option<f64>,
+    journal: Option<Journal>,
+}
+
+/// The contact joint's journal at a sample.
+struct Journal {
+    eccentricity: [f64; 2],
+    load: JointLoad,
+    in_contact: bool,
 }
 
 impl Sample {
@@ -560,30 +619,65 @@ fn initial_state(sys: &mut ConstantSpeed) -> Result<(Vec<f64>, Vec<f64>), Simula
     let mut y = vec![0.0; ny];
     let mut ydot = vec![0.0; ny];
     let mut free = vec![false; ny];
-    if let JointModel::ClearanceLink(link) = &model.joint {
-        ydot[0] = link.initial_rate.unwrap_or(omega);
-        match link.initial_angle {
-            Some(a) => y[0] = a,
-            None => {
-                y[0] = stable_clearance_angle(sys, 0.0, &y, &ydot)?;
-                free[0] = true;
+    // Coordinates whose rate is that of the balanced solution (the clearance link's is
+    // the crank's, by its own rule).
+    let mut balanced_rate = vec![false; ny];
+    match &model.joint {
+        JointModel::ClearanceLink(link) => {
+            ydot[0] = link.initial_rate.unwrap_or(omega);
+            match link.initial_angle {
+                Some(a) => y[0] = a,
+                None => {
+                    y[0] = stable_clearance_angle(sys, 0.0, &y, &ydot)?;
+                    free[0] = true;
+                }
             }
         }
+        JointModel::Contact(contact) if contact.start_in_contact => {
+            // Pressed along the ideal joint's force, at its Hertz penetration.
+            let ideal = model.ideal_rigid_counterpart();
+            let mut reference = ConstantSpeed::new(&ideal);
+            reference
+                .evaluate(0.0, &[], &[])
+                .map_err(|source| SimulationError::Kinematics { t: 0.0, source })?;
+            let force = reference.eom.joint_force_on_coupler(&reference.x, &[0.0]);
+            let magnitude = force.norm();
+            if magnitude.is_nan() || magnitude <= 0.0 {
+                return Err(SimulationError::QuasiStatic {
+                    t: 0.0,
+                    reason: "no joint force presses the journal; use joint.initial = \"centred\""
+                        .into(),
+                });
+            }
+            let u = -force / magnitude;
+            let delta = (magnitude / contact.stiffness).powf(2.0 / 3.0);
+            y[0] = (contact.clearance + delta) * u.x;
+            y[1] = (contact.clearance + delta) * u.y;
+            free[0] = true;
+            free[1] = true;
+            balanced_rate[0] = true;
+            balanced_rate[1] = true;
+            sys.eom.contact = ContactState {
+                active: true,
+                approach_speed: contact.min_approach_speed,
+            };
+        }
+        _ => {}
     }
     let quasi_static = model.initial_deflection == InitialDeflection::QuasiStatic;
-    for f in &mut free[nj..] {
-        *f = quasi_static;
+    for k in nj..ny {
+        free[k] = quasi_static;
+        balanced_rate[k] = quasi_static;
     }
     let scale = sys.state_scale();
     let scale = &scale.as_slice()[..ny];
     y = balance(sys, 0.0, &ydot, &y, scale, &free)?;
-    if quasi_static && omega != 0.0 {
-        // Modal rates: the rate of the balanced solution (the joint rate keeps its rule).
+    if balanced_rate.iter().any(|b| *b) && omega != 0.0 {
         let h = 1e-4 * 2.0 * PI / omega.abs();
         for _ in 0..2 {
             let plus = balance(sys, h, &ydot, &y, scale, &free)?;
             let minus = balance(sys, -h, &ydot, &y, scale, &free)?;
-            for k in nj..ny {
+            for k in (0..ny).filter(|&k| balanced_rate[k]) {
                 ydot[k] = (plus[k] - minus[k]) / (2.0 * h);
             }
             y = balance(sys, 0.0, &ydot, &y, scale, &free)?;
@@ -617,6 +711,7 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
         recorder.throughput,
         solver_summary,
         numerical_damping,
+        recorder.impacts,
         clock.elapsed().as_secs_f64(),
     );
     Ok(Run {
@@ -731,7 +826,10 @@ fn integrate_dynamic(
                 .powers(*ts, y, ydot)
                 .map_err(|source| SimulationError::Kinematics { t: *ts, source })?;
         }
-        while next < times.len() && times[next] <= t_new {
+        // A contact onset or separation inside the step ends it there.
+        let event = locate_event(&solver, t_old, t_new, &mut dense);
+        let t_cut = event.unwrap_or(t_new);
+        while next < times.len() && times[next] <= t_cut {
             let ts = times[next];
             let w = collocation_weights((ts - t_old) / h);
             let mut sample_work = work;
@@ -745,12 +843,75 @@ fn integrate_dynamic(
             recorder.push(&sample, sample_work);
             next += 1;
         }
+        let w = if event.is_some() {
+            collocation_weights((t_cut - t_old) / h)
+        } else {
+            b
+        };
         for q in 0..3 {
-            work[q] += h * (0..3).map(|i| b[i] * g[i][q]).sum::<f64>();
+            work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
         }
-        progress(t_new / end);
+        if let Some(t_event) = event {
+            solver.interpolate(t_event, &mut dense);
+            let sys = solver.system_mut();
+            sys.switch_contact(&dense);
+            if sys.eom.contact.active {
+                recorder.impacts += 1;
+            }
+            solver.restart(t_event, dense.clone(), None)?;
+        }
+        progress(t_cut / end);
     }
     Ok((solver.stats().into(), damping.finish()))
+}
+
+/// The first contact onset (free flight) or separation (in contact) in `(t_old, t_new]`:
+/// the penetration `δ = |ε| − c` is scanned at 32 points of the step's collocation
+/// polynomial and the first change of side is bisected to round-off. The returned time is
+/// on the new side. `None` for other joints or when nothing happens.
+fn locate_event(
+    solver: &Radau5<ConstantSpeed>,
+    t_old: f64,
+    t_new: f64,
+    dense: &mut DVector<f64>,
+) -> Option<f64> {
+    let sys = solver.system();
+    let clearance = match &sys.eom.model().joint {
+        JointModel::Contact(c) => c.clearance,
+        _ => return None,
+    };
+    let active = sys.eom.contact.active;
+    let mut crossed = |t: f64| {
+        solver.interpolate(t, dense);
+        let delta = dense[0].hypot(dense[1]) - clearance;
+        if active {
+            delta <= 0.0
+        } else {
+            delta > 0.0
+        }
+    };
+    const SCAN: usize = 32;
+    let mut lo = t_old;
+    for k in 1..=SCAN {
+        let t = t_old + (t_new - t_old) * k as f64 / SCAN as f64;
+        if crossed(t) {
+            let mut hi = t;
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                if crossed(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return Some(hi);
+        }
+        lo = t;
+    }
+    None
 }
 
 /// Accumulates `ln |R(i h ω)|` per mode over the accepted steps.
@@ -820,12 +981,29 @@ fn clearance_link_summary(s: &TimeSeries) -> Option<ClearanceLinkSummary> {
     })
 }
 
+/// Impacts and peaks of the contact joint.
+fn contact_summary(model: &Model, s: &TimeSeries, impacts: usize) -> Option<ContactSummary> {
+    let JointModel::Contact(contact) = &model.joint else {
+        return None;
+    };
+    let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let radius: Vec<f64> = s.ex.iter().zip(&s.ey).map(|(x, y)| x.hypot(*y)).collect();
+    Some(ContactSummary {
+        impacts,
+        max_penetration: max(&s.penetration).max(0.0),
+        max_contact_force: max(&s.contact_force).max(0.0),
+        max_eccentricity_ratio: max(&radius) / contact.clearance,
+        contact_fraction: s.in_contact.iter().sum::<f64>() / s.len().max(1) as f64,
+    })
+}
+
 fn summarize(
     model: &Model,
     s: &TimeSeries,
     throughput: f64,
     solver: SolverSummary,
     numerical_damping: Vec<ModeRetention>,
+    impacts: usize,
     wall: f64,
 ) -> Summary {
     let ripple: Vec<f64> = s
@@ -877,6 +1055,7 @@ fn summarize(
         solver,
         numerical_damping,
         clearance_link: clearance_link_summary(s),
+        contact: contact_summary(model, s, impacts),
         wall_time_s: wall,
     }
 }

@@ -1,0 +1,279 @@
+//! The contact (free flight, impact, contact) model of the crank–coupler joint.
+use linkdyn::integration::{OdeSystem, Radau5, RadauOptions};
+use linkdyn::joint::{ContactJoint, JointModel};
+use linkdyn::model::Model;
+use linkdyn::scenario::{ContactLaw, JointKind, JournalStart, Scenario};
+use linkdyn::simulation::{simulate, Run};
+use nalgebra::DVector;
+
+fn run(s: &Scenario) -> Run {
+    let model = Model::new(s).unwrap_or_else(|e| panic!("{e}"));
+    simulate(&model, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn contact(mut s: Scenario) -> Scenario {
+    s.joint.model = JointKind::Contact;
+    s
+}
+
+fn contact_joint(law: ContactLaw, restitution: f64) -> ContactJoint {
+    let mut s = contact(Scenario::rigid());
+    s.joint.contact_law = law;
+    s.joint.restitution = restitution;
+    match Model::new(&s).unwrap().joint {
+        JointModel::Contact(c) => c,
+        _ => unreachable!(),
+    }
+}
+
+/// One body of mass m meeting the wall: m δ̈ = −F_n(δ, δ̇).
+struct Impact {
+    joint: ContactJoint,
+    mass: f64,
+    approach: f64,
+}
+
+impl OdeSystem for Impact {
+    fn dimension(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) -> Result<(), String> {
+        dx[0] = x[1];
+        dx[1] = -self.joint.normal_force(x[0], x[1], self.approach) / self.mass;
+        Ok(())
+    }
+}
+
+/// Rebound speed ratio of a single impact at normal speed `v` (1 kg on the steel joint's
+/// Hertz stiffness), integrated to the exit (δ back to 0) at rtol 1e-10.
+fn rebound_ratio(law: ContactLaw, restitution: f64, v: f64) -> f64 {
+    let joint = contact_joint(law, restitution);
+    let system = Impact {
+        joint,
+        mass: 1.0,
+        approach: v,
+    };
+    let options = RadauOptions {
+        rtol: 1e-10,
+        atol: 1e-10,
+        scale: Some(DVector::from_vec(vec![1e-6, v])),
+        ..Default::default()
+    };
+    let mut solver = Radau5::new(system, 0.0, DVector::from_vec(vec![0.0, v]), options).unwrap();
+    let mut x = DVector::zeros(2);
+    loop {
+        let t = solver.step(1.0).unwrap();
+        if solver.state()[0] < 0.0 {
+            // Bisect the exit on the dense output.
+            let (mut lo, mut hi) = (solver.t_previous(), t);
+            for _ in 0..80 {
+                let mid = 0.5 * (lo + hi);
+                solver.interpolate(mid, &mut x);
+                if x[0] > 0.0 {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
+            }
+            solver.interpolate(hi, &mut x);
+            return -x[1] / v;
+        }
+    }
+}
+
+/// The same impact in units where K = m = v = 1 (the ratio depends on D only), by
+/// classical RK4 with a fixed step of 1e-5: an independent computation of the law.
+fn rebound_ratio_rk4(d: f64) -> f64 {
+    let acc = |x: f64, v: f64| {
+        if x > 0.0 {
+            -(x.powf(1.5)) * (1.0 + d * v)
+        } else {
+            0.0
+        }
+    };
+    let (mut x, mut v, dt) = (0.0f64, 1.0f64, 1e-5);
+    loop {
+        let (k1x, k1v) = (v, acc(x, v));
+        let (k2x, k2v) = (
+            v + 0.5 * dt * k1v,
+            acc(x + 0.5 * dt * k1x, v + 0.5 * dt * k1v),
+        );
+        let (k3x, k3v) = (
+            v + 0.5 * dt * k2v,
+            acc(x + 0.5 * dt * k2x, v + 0.5 * dt * k2v),
+        );
+        let (k4x, k4v) = (v + dt * k3v, acc(x + dt * k3x, v + dt * k3v));
+        x += dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        v += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        if x < 0.0 {
+            return -v;
+        }
+    }
+}
+
+/// Flores' law rebounds within 2 % of c_e at c_e = 0.9. At c_e = 0.5 the law itself gives
+/// 0.470 (6 % below c_e: it over-dissipates at low restitution) — checked against the
+/// independent RK4 integration, so that the solver, not the law, is what is tested there.
+#[test]
+fn flores_law_rebounds_with_its_coefficient_of_restitution() {
+    let r = rebound_ratio(ContactLaw::Flores, 0.9, 0.5);
+    assert!(
+        (r - 0.9).abs() < 0.02 * 0.9,
+        "Flores, c_e = 0.9: rebound ratio {r}"
+    );
+    let r = rebound_ratio(ContactLaw::Flores, 0.5, 0.5);
+    let independent = rebound_ratio_rk4(8.0 * 0.5 / (5.0 * 0.5));
+    assert!(
+        (r - independent).abs() < 1e-4,
+        "Flores, c_e = 0.5: {r} vs RK4 {independent}"
+    );
+    assert!(
+        r < 0.5 && r > 0.5 * 0.93,
+        "Flores, c_e = 0.5: rebound ratio {r}"
+    );
+}
+
+/// Lankarani–Nikravesh is derived for c_e near 1: within 2 % at 0.9; at 0.5 it dissipates
+/// too little and the journal rebounds faster than c_e says.
+#[test]
+fn lankarani_nikravesh_law_is_right_near_one_and_overshoots_at_low_restitution() {
+    let r = rebound_ratio(ContactLaw::LankaraniNikravesh, 0.9, 0.5);
+    assert!((r - 0.9).abs() < 0.02 * 0.9, "rebound ratio {r}");
+    let r = rebound_ratio(ContactLaw::LankaraniNikravesh, 0.5, 0.5);
+    assert!(r > 0.5 * 1.05, "rebound ratio {r} at c_e = 0.5");
+    let independent = rebound_ratio_rk4(0.75 * (1.0 - 0.25));
+    assert!((r - independent).abs() < 1e-4, "{r} vs RK4 {independent}");
+}
+
+/// The rebound ratio of a Hertz contact with hysteresis damping does not depend on the
+/// impact speed (the damping is normalised by δ̇⁻).
+#[test]
+fn rebound_ratio_is_independent_of_the_impact_speed() {
+    let a = rebound_ratio(ContactLaw::Flores, 0.7, 0.05);
+    let b = rebound_ratio(ContactLaw::Flores, 0.7, 2.0);
+    assert!((a - b).abs() < 1e-4, "{a} vs {b}");
+}
+
+fn baseline_contact_run() -> (Scenario, Run) {
+    let s = contact(Scenario::rigid());
+    let r = run(&s);
+    (s, r)
+}
+
+/// The journal's orbit stays within the clearance plus the largest penetration, every value
+/// is finite, and the impacts that the paper's clearance link shows as current spikes
+/// appear (the journal leaves the wall where the joint force turns fast).
+#[test]
+fn journal_orbit_stays_inside_the_clearance() {
+    let (s, r) = baseline_contact_run();
+    let c = s.joint.clearance;
+    let summary = r.summary.contact.unwrap();
+    for k in 0..r.series.len() {
+        let radius = r.series.ex[k].hypot(r.series.ey[k]);
+        assert!(
+            radius <= c + summary.max_penetration * (1.0 + 1e-12),
+            "|ε| = {radius}"
+        );
+    }
+    for col in r.series.columns() {
+        assert!(
+            col.values.iter().all(|v| v.is_finite()),
+            "non-finite value in {}",
+            col.name
+        );
+    }
+    assert!(summary.impacts > 0 && summary.max_penetration > 0.0);
+    assert!(summary.max_penetration < 0.1 * c, "{summary:?}");
+}
+
+/// Energy balance with the contact's hysteresis and friction dissipation counted, rigid
+/// links, rtol 1e-9, μ = 0.1.
+#[test]
+fn energy_balance_closes_with_impacts_and_friction() {
+    let mut s = contact(Scenario::rigid());
+    s.joint.friction = 0.1;
+    s.simulation.rtol = 1e-9;
+    let r = run(&s);
+    let e = &r.summary.energy;
+    assert!(
+        e.relative_residual <= 1e-6,
+        "residual {:e} J of {} J",
+        e.max_abs_residual,
+        e.throughput
+    );
+    let dissipated = *r.series.dissipated_energy.last().unwrap();
+    assert!(
+        dissipated > 1e4 * e.max_abs_residual,
+        "dissipated {dissipated} J"
+    );
+    assert!(r.series.friction_force.iter().any(|f| f.abs() > 0.0));
+}
+
+/// A journal dropped in its bearing (crank at rest, gravity, centred start) bounces: every
+/// impact is found whatever the output step. The contacts last ~1e-4 s; with 10 ms between
+/// samples the located events must give the same count as the contact episodes seen in a
+/// run sampled every 2 µs.
+#[test]
+fn impacts_much_shorter_than_the_output_step_are_found() {
+    let mut s = contact(Scenario::rigid());
+    s.drive.speed = 0.0;
+    s.joint.initial = JournalStart::Centred;
+    s.joint.restitution = 0.5;
+    s.joint.contact_law = ContactLaw::Flores;
+    s.simulation.duration = Some(0.04);
+    s.simulation.output_step = 0.01;
+    let coarse = run(&s);
+    s.simulation.output_step = 2e-6;
+    let fine = run(&s);
+    let episodes = fine
+        .series
+        .in_contact
+        .windows(2)
+        .filter(|w| w[0] == 0.0 && w[1] == 1.0)
+        .count();
+    let impacts = coarse.summary.contact.unwrap().impacts;
+    assert!(impacts >= 3, "only {impacts} impacts");
+    assert_eq!(
+        impacts, episodes,
+        "coarse run located {impacts} impacts, fine sampling shows {episodes}"
+    );
+    assert_eq!(impacts, fine.summary.contact.unwrap().impacts);
+}
+
+/// Where the joint force never reverses (a slow crank: gravity dominates), the journal stays
+/// on the wall and the contact model, with stiff contact, draws the clearance link's
+/// current: the two clearance effects (current minus the ideal joint's) agree to 7 % rms
+/// (measured), the rest being the clearance link's damping C_α, which the contact lacks,
+/// and the contact's start transient.
+#[test]
+fn continuous_contact_matches_the_clearance_link() {
+    let mut base = Scenario::rigid();
+    base.drive.speed = 0.5;
+    base.simulation.cycles = 1.0;
+    let mut c = contact(base.clone());
+    c.joint.youngs_modulus *= 100.0;
+    let rc = run(&c);
+    assert_eq!(rc.summary.contact.unwrap().impacts, 0);
+    let mut l = base;
+    l.joint.model = JointKind::ClearanceLink;
+    let rl = run(&l);
+    let dev = |r: &Run| -> Vec<f64> {
+        r.series
+            .current
+            .iter()
+            .zip(&r.series.current_rigid)
+            .map(|(a, b)| a - b)
+            .collect()
+    };
+    let (dc, dl) = (dev(&rc), dev(&rl));
+    let rms = |v: &mut dyn Iterator<Item = f64>| {
+        let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+        (s / n as f64).sqrt()
+    };
+    let scale = rms(&mut dl.iter().copied());
+    let diff = rms(&mut dc.iter().zip(&dl).map(|(a, b)| a - b));
+    assert!(
+        diff < 0.1 * scale,
+        "contact vs clearance link: {diff} A rms of a {scale} A rms effect"
+    );
+}
