@@ -101,6 +101,39 @@ impl TimeSeries {
         self.t.is_empty()
     }
 
+    /// Reserve room for `n` more samples in every column.
+    pub fn reserve(&mut self, n: usize) {
+        for v in [
+            &mut self.t,
+            &mut self.theta2,
+            &mut self.omega2,
+            &mut self.theta3,
+            &mut self.theta4,
+            &mut self.omega3,
+            &mut self.omega4,
+            &mut self.torque,
+            &mut self.current,
+            &mut self.voltage,
+            &mut self.current_rigid,
+            &mut self.joint_force_x,
+            &mut self.joint_force_y,
+            &mut self.w_crank_mid,
+            &mut self.w_coupler_mid,
+            &mut self.w_rocker_mid,
+            &mut self.kinetic_energy,
+            &mut self.elastic_energy,
+            &mut self.gravitational_energy,
+            &mut self.input_work,
+            &mut self.dissipated_energy,
+            &mut self.energy_residual,
+        ] {
+            v.reserve(n);
+        }
+        for (_, v) in &mut self.modal {
+            v.reserve(n);
+        }
+    }
+
     /// All columns in output order, with names and units.
     pub fn columns(&self) -> Vec<Column<'_>> {
         fn c<'a>(name: &'a str, unit: &'static str, values: &'a [f64]) -> Column<'a> {

@@ -17,11 +17,12 @@
 //! # Current and voltage
 //!
 //! `i = (τ + n TL + n² B ω)/(n Km)` and `V = R i + L di/dt + n Kg ω`. The current rate is
-//! `di/dt = τ̇/(n Km)`, and `τ̇` is the derivative of τ along the flow: the fourth-order
-//! central difference of the torque function over the states `X + s Ẋ` at `t + s`,
-//! `s ∈ {±h, ±2h}`, with `h = 10⁻³/ω_max` (`ω_max` the larger of the crank speed and the
-//! highest modal frequency): truncation `≈ (h ω)⁴/30 < 10⁻¹²` of the fastest component,
-//! round-off `≈ 10⁻¹⁶/(h ω_max) = 10⁻¹³`.
+//! `di/dt = τ̇/(n Km)`, and `τ̇` is the derivative of τ along the flow: a central difference
+//! of the torque function over the states `X + s Ẋ` at `t + s`. With stiff modes it is the
+//! fourth-order rule, `s ∈ {±h, ±2h}`, `h = 10⁻³/ω_max` (`ω_max` the largest rate: crank,
+//! joint or highest mode): truncation `≈ (h ω)⁴/30 < 10⁻¹²` of the fastest component,
+//! round-off `≈ 10⁻¹³`. With rigid links the second-order rule at its optimal step is as
+//! accurate (≈ 2e-10) for half the evaluations (see `DerivativeRule`).
 //!
 //! # Initial state
 //!
@@ -157,24 +158,24 @@ impl<'m> ConstantSpeed<'m> {
         Ok(())
     }
 
-    /// `dτ/dt` along the flow at `(t, y, ẏ)`: the fourth-order central difference
-    /// `[8 (τ(h) − τ(−h)) − (τ(2h) − τ(−2h))] / (12 h)` of τ between the states
-    /// `(y + s ẏ, ẏ + s ÿ)` at `t + s` (N m/s). Call right after [`Self::evaluate`] at the
-    /// same point (its `ÿ` is used).
+    /// `dτ/dt` along the flow at `(t, y, ẏ)`: a central difference of τ over the states
+    /// `(y + s ẏ, ẏ + s ÿ)` at `t + s` with the stencil `(s/h, weight)` and denominator
+    /// `h · denominator` (N m/s). Call right after [`Self::evaluate`] at the same point
+    /// (its `ÿ` is used).
     fn torque_rate_from_evaluated(
         &mut self,
         t: f64,
         y: &[f64],
         ydot: &[f64],
-        h: f64,
+        rule: &DerivativeRule,
     ) -> Result<f64, KinematicsError> {
-        const STENCIL: [(f64, f64); 4] = [(1.0, 8.0), (-1.0, -8.0), (2.0, -1.0), (-2.0, 1.0)];
+        let h = rule.step;
         let n = y.len();
         let mut buf = std::mem::take(&mut self.shifted);
         let (centre, shifted) = buf.split_at_mut(n);
         centre.copy_from_slice(&self.accel);
         let mut sum = 0.0;
-        for (offset, weight) in STENCIL {
+        for &(offset, weight) in rule.stencil {
             let s = offset * h;
             for i in 0..n {
                 shifted[i] = y[i] + s * ydot[i];
@@ -188,7 +189,7 @@ impl<'m> ConstantSpeed<'m> {
             sum += weight * self.torque;
         }
         self.shifted = buf;
-        Ok(sum / (12.0 * h))
+        Ok(sum / (rule.denominator * h))
     }
 
     /// Toggle the contact state at an event, with the state `X = (y, ẏ)` there: an onset
@@ -294,6 +295,40 @@ impl OdeSystem for ConstantSpeed<'_> {
     }
 }
 
+/// A central-difference rule for `τ̇` along the flow. The error of a difference with step
+/// `h` is truncation `(h Ω)^p` (Ω the fastest rate, p the order) plus the round-off of
+/// shifting the crank angle, `ε_θ/(h |ω|)` with `ε_θ ≈ 1e-15` rad. The second-order rule at
+/// its best step has an error `≈ (ε_θ Ω/|ω|)^{2/3}`: with rigid links (Ω = ω) 1.6e-10, so it
+/// is used there (two evaluations); stiff modes (Ω/ω up to 1e6) need the fourth-order rule
+/// with `h = 1e-3/Ω` (four evaluations, error ≈ 1e-13 + 1e-12).
+struct DerivativeRule {
+    stencil: &'static [(f64, f64)],
+    denominator: f64,
+    step: f64,
+}
+
+impl DerivativeRule {
+    fn new(fastest: f64, crank_speed: f64) -> Self {
+        const ROUND_OFF: f64 = 1e-15;
+        let omega = crank_speed.abs();
+        let second_order_error =
+            (ROUND_OFF * fastest / omega.max(f64::MIN_POSITIVE)).powf(2.0 / 3.0);
+        if omega > 0.0 && second_order_error < 1e-9 {
+            DerivativeRule {
+                stencil: &[(1.0, 1.0), (-1.0, -1.0)],
+                denominator: 2.0,
+                step: (3.0 * ROUND_OFF / (fastest * fastest * omega)).cbrt(),
+            }
+        } else {
+            DerivativeRule {
+                stencil: &[(1.0, 8.0), (-1.0, -8.0), (2.0, -1.0), (-2.0, 1.0)],
+                denominator: 12.0,
+                step: 1e-3 / fastest,
+            }
+        }
+    }
+}
+
 /// Quadratures carried along the run: input work, dissipated energy, throughput (J).
 type Work = [f64; 3];
 
@@ -315,7 +350,7 @@ struct Recorder<'m> {
     series: TimeSeries,
     /// Rigid counterpart for the reference current (none when the model is rigid).
     rigid: Option<ConstantSpeed<'m>>,
-    derivative_step: f64,
+    derivative: DerivativeRule,
     initial_energy: Option<f64>,
     throughput: f64,
     modal_values: Vec<f64>,
@@ -337,7 +372,7 @@ impl<'m> Recorder<'m> {
         Recorder {
             series,
             rigid: (!model.is_ideal_rigid()).then(|| ConstantSpeed::new(rigid_model)),
-            derivative_step: 1e-3 / system.fastest_rate().max(1e-300),
+            derivative: DerivativeRule::new(system.fastest_rate(), model.drive.speed),
             initial_energy: None,
             throughput: 0.0,
             modal_values: Vec::new(),
@@ -380,7 +415,7 @@ impl<'m> Recorder<'m> {
         let torque_rate = if omega == 0.0 && y.is_empty() {
             0.0
         } else {
-            sys.torque_rate_from_evaluated(t, y, ydot, self.derivative_step)
+            sys.torque_rate_from_evaluated(t, y, ydot, &self.derivative)
                 .map_err(kin_err)?
         };
         let motor = &model.motor;
@@ -694,6 +729,7 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
     let mut recorder = Recorder::new(model, &rigid_model, &sys);
     let settings = &model.simulation;
     let times = output_times(settings.duration, settings.output_step);
+    recorder.series.reserve(times.len());
     let ny = sys.free_coordinates();
 
     let (solver_summary, numerical_damping) = if ny == 0 {
