@@ -143,6 +143,17 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
             );
         }
     }
+    if let Some(d) = &s.drive {
+        println!(
+            "  free crank: speed ripple {:.2} % of the mean {:.4} rad/s over the last revolution; {:.3} s at the voltage limit{}",
+            100.0 * d.speed_ripple,
+            d.mean_speed_last_cycle,
+            d.time_at_voltage_limit_s,
+            d.settling_time_s
+                .map(|t| format!("; settled (±2 %) after {t:.3} s"))
+                .unwrap_or_default()
+        );
+    }
     if let Some(c) = &s.contact {
         println!(
             "  contact: {} impacts, in contact {:.1} % of the samples, max penetration {:.3e} m, max contact force {:.1} N",

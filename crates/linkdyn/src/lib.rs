@@ -15,6 +15,7 @@
 //! - [`joint`]: the crank–coupler joint models;
 //! - [`dynamics`]: assembly of `M(x) ẍ = Q(x, ẋ)` and the energies;
 //! - [`drive`]: the DC motor and gearbox;
+//! - [`control`]: the PI speed controller and the supply voltage profile;
 //! - [`integration`]: the adaptive Radau IIA integrator;
 //! - [`simulation`]: a run from t = 0 to the end, with its initial state;
 //! - [`output`]: time series and summary of a run;
@@ -32,6 +33,7 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the equations
 
 pub mod analysis;
+pub mod control;
 pub mod drive;
 pub mod dynamics;
 pub mod integration;

@@ -5,13 +5,14 @@
 //! angle the run visits — and builds the link bodies, the motor and the loop geometry.
 //! Inside the library a `Model` is trusted: no solver re-checks its parameters.
 
+use crate::control::{PiController, VoltageProfile};
 use crate::drive::Motor;
 use crate::joint::{ClearanceLink, ContactJoint, JointModel};
 use crate::kinematics::{FourBarGeometry, KinematicsError};
 use crate::link::Link;
 use crate::scenario::{
-    ContactLaw, DriveMode, InitialDeflection, JointKind, JointSpec, JournalStart, LinkSpec,
-    Scenario,
+    ContactLaw, DriveMode, DriveSpec, DriveStart, InitialDeflection, JointKind, JointSpec,
+    JournalStart, LinkSpec, Scenario, VoltageSpec,
 };
 use std::f64::consts::PI;
 use std::fmt;
@@ -97,10 +98,23 @@ pub struct SimulationSettings {
 pub struct Drive {
     /// Drive mode.
     pub mode: DriveMode,
-    /// Crank speed `ω` (rad/s).
+    /// Crank speed `ω`, or the controller's reference (rad/s).
     pub speed: f64,
     /// Crank angle at t = 0, `θ2(0)` (rad).
     pub initial_angle: f64,
+    /// PI speed controller (closed-loop mode).
+    pub controller: PiController,
+    /// Supply voltage (voltage mode).
+    pub voltage: VoltageProfile,
+    /// Start of a free crank.
+    pub start: DriveStart,
+}
+
+impl Drive {
+    /// Whether the crank is free (closed-loop or voltage mode).
+    pub fn is_free(&self) -> bool {
+        self.mode != DriveMode::ConstantSpeed
+    }
 }
 
 impl Drive {
@@ -133,6 +147,47 @@ pub struct Model {
     pub initial_deflection: InitialDeflection,
     /// Time span and tolerances.
     pub simulation: SimulationSettings,
+}
+
+fn build_drive(d: &DriveSpec, start: DriveStart) -> Result<Drive, ModelError> {
+    let c = &d.controller;
+    let controller = PiController {
+        kp: positive("drive.controller.kp", c.kp)?,
+        ki: non_negative("drive.controller.ki", c.ki)?,
+        voltage_limit: positive("drive.controller.voltage_limit", c.voltage_limit)?,
+    };
+    let voltage = match &d.voltage {
+        VoltageSpec::Constant(v) => VoltageProfile::Constant(finite("drive.voltage", *v)?),
+        VoltageSpec::Table(points) => {
+            if points.is_empty() {
+                return Err(invalid(
+                    "drive.voltage",
+                    "[]",
+                    "needs at least one [t, V] pair",
+                ));
+            }
+            for (k, [t, v]) in points.iter().enumerate() {
+                finite(&format!("drive.voltage[{k}][0]"), *t)?;
+                finite(&format!("drive.voltage[{k}][1]"), *v)?;
+                if k > 0 && *t <= points[k - 1][0] {
+                    return Err(invalid(
+                        &format!("drive.voltage[{k}][0]"),
+                        t,
+                        format!("times must increase (previous {})", points[k - 1][0]),
+                    ));
+                }
+            }
+            VoltageProfile::Table(points.iter().map(|[t, v]| (*t, *v)).collect())
+        }
+    };
+    Ok(Drive {
+        mode: d.mode,
+        speed: finite("drive.speed", d.speed)?,
+        initial_angle: finite("drive.initial_angle", d.initial_angle)?,
+        controller,
+        voltage,
+        start,
+    })
 }
 
 fn build_joint(spec: &JointSpec) -> Result<JointModel, ModelError> {
@@ -265,12 +320,14 @@ impl Model {
             gear_ratio: positive("motor.gear_ratio", m.gear_ratio)?,
         };
 
-        let d = &scenario.drive;
-        let drive = Drive {
-            mode: d.mode,
-            speed: finite("drive.speed", d.speed)?,
-            initial_angle: finite("drive.initial_angle", d.initial_angle)?,
-        };
+        let drive = build_drive(&scenario.drive, scenario.initial.drive)?;
+        if drive.is_free() && motor.inductance == 0.0 {
+            return Err(invalid(
+                "motor.inductance",
+                0,
+                "must be > 0 when the crank is free (drive.mode = \"closed-loop\" or \"voltage\"): the current is a state",
+            ));
+        }
 
         let sim = &scenario.simulation;
         let duration = match sim.duration {

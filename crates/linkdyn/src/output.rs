@@ -48,6 +48,12 @@ pub struct TimeSeries {
     pub current: Vec<f64>,
     /// Motor voltage V (V).
     pub voltage: Vec<f64>,
+    /// Electrical power `V i` (W).
+    pub electrical_power: Vec<f64>,
+    /// Copper loss `R i²` (W).
+    pub copper_loss: Vec<f64>,
+    /// PI controller integral state (V); closed-loop drive only.
+    pub controller_integral: Vec<f64>,
     /// Current that rigid links with an ideal joint would draw at the same crank angle (A).
     pub current_rigid: Vec<f64>,
     /// Force of the crank on the coupler at the joint, x component (N).
@@ -151,6 +157,8 @@ impl TimeSeries {
             c("current", "A", &self.current),
             c("voltage", "V", &self.voltage),
             c("current_rigid", "A", &self.current_rigid),
+            c("electrical_power", "W", &self.electrical_power),
+            c("copper_loss", "W", &self.copper_loss),
             c("joint_force_x", "N", &self.joint_force_x),
             c("joint_force_y", "N", &self.joint_force_y),
             c("w_crank_mid", "m", &self.w_crank_mid),
@@ -163,6 +171,9 @@ impl TimeSeries {
             c("dissipated_energy", "J", &self.dissipated_energy),
             c("energy_residual", "J", &self.energy_residual),
         ];
+        if !self.controller_integral.is_empty() {
+            cols.push(c("controller_integral", "V", &self.controller_integral));
+        }
         if !self.alpha2.is_empty() {
             cols.push(c("alpha2", "rad", &self.alpha2));
         }
@@ -321,6 +332,19 @@ pub struct ContactSummary {
     pub contact_fraction: f64,
 }
 
+/// Speed ripple, voltage saturation and settling of a free crank.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct FreeDriveSummary {
+    /// `(max − min)/mean` of the crank speed over the last full revolution.
+    pub speed_ripple: f64,
+    /// Mean crank speed over the last full revolution (rad/s).
+    pub mean_speed_last_cycle: f64,
+    /// Time with the controller output at its limit (s, from the samples).
+    pub time_at_voltage_limit_s: f64,
+    /// Closed loop: the last time the speed was outside ±2 % of the reference (s).
+    pub settling_time_s: Option<f64>,
+}
+
 /// Summary of a run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Summary {
@@ -346,6 +370,8 @@ pub struct Summary {
     pub clearance_link: Option<ClearanceLinkSummary>,
     /// Contact joint: impacts and peaks.
     pub contact: Option<ContactSummary>,
+    /// Free crank (closed-loop or voltage drive): speed ripple, saturation, settling.
+    pub drive: Option<FreeDriveSummary>,
     /// Wall time of the run (s).
     pub wall_time_s: f64,
 }

@@ -176,6 +176,32 @@ pub struct DriveSpec {
     pub speed: f64,
     /// Crank angle at t = 0, `θ2(0)` (rad).
     pub initial_angle: f64,
+    /// PI speed controller of the closed-loop mode.
+    pub controller: ControllerSpec,
+    /// Supply voltage of the voltage mode: a number (V) or a table of `[t, V]` pairs.
+    pub voltage: VoltageSpec,
+}
+
+/// PI speed controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// Proportional gain `kp` (V s/rad).
+    pub kp: f64,
+    /// Integral gain `ki` (V/rad).
+    pub ki: f64,
+    /// Output limit `V_max` (V).
+    pub voltage_limit: f64,
+}
+
+/// A constant voltage or a table of `[t, V]` pairs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum VoltageSpec {
+    /// Constant voltage (V).
+    Constant(f64),
+    /// `[t, V]` pairs, linearly interpolated.
+    Table(Vec<[f64; 2]>),
 }
 
 /// Drive modes.
@@ -184,6 +210,10 @@ pub struct DriveSpec {
 pub enum DriveMode {
     /// The crank turns at exactly `drive.speed`; the motor current that holds it is computed.
     ConstantSpeed,
+    /// The crank is free; a PI controller sets the voltage to hold `drive.speed`.
+    ClosedLoop,
+    /// The crank is free; the supply voltage is `drive.voltage`.
+    Voltage,
 }
 
 /// Initial state of the elastic coordinates.
@@ -191,6 +221,19 @@ pub enum DriveMode {
 #[serde(deny_unknown_fields)]
 pub struct InitialSpec {
     pub deflection: InitialDeflection,
+    /// Start of a free crank (closed-loop and voltage modes).
+    pub drive: DriveStart,
+}
+
+/// Start of a free crank.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DriveStart {
+    /// At rest: θ̇2 = 0, i = 0, controller integral 0.
+    Rest,
+    /// The constant-speed steady state: θ̇2 = drive.speed, i and the controller integral at
+    /// their constant-speed values at t = 0.
+    Steady,
 }
 
 /// Start of the elastic coordinates.
@@ -278,9 +321,16 @@ impl Default for Scenario {
                 mode: DriveMode::ConstantSpeed,
                 speed: 2.0 * std::f64::consts::PI,
                 initial_angle: 0.0,
+                controller: ControllerSpec {
+                    kp: 50.0,
+                    ki: 500.0,
+                    voltage_limit: 100.0,
+                },
+                voltage: VoltageSpec::Constant(24.0),
             },
             initial: InitialSpec {
                 deflection: InitialDeflection::QuasiStatic,
+                drive: DriveStart::Steady,
             },
             simulation: SimulationSpec {
                 cycles: 2.0,
@@ -468,14 +518,34 @@ pub fn fields() -> Vec<FieldDoc> {
         f("motor.load_torque", "N m", "TL", "constant load torque on the motor shaft"),
         f("motor.damping", "N m s/rad", "B", "viscous damping on the motor shaft (≥ 0)"),
         f("motor.gear_ratio", "-", "n", "gear ratio ω_motor / ω_crank (> 0)"),
-        f("drive.mode", "\"constant-speed\"", "-", "the crank turns at exactly drive.speed"),
-        f("drive.speed", "rad/s", "ω", "crank speed (finite; 0 holds the crank still)"),
+        f(
+            "drive.mode",
+            "\"constant-speed\" | \"closed-loop\" | \"voltage\"",
+            "-",
+            "crank at exactly drive.speed; free crank under PI speed control; free crank at the supply drive.voltage",
+        ),
+        f("drive.speed", "rad/s", "ω", "crank speed, or the controller's reference (finite; 0 holds the crank still)"),
         f("drive.initial_angle", "rad", "θ2(0)", "crank angle at t = 0"),
+        f(
+            "drive.voltage",
+            "V, or [[t, V], …]",
+            "V(t)",
+            "voltage mode: constant supply voltage, or (t, V) points linearly interpolated (t increasing)",
+        ),
+        f("drive.controller.kp", "V s/rad", "kp", "closed loop: proportional gain (> 0)"),
+        f("drive.controller.ki", "V/rad", "ki", "closed loop: integral gain (≥ 0)"),
+        f("drive.controller.voltage_limit", "V", "V_max", "closed loop: output limit ±V_max (> 0)"),
         f(
             "initial.deflection",
             "\"quasi-static\" | \"undeformed\"",
             "q(0)",
             "start of the elastic coordinates: balanced with zero modal accelerations, or straight and at rest",
+        ),
+        f(
+            "initial.drive",
+            "\"steady\" | \"rest\"",
+            "-",
+            "free crank: start in the constant-speed steady state, or at rest (spin-up)",
         ),
         f("simulation.cycles", "-", "-", "crank revolutions to simulate (> 0)"),
         FieldDoc {

@@ -49,10 +49,10 @@ use crate::joint::{ContactState, JointLoad, JointModel};
 use crate::kinematics::{ChordKinematics, KinematicsError};
 use crate::model::Model;
 use crate::output::{
-    ClearanceLinkSummary, ContactSummary, EnergySummary, LinkFrequency, ModeRetention, SignalStats,
-    SolverSummary, Summary, TimeSeries,
+    ClearanceLinkSummary, ContactSummary, EnergySummary, FreeDriveSummary, LinkFrequency,
+    ModeRetention, SignalStats, SolverSummary, Summary, TimeSeries,
 };
-use crate::scenario::{InitialDeflection, LINK_NAMES};
+use crate::scenario::{DriveMode, DriveStart, InitialDeflection, LINK_NAMES};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 use std::fmt;
@@ -190,23 +190,6 @@ impl<'m> ConstantSpeed<'m> {
         }
         self.shifted = buf;
         Ok(sum / (rule.denominator * h))
-    }
-
-    /// Toggle the contact state at an event, with the state `X = (y, ẏ)` there: an onset
-    /// records the approach speed `δ̇⁻ = u·ε̇` (at least the model's floor).
-    fn switch_contact(&mut self, state: &DVector<f64>) {
-        let JointModel::Contact(contact) = &self.eom.model().joint else {
-            return;
-        };
-        let ny = self.free_coordinates();
-        let eps = nalgebra::Vector2::new(state[0], state[1]);
-        let rate = nalgebra::Vector2::new(state[ny], state[ny + 1]);
-        let state = &mut self.eom.contact;
-        state.active = !state.active;
-        if state.active {
-            let approach = eps.normalize().dot(&rate);
-            state.approach_speed = approach.max(contact.min_approach_speed);
-        }
     }
 
     /// The initial `(y, ẏ)` of a run by the rules of the model (see the module docs).
@@ -357,6 +340,8 @@ struct Recorder<'m> {
     full_accel: Vec<f64>,
     /// Contact onsets after t = 0.
     impacts: usize,
+    /// Armature resistance, for the copper loss (Ω).
+    resistance: f64,
 }
 
 impl<'m> Recorder<'m> {
@@ -371,18 +356,75 @@ impl<'m> Recorder<'m> {
         }
         Recorder {
             series,
-            rigid: (!model.is_ideal_rigid()).then(|| ConstantSpeed::new(rigid_model)),
+            rigid: (!model.is_ideal_rigid() || model.drive.is_free())
+                .then(|| ConstantSpeed::new(rigid_model)),
             derivative: DerivativeRule::new(system.fastest_rate(), model.drive.speed),
             initial_energy: None,
             throughput: 0.0,
             modal_values: Vec::new(),
             full_accel: Vec::new(),
             impacts: 0,
+            resistance: model.motor.resistance,
         }
     }
 
-    /// Evaluate every output at `(t, y, ẏ)`. The modal coordinates are kept in
-    /// `self.modal_values`.
+    /// The mechanism's part of a sample from an evaluated system (`eom` holds the state
+    /// `x, v`; `self.full_accel` holds `ẍ`). The modal coordinates go to `self.modal_values`.
+    fn mechanism_part(&mut self, eom: &EquationsOfMotion, x: &[f64], v: &[f64], t: f64) -> Sample {
+        let model = eom.model();
+        self.modal_values.clear();
+        self.modal_values
+            .extend_from_slice(&x[1 + eom.layout().joint..]);
+        Sample {
+            t,
+            kinematics: eom.kinematics,
+            torque: 0.0,
+            torque_rate: 0.0,
+            current: 0.0,
+            voltage: 0.0,
+            current_rigid: 0.0,
+            deflections: [0, 1, 2].map(|j| eom.mid_span_deflection(j, x)),
+            energies: eom.energies_of_last(x, v),
+            drive_energy: 0.0,
+            controller_integral: None,
+            joint_force: eom.joint_force_on_coupler(x, &self.full_accel),
+            joint_angle: matches!(model.joint, JointModel::ClearanceLink(_)).then(|| x[1]),
+            journal: matches!(model.joint, JointModel::Contact(_)).then(|| Journal {
+                eccentricity: [x[1], x[2]],
+                load: eom.joint_load,
+                in_contact: eom.contact.active,
+            }),
+        }
+    }
+
+    /// The current rigid links with an ideal joint need at constant speed at this crank
+    /// angle (at the time the prescribed crank reaches it).
+    fn reference_current(
+        &mut self,
+        model: &Model,
+        crank_angle: f64,
+        t: f64,
+    ) -> Result<Option<f64>, SimulationError> {
+        let Some(rigid) = &mut self.rigid else {
+            return Ok(None);
+        };
+        let drive = &model.drive;
+        let t_ref = if drive.speed == 0.0 {
+            t
+        } else {
+            (crank_angle - drive.initial_angle) / drive.speed
+        };
+        rigid
+            .evaluate(t_ref, &[], &[])
+            .map_err(|source| SimulationError::Kinematics { t, source })?;
+        Ok(Some(model.motor.current_for_torque(
+            rigid.torque,
+            drive.speed,
+            0.0,
+        )))
+    }
+
+    /// Evaluate every output of the prescribed-crank system at `(t, y, ẏ)`.
     fn measure(
         &mut self,
         sys: &mut ConstantSpeed,
@@ -394,63 +436,60 @@ impl<'m> Recorder<'m> {
         let model = sys.eom.model();
         let omega = model.drive.speed;
         sys.evaluate(t, y, ydot).map_err(kin_err)?;
-        let kinematics = sys.eom.kinematics;
-        let torque = sys.torque;
-        let energies = sys.eom.energies_of_last(&sys.x, &sys.v);
-        let deflections = [0, 1, 2].map(|j| sys.eom.mid_span_deflection(j, &sys.x));
         self.full_accel.clear();
         self.full_accel.push(0.0);
         self.full_accel.extend_from_slice(&sys.accel);
-        let joint_force = sys.eom.joint_force_on_coupler(&sys.x, &self.full_accel);
-        let joint_angle = matches!(model.joint, JointModel::ClearanceLink(_)).then(|| sys.x[1]);
-        let journal = matches!(model.joint, JointModel::Contact(_)).then(|| Journal {
-            eccentricity: [sys.x[1], sys.x[2]],
-            load: sys.eom.joint_load,
-            in_contact: sys.eom.contact.active,
-        });
-        self.modal_values.clear();
-        let first_modal = 1 + sys.eom.layout().joint;
-        self.modal_values.extend_from_slice(&sys.x[first_modal..]);
+        let mut sample = self.mechanism_part(&sys.eom, &sys.x, &sys.v, t);
+        sample.torque = sys.torque;
         // τ̇ along the flow (this moves the system's buffers off the sample state).
-        let torque_rate = if omega == 0.0 && y.is_empty() {
+        sample.torque_rate = if omega == 0.0 && y.is_empty() {
             0.0
         } else {
             sys.torque_rate_from_evaluated(t, y, ydot, &self.derivative)
                 .map_err(kin_err)?
         };
         let motor = &model.motor;
-        let current = motor.current_for_torque(torque, omega, 0.0);
-        let voltage = motor.voltage(
-            current,
-            motor.current_rate_for_torque_rate(torque_rate),
+        sample.current = motor.current_for_torque(sample.torque, omega, 0.0);
+        sample.voltage = motor.voltage(
+            sample.current,
+            motor.current_rate_for_torque_rate(sample.torque_rate),
             omega,
         );
-        let current_rigid = match &mut self.rigid {
-            Some(rigid) => {
-                rigid.evaluate(t, &[], &[]).map_err(kin_err)?;
-                motor.current_for_torque(rigid.torque, omega, 0.0)
-            }
-            None => current,
-        };
-        Ok(Sample {
-            t,
-            kinematics,
-            torque,
-            torque_rate,
-            current,
-            voltage,
-            current_rigid,
-            deflections,
-            energies,
-            joint_force,
-            joint_angle,
-            journal,
-        })
+        sample.current_rigid = self
+            .reference_current(model, sample.kinematics.crank_angle, t)?
+            .unwrap_or(sample.current);
+        Ok(sample)
+    }
+
+    /// Evaluate every output of the free-crank system at state `X`.
+    fn measure_free(
+        &mut self,
+        sys: &mut FreeCrank,
+        t: f64,
+        state: &DVector<f64>,
+    ) -> Result<Sample, SimulationError> {
+        sys.evaluate(t, state.as_slice())
+            .map_err(|source| SimulationError::Kinematics { t, source })?;
+        self.full_accel.clear();
+        self.full_accel.extend_from_slice(&sys.accel);
+        let n = sys.accel.len();
+        let (x, v) = state.as_slice()[..2 * n].split_at(n);
+        let mut sample = self.mechanism_part(&sys.eom, x, v, t);
+        let model = sys.eom.model();
+        sample.torque = sys.torque;
+        sample.current = state[2 * n];
+        sample.voltage = sys.voltage;
+        sample.drive_energy = sys.drive_energy(state.as_slice());
+        sample.controller_integral = sys.closed_loop.then(|| state[2 * n + 1]);
+        sample.current_rigid = self
+            .reference_current(model, x[0], t)?
+            .unwrap_or(sample.current);
+        Ok(sample)
     }
 
     /// Append a measured sample with the quadratures up to its time.
     fn push(&mut self, sample: &Sample, work: Work) {
-        let energy = sample.energies.mechanical();
+        let energy = sample.energies.mechanical() + sample.drive_energy;
         let e0 = *self.initial_energy.get_or_insert(energy);
         let kin = &sample.kinematics;
         let angles = kin.angles();
@@ -465,6 +504,12 @@ impl<'m> Recorder<'m> {
         s.torque.push(sample.torque);
         s.current.push(sample.current);
         s.voltage.push(sample.voltage);
+        s.electrical_power.push(sample.voltage * sample.current);
+        s.copper_loss
+            .push(self.resistance * sample.current * sample.current);
+        if let Some(integral) = sample.controller_integral {
+            s.controller_integral.push(integral);
+        }
         s.current_rigid.push(sample.current_rigid);
         s.joint_force_x.push(sample.joint_force.x);
         s.joint_force_y.push(sample.joint_force.y);
@@ -509,6 +554,10 @@ struct Sample {
     joint_force: nalgebra::Vector2<f64>,
     joint_angle: Option<f64>,
     journal: Option<Journal>,
+    /// Energy stored in the motor: `½ L i² + ½ n² J θ̇2²` (free crank only) (J).
+    drive_energy: f64,
+    /// PI integral state (closed loop only) (V).
+    controller_integral: Option<f64>,
 }
 
 /// The contact joint's journal at a sample.
@@ -732,7 +781,9 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
     recorder.series.reserve(times.len());
     let ny = sys.free_coordinates();
 
-    let (solver_summary, numerical_damping) = if ny == 0 {
+    let (solver_summary, numerical_damping) = if model.drive.is_free() {
+        integrate_dynamic(FreeCrank::new(model), &mut recorder, &times, progress)?
+    } else if ny == 0 {
         (
             integrate_algebraic(&mut sys, &mut recorder, &times, progress)?,
             Vec::new(),
@@ -813,36 +864,317 @@ pub fn dense_output_step_bound(rtol: f64, crank_speed: f64) -> f64 {
     }
 }
 
-/// Flexible links (or joint coordinates): integrate `X = (y, ẏ)` with Radau IIA.
-fn integrate_dynamic(
-    mut sys: ConstantSpeed,
+/// What the run loop needs from a system it integrates: the prescribed crank
+/// ([`ConstantSpeed`]) and the free crank ([`FreeCrank`]).
+trait RunSystem: OdeSystem {
+    /// The model.
+    fn run_model(&self) -> &Model;
+    /// The initial state `X(0)`.
+    fn initial(&mut self) -> Result<DVector<f64>, SimulationError>;
+    /// Natural scale of each state component.
+    fn scale(&self) -> DVector<f64>;
+    /// Quadrature integrands at a state: input power, dissipated power, |input power| (W).
+    fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<[f64; 3], KinematicsError>;
+    /// Every output at a state.
+    fn sample(
+        &mut self,
+        recorder: &mut Recorder,
+        t: f64,
+        state: &DVector<f64>,
+    ) -> Result<Sample, SimulationError>;
+    /// Eccentricity ε and its rate in a state (contact joint).
+    fn eccentricity(
+        &self,
+        state: &DVector<f64>,
+    ) -> (nalgebra::Vector2<f64>, nalgebra::Vector2<f64>);
+    /// The contact state of the joint.
+    fn contact_mut(&mut self) -> &mut ContactState;
+    /// Whether the journal is in contact.
+    fn in_contact(&self) -> bool;
+}
+
+impl RunSystem for ConstantSpeed<'_> {
+    fn run_model(&self) -> &Model {
+        self.eom.model()
+    }
+    fn initial(&mut self) -> Result<DVector<f64>, SimulationError> {
+        let (y, ydot) = initial_state(self)?;
+        Ok(DVector::from_iterator(
+            2 * y.len(),
+            y.into_iter().chain(ydot),
+        ))
+    }
+    fn scale(&self) -> DVector<f64> {
+        self.state_scale()
+    }
+    fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<[f64; 3], KinematicsError> {
+        let (y, ydot) = state.as_slice().split_at(self.free_coordinates());
+        self.powers(t, y, ydot)
+    }
+    fn sample(
+        &mut self,
+        recorder: &mut Recorder,
+        t: f64,
+        state: &DVector<f64>,
+    ) -> Result<Sample, SimulationError> {
+        let (y, ydot) = state.as_slice().split_at(self.free_coordinates());
+        recorder.measure(self, t, y, ydot)
+    }
+    fn eccentricity(
+        &self,
+        state: &DVector<f64>,
+    ) -> (nalgebra::Vector2<f64>, nalgebra::Vector2<f64>) {
+        let ny = self.free_coordinates();
+        (
+            nalgebra::Vector2::new(state[0], state[1]),
+            nalgebra::Vector2::new(state[ny], state[ny + 1]),
+        )
+    }
+    fn contact_mut(&mut self) -> &mut ContactState {
+        &mut self.eom.contact
+    }
+    fn in_contact(&self) -> bool {
+        self.eom.contact.active
+    }
+}
+
+/// The mechanism with a free crank driven by the DC motor, as a first-order system in
+/// `X = (x, ẋ, i, I)` — generalised coordinates and velocities, armature current and (closed
+/// loop) the controller integral. The motor's reflected inertia `n² J` joins `M_θθ`, its
+/// torque `n Km i − n TL − n² B θ̇2` the θ2 row of `Q`, and
+/// `L di/dt = V − R i − n Kg θ̇2` with `V` from the controller or the voltage profile.
+pub struct FreeCrank<'m> {
+    eom: EquationsOfMotion<'m>,
+    accel: Vec<f64>,
+    torque: f64,
+    voltage: f64,
+    current_rate: f64,
+    integral_rate: f64,
+    closed_loop: bool,
+}
+
+impl<'m> FreeCrank<'m> {
+    /// The system for a model (closed-loop or voltage drive).
+    pub fn new(model: &'m Model) -> Self {
+        let eom = EquationsOfMotion::new(model);
+        let n = eom.layout().len;
+        FreeCrank {
+            eom,
+            accel: vec![0.0; n],
+            torque: 0.0,
+            voltage: 0.0,
+            current_rate: 0.0,
+            integral_rate: 0.0,
+            closed_loop: model.drive.mode == DriveMode::ClosedLoop,
+        }
+    }
+
+    fn generalised(&self) -> usize {
+        self.accel.len()
+    }
+
+    /// Evaluate `ẍ`, the drive torque, the voltage and the current and integral rates.
+    pub fn evaluate(&mut self, t: f64, state: &[f64]) -> Result<(), KinematicsError> {
+        let n = self.generalised();
+        let (x, rest) = state.split_at(n);
+        let (v, electrical) = rest.split_at(n);
+        let current = electrical[0];
+        self.eom.assemble(x, v)?;
+        let model = self.eom.model();
+        let m = &model.motor;
+        let g = m.gear_ratio;
+        let omega = v[0];
+        let motor_torque =
+            g * m.torque_constant * current - g * m.load_torque - g * g * m.damping * omega;
+        self.eom.mass[(0, 0)] += g * g * m.inertia;
+        self.eom.force[0] += motor_torque;
+        self.eom
+            .solve_partitioned(0, self.eom.force.as_slice(), &mut self.accel);
+        self.torque = motor_torque - g * g * m.inertia * self.accel[0];
+        let drive = &model.drive;
+        if self.closed_loop {
+            let (voltage, rate) = drive.controller.output(drive.speed - omega, electrical[1]);
+            self.voltage = voltage;
+            self.integral_rate = rate;
+        } else {
+            self.voltage = drive.voltage.at(t);
+        }
+        self.current_rate =
+            (self.voltage - m.resistance * current - g * m.emf_constant * omega) / m.inductance;
+        Ok(())
+    }
+
+    /// Energy stored in the motor, `½ L i² + ½ n² J θ̇2²` (J).
+    fn drive_energy(&self, state: &[f64]) -> f64 {
+        let n = self.generalised();
+        let m = &self.eom.model().motor;
+        let g = m.gear_ratio;
+        0.5 * m.inductance * state[2 * n].powi(2) + 0.5 * g * g * m.inertia * state[n].powi(2)
+    }
+}
+
+impl OdeSystem for FreeCrank<'_> {
+    fn dimension(&self) -> usize {
+        2 * self.generalised() + 1 + usize::from(self.closed_loop)
+    }
+
+    fn rhs(&mut self, t: f64, x: &DVector<f64>, dxdt: &mut DVector<f64>) -> Result<(), String> {
+        self.evaluate(t, x.as_slice()).map_err(|e| e.to_string())?;
+        let n = self.generalised();
+        let out = dxdt.as_mut_slice();
+        out[..n].copy_from_slice(&x.as_slice()[n..2 * n]);
+        out[n..2 * n].copy_from_slice(&self.accel);
+        out[2 * n] = self.current_rate;
+        if self.closed_loop {
+            out[2 * n + 1] = self.integral_rate;
+        }
+        Ok(())
+    }
+}
+
+impl RunSystem for FreeCrank<'_> {
+    fn run_model(&self) -> &Model {
+        self.eom.model()
+    }
+
+    /// At rest: the prescribed-crank start at zero speed, i = 0, I = 0. Steady: the
+    /// prescribed-crank start at the reference speed, with its current and voltage at t = 0.
+    fn initial(&mut self) -> Result<DVector<f64>, SimulationError> {
+        let model = self.eom.model();
+        let n = self.generalised();
+        let steady = model.drive.start == DriveStart::Steady;
+        let mut reference = model.clone();
+        if !steady {
+            reference.drive.speed = 0.0;
+        }
+        let mut prescribed = ConstantSpeed::new(&reference);
+        let (y, ydot) = initial_state(&mut prescribed)?;
+        self.eom.contact = prescribed.eom.contact;
+        let omega = reference.drive.speed;
+        let mut state = DVector::zeros(self.dimension());
+        state[0] = model.drive.initial_angle;
+        state.as_mut_slice()[1..n].copy_from_slice(&y);
+        state[n] = omega;
+        state.as_mut_slice()[n + 1..2 * n].copy_from_slice(&ydot);
+        if steady {
+            let kin_err = |source| SimulationError::Kinematics { t: 0.0, source };
+            prescribed.evaluate(0.0, &y, &ydot).map_err(kin_err)?;
+            let torque = prescribed.torque;
+            let rule = DerivativeRule::new(prescribed.fastest_rate(), omega);
+            let rate = prescribed
+                .torque_rate_from_evaluated(0.0, &y, &ydot, &rule)
+                .map_err(kin_err)?;
+            let m = &model.motor;
+            let current = m.current_for_torque(torque, omega, 0.0);
+            state[2 * n] = current;
+            if self.closed_loop {
+                state[2 * n + 1] = m.voltage(current, m.current_rate_for_torque_rate(rate), omega);
+            }
+        }
+        Ok(state)
+    }
+
+    fn scale(&self) -> DVector<f64> {
+        let n = self.generalised();
+        let prescribed = ConstantSpeed::new(self.eom.model());
+        let inner = prescribed.state_scale();
+        let ny = n - 1;
+        let mut scale = DVector::from_element(self.dimension(), 1.0);
+        scale.as_mut_slice()[1..n].copy_from_slice(&inner.as_slice()[..ny]);
+        scale[n] = self.eom.model().drive.speed.abs().max(1.0);
+        scale.as_mut_slice()[n + 1..2 * n].copy_from_slice(&inner.as_slice()[ny..]);
+        scale
+    }
+
+    /// Electrical input `V i`; losses `R i² + n² B θ̇2² + n TL θ̇2 + n (Kg − Km) i θ̇2` and the
+    /// mechanism's dissipation.
+    fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<[f64; 3], KinematicsError> {
+        self.evaluate(t, state.as_slice())?;
+        let n = self.generalised();
+        let (omega, current) = (state[n], state[2 * n]);
+        let m = &self.eom.model().motor;
+        let g = m.gear_ratio;
+        let input = self.voltage * current;
+        let losses = m.resistance * current * current
+            + g * g * m.damping * omega * omega
+            + g * m.load_torque * omega
+            + g * (m.emf_constant - m.torque_constant) * current * omega
+            + self.eom.dissipation(&state.as_slice()[n..2 * n]);
+        Ok([input, losses, input.abs()])
+    }
+
+    fn sample(
+        &mut self,
+        recorder: &mut Recorder,
+        t: f64,
+        state: &DVector<f64>,
+    ) -> Result<Sample, SimulationError> {
+        recorder.measure_free(self, t, state)
+    }
+
+    fn eccentricity(
+        &self,
+        state: &DVector<f64>,
+    ) -> (nalgebra::Vector2<f64>, nalgebra::Vector2<f64>) {
+        let n = self.generalised();
+        (
+            nalgebra::Vector2::new(state[1], state[2]),
+            nalgebra::Vector2::new(state[n + 1], state[n + 2]),
+        )
+    }
+
+    fn contact_mut(&mut self) -> &mut ContactState {
+        &mut self.eom.contact
+    }
+
+    fn in_contact(&self) -> bool {
+        self.eom.contact.active
+    }
+}
+
+/// Toggle the contact state at an event, with the eccentricity and its rate there: an
+/// onset records the approach speed `δ̇⁻ = u·ε̇` (at least the model's floor).
+fn switch_contact<S: RunSystem>(sys: &mut S, state: &DVector<f64>) -> bool {
+    let (eps, rate) = sys.eccentricity(state);
+    let floor = match &sys.run_model().joint {
+        JointModel::Contact(c) => c.min_approach_speed,
+        _ => return false,
+    };
+    let contact = sys.contact_mut();
+    contact.active = !contact.active;
+    if contact.active {
+        contact.approach_speed = eps.normalize().dot(&rate).max(floor);
+    }
+    contact.active
+}
+
+/// Integrate a system with Radau IIA, sampling the outputs and the quadratures, and
+/// locating the contact events.
+fn integrate_dynamic<S: RunSystem>(
+    mut sys: S,
     recorder: &mut Recorder,
     times: &[f64],
     progress: &mut dyn FnMut(f64),
 ) -> Result<(SolverSummary, Vec<ModeRetention>), SimulationError> {
-    let ny = sys.free_coordinates();
-    let (y0, ydot0) = initial_state(&mut sys)?;
-    let settings = &sys.eom.model().simulation;
+    let x0 = sys.initial()?;
+    let settings = &sys.run_model().simulation;
     let options = RadauOptions {
         rtol: settings.rtol,
         atol: settings.atol,
-        scale: Some(sys.state_scale()),
-        max_step: dense_output_step_bound(settings.rtol, sys.eom.model().drive.speed)
+        scale: Some(sys.scale()),
+        max_step: dense_output_step_bound(settings.rtol, sys.run_model().drive.speed)
             .min(settings.max_step.unwrap_or(f64::INFINITY)),
         ..RadauOptions::default()
     };
-    let mut x0 = DVector::zeros(2 * ny);
-    x0.as_mut_slice()[..ny].copy_from_slice(&y0);
-    x0.as_mut_slice()[ny..].copy_from_slice(&ydot0);
     let end = *times.last().unwrap_or(&0.0);
+    let mut damping = NumericalDamping::new(sys.run_model());
     let mut solver = Radau5::new(sys, 0.0, x0.clone(), options)?;
     let mut work: Work = [0.0; 3];
-    let sample = recorder.measure(solver.system_mut(), 0.0, &y0, &ydot0)?;
+    let sample = solver.system_mut().sample(recorder, 0.0, &x0)?;
     recorder.push(&sample, work);
     let b = radau_b();
     let mut next = 1;
-    let mut dense = DVector::zeros(2 * ny);
-    let mut damping = NumericalDamping::new(solver.system().eom.model());
+    let mut dense = x0.clone();
     while next < times.len() {
         let t_new = solver.step(end)?;
         let t_old = solver.t_previous();
@@ -856,10 +1188,9 @@ fn integrate_dynamic(
             .collect();
         let mut g = [[0.0; 3]; 3];
         for (i, (ts, ys)) in stages.iter().enumerate() {
-            let (y, ydot) = ys.as_slice().split_at(ny);
             g[i] = solver
                 .system_mut()
-                .powers(*ts, y, ydot)
+                .powers_at(*ts, ys)
                 .map_err(|source| SimulationError::Kinematics { t: *ts, source })?;
         }
         // A contact onset or separation inside the step ends it there.
@@ -873,9 +1204,7 @@ fn integrate_dynamic(
                 sample_work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
             }
             solver.interpolate(ts, &mut dense);
-            let (y, ydot) = dense.as_slice().split_at(ny);
-            let (y, ydot) = (y.to_vec(), ydot.to_vec());
-            let sample = recorder.measure(solver.system_mut(), ts, &y, &ydot)?;
+            let sample = solver.system_mut().sample(recorder, ts, &dense)?;
             recorder.push(&sample, sample_work);
             next += 1;
         }
@@ -889,9 +1218,7 @@ fn integrate_dynamic(
         }
         if let Some(t_event) = event {
             solver.interpolate(t_event, &mut dense);
-            let sys = solver.system_mut();
-            sys.switch_contact(&dense);
-            if sys.eom.contact.active {
+            if switch_contact(solver.system_mut(), &dense) {
                 recorder.impacts += 1;
             }
             solver.restart(t_event, dense.clone(), None)?;
@@ -905,21 +1232,21 @@ fn integrate_dynamic(
 /// the penetration `δ = |ε| − c` is scanned at 32 points of the step's collocation
 /// polynomial and the first change of side is bisected to round-off. The returned time is
 /// on the new side. `None` for other joints or when nothing happens.
-fn locate_event(
-    solver: &Radau5<ConstantSpeed>,
+fn locate_event<S: RunSystem>(
+    solver: &Radau5<S>,
     t_old: f64,
     t_new: f64,
     dense: &mut DVector<f64>,
 ) -> Option<f64> {
     let sys = solver.system();
-    let clearance = match &sys.eom.model().joint {
+    let clearance = match &sys.run_model().joint {
         JointModel::Contact(c) => c.clearance,
         _ => return None,
     };
-    let active = sys.eom.contact.active;
+    let active = sys.in_contact();
     let mut crossed = |t: f64| {
         solver.interpolate(t, dense);
-        let delta = dense[0].hypot(dense[1]) - clearance;
+        let delta = sys.eccentricity(dense).0.norm() - clearance;
         if active {
             delta <= 0.0
         } else {
@@ -1017,6 +1344,56 @@ fn clearance_link_summary(s: &TimeSeries) -> Option<ClearanceLinkSummary> {
     })
 }
 
+/// Speed ripple, voltage saturation and settling of a free crank.
+fn drive_summary(model: &Model, s: &TimeSeries) -> Option<FreeDriveSummary> {
+    let drive = &model.drive;
+    if !drive.is_free() || s.is_empty() {
+        return None;
+    }
+    let end = *s.t.last().unwrap_or(&0.0);
+    let period = if drive.speed != 0.0 {
+        2.0 * PI / drive.speed.abs()
+    } else {
+        end
+    };
+    let last: Vec<f64> =
+        s.t.iter()
+            .zip(&s.omega2)
+            .filter(|(t, _)| **t >= end - period)
+            .map(|(_, w)| *w)
+            .collect();
+    let lo = last.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = last.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mean = last.iter().sum::<f64>() / last.len().max(1) as f64;
+    let dt = model.simulation.output_step;
+    let limit = drive.controller.voltage_limit;
+    let at_limit = if drive.mode == crate::scenario::DriveMode::ClosedLoop {
+        s.voltage
+            .iter()
+            .filter(|v| v.abs() >= limit * (1.0 - 1e-12))
+            .count() as f64
+            * dt
+    } else {
+        0.0
+    };
+    // Settling: the last time the speed was outside ±2 % of the reference.
+    let band = 0.02 * drive.speed.abs();
+    let settling = (drive.mode == crate::scenario::DriveMode::ClosedLoop && drive.speed != 0.0)
+        .then(|| {
+            s.t.iter()
+                .zip(&s.omega2)
+                .filter(|(_, w)| (**w - drive.speed).abs() > band)
+                .map(|(t, _)| *t)
+                .fold(0.0, f64::max)
+        });
+    Some(FreeDriveSummary {
+        speed_ripple: (hi - lo) / mean.abs().max(f64::MIN_POSITIVE),
+        mean_speed_last_cycle: mean,
+        time_at_voltage_limit_s: at_limit,
+        settling_time_s: settling,
+    })
+}
+
 /// Impacts and peaks of the contact joint.
 fn contact_summary(model: &Model, s: &TimeSeries, impacts: usize) -> Option<ContactSummary> {
     let JointModel::Contact(contact) = &model.joint else {
@@ -1092,6 +1469,7 @@ fn summarize(
         numerical_damping,
         clearance_link: clearance_link_summary(s),
         contact: contact_summary(model, s, impacts),
+        drive: drive_summary(model, s),
         wall_time_s: wall,
     }
 }
