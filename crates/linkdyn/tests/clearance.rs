@@ -1,26 +1,14 @@
 //! The clearance-link model of the crank–coupler joint.
+#[path = "common/runs.rs"]
+mod runs;
 use linkdyn::model::Model;
 use linkdyn::scenario::{JointKind, Scenario};
-use linkdyn::simulation::{simulate, Run};
-
-fn run(s: &Scenario) -> Run {
-    let model = Model::new(s).unwrap_or_else(|e| panic!("{e}"));
-    simulate(&model, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"))
-}
+use runs::*;
 
 fn clearance(mut s: Scenario, c: f64) -> Scenario {
     s.joint.model = JointKind::ClearanceLink;
     s.joint.clearance = c;
     s
-}
-
-fn max_deviation_from_ideal(r: &Run) -> f64 {
-    r.series
-        .current
-        .iter()
-        .zip(&r.series.current_rigid)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max)
 }
 
 /// c → 0 with C_α > 0 converges to the ideal joint, at first order: once the restoring

@@ -1,15 +1,13 @@
 //! The contact (free flight, impact, contact) model of the crank–coupler joint.
+#[path = "common/runs.rs"]
+mod runs;
 use linkdyn::integration::{OdeSystem, Radau5, RadauOptions};
 use linkdyn::joint::{ContactJoint, JointModel};
 use linkdyn::model::Model;
 use linkdyn::scenario::{ContactLaw, JointKind, JournalStart, Scenario};
-use linkdyn::simulation::{simulate, Run};
+use linkdyn::simulation::Run;
 use nalgebra::DVector;
-
-fn run(s: &Scenario) -> Run {
-    let model = Model::new(s).unwrap_or_else(|e| panic!("{e}"));
-    simulate(&model, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"))
-}
+use runs::*;
 
 fn contact(mut s: Scenario) -> Scenario {
     s.joint.model = JointKind::Contact;

@@ -1,12 +1,9 @@
 //! The free crank: the DC motor under PI speed control, or at a given voltage.
+#[path = "common/runs.rs"]
+mod runs;
 use linkdyn::model::Model;
 use linkdyn::scenario::{DriveMode, DriveStart, Scenario, VoltageSpec};
-use linkdyn::simulation::{simulate, Run};
-
-fn run(s: &Scenario) -> Run {
-    let model = Model::new(s).unwrap_or_else(|e| panic!("{e}"));
-    simulate(&model, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"))
-}
+use runs::*;
 
 fn closed_loop(mut s: Scenario, kp: f64, ki: f64) -> Scenario {
     s.drive.mode = DriveMode::ClosedLoop;
@@ -14,17 +11,6 @@ fn closed_loop(mut s: Scenario, kp: f64, ki: f64) -> Scenario {
     s.drive.controller.ki = ki;
     s.drive.controller.voltage_limit = 1e6;
     s
-}
-
-/// Deviation of the closed-loop current from the constant-speed current the rigid ideal
-/// mechanism needs at the same crank angle (the `current_rigid` column).
-fn current_error(r: &Run) -> f64 {
-    r.series
-        .current
-        .iter()
-        .zip(&r.series.current_rigid)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max)
 }
 
 /// Stiff PI gains converge to the constant-speed current and voltage: each ×10 in the
@@ -37,7 +23,7 @@ fn stiff_gains_converge_to_the_constant_speed_drive() {
         let mut s = closed_loop(Scenario::rigid(), kp, 10.0 * kp);
         s.simulation.cycles = 1.0;
         let r = run(&s);
-        errors.push(current_error(&r));
+        errors.push(max_deviation_from_ideal(&r));
         ripples.push(r.summary.drive.unwrap().speed_ripple);
         if kp == 10000.0 {
             // The voltage approaches the constant-speed voltage too.

@@ -2,15 +2,12 @@
 #[path = "common/newton_euler.rs"]
 mod newton_euler;
 
-use linkdyn::model::Model;
+#[path = "common/runs.rs"]
+mod runs;
 use linkdyn::scenario::{Assembly, InitialDeflection, Scenario};
-use linkdyn::simulation::{simulate, Run};
+use linkdyn::simulation::Run;
+use runs::*;
 use std::f64::consts::PI;
-
-fn run(scenario: &Scenario) -> Run {
-    let model = Model::new(scenario).unwrap_or_else(|e| panic!("{e}"));
-    simulate(&model, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"))
-}
 
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
