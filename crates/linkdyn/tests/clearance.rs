@@ -39,19 +39,9 @@ fn energy_balance_closes_with_the_clearance_link() {
         let mut s = clearance(s, 0.2e-3);
         s.simulation.rtol = 1e-9;
         let r = run(&s);
-        let e = &r.summary.energy;
-        assert!(
-            e.relative_residual <= 1e-6,
-            "residual {:e} of {} J",
-            e.max_abs_residual,
-            e.throughput
-        );
-        let dissipated = *r.series.dissipated_energy.last().unwrap();
+        assert_energy_closes(&r);
         // The link's damping (0.06 J over the run) is resolved far above the residual.
-        assert!(
-            dissipated > 1e4 * e.max_abs_residual,
-            "dissipated {dissipated} J"
-        );
+        assert_dissipation_resolved(&r);
     }
 }
 

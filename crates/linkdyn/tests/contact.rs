@@ -192,18 +192,8 @@ fn energy_balance_closes_with_impacts_and_friction() {
     s.joint.friction = 0.1;
     s.simulation.rtol = 1e-9;
     let r = run(&s);
-    let e = &r.summary.energy;
-    assert!(
-        e.relative_residual <= 1e-6,
-        "residual {:e} J of {} J",
-        e.max_abs_residual,
-        e.throughput
-    );
-    let dissipated = *r.series.dissipated_energy.last().unwrap();
-    assert!(
-        dissipated > 1e4 * e.max_abs_residual,
-        "dissipated {dissipated} J"
-    );
+    assert_energy_closes(&r);
+    assert_dissipation_resolved(&r);
     assert!(r.series.friction_force.iter().any(|f| f.abs() > 0.0));
 }
 

@@ -91,13 +91,7 @@ fn electrical_energy_balance_closes() {
         s.drive.controller.voltage_limit = 40.0;
         s.simulation.rtol = 1e-9;
         let r = run(&s);
-        let e = &r.summary.energy;
-        assert!(
-            e.relative_residual <= 1e-6,
-            "residual {:e} of {} J",
-            e.max_abs_residual,
-            e.throughput
-        );
+        assert_energy_closes(&r);
         let copper: f64 = r.series.copper_loss.iter().sum::<f64>() * s.simulation.output_step;
         assert!(copper > 1.0, "copper loss {copper} J");
     }

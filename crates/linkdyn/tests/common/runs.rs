@@ -20,3 +20,25 @@ pub fn max_deviation_from_ideal(r: &Run) -> f64 {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max)
 }
+
+/// The energy balance closes to 1e-6 of the throughput (the tolerance of the tests at
+/// rtol 1e-9, where the measured residuals are 1e-9 to 1e-11).
+pub fn assert_energy_closes(r: &Run) {
+    let e = &r.summary.energy;
+    assert!(
+        e.relative_residual <= 1e-6,
+        "residual {:e} J of a {} J throughput",
+        e.max_abs_residual,
+        e.throughput
+    );
+}
+
+/// The dissipated energy at the end, asserted to be resolved far (×1e4) above the residual.
+pub fn assert_dissipation_resolved(r: &Run) -> f64 {
+    let dissipated = *r.series.dissipated_energy.last().unwrap();
+    assert!(
+        dissipated > 1e4 * r.summary.energy.max_abs_residual,
+        "dissipated {dissipated} J"
+    );
+    dissipated
+}
