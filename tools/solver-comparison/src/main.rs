@@ -20,9 +20,8 @@ use linkdyn::integration::{OdeSystem, Radau5, RadauOptions};
 use linkdyn::model::Model;
 use linkdyn::scenario::{InitialDeflection, Scenario};
 use linkdyn::simulation::{dense_output_step_bound, simulate, ConstantSpeed, Run};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use std::cell::{Cell, RefCell};
-use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::panic::{self, AssertUnwindSafe};
 use std::time::Instant;
@@ -152,82 +151,13 @@ fn current_at(sys: &mut ConstantSpeed, model: &Model, t: f64, x: &[f64]) -> Resu
 }
 
 // ---------------------------------------------------------------------------------------
-// Initial state: linkdyn's quasi-static rule, rebuilt from the public API
-// (`simulation::initial_state` is private). Verified against the q columns of the
-// reference run at t = 0 and by the bit-identity of the Radau loop with `simulate`.
+// Initial state: linkdyn's own rule (`ConstantSpeed::initial_state`), as `simulate` uses it.
 // ---------------------------------------------------------------------------------------
 
-fn balance(
-    sys: &mut ConstantSpeed,
-    t: f64,
-    ydot: &[f64],
-    guess: &[f64],
-    scale: &[f64],
-) -> Result<Vec<f64>, String> {
-    let ny = guess.len();
-    let mut y = guess.to_vec();
-    let mut jac = DMatrix::zeros(ny, ny);
-    for _ in 0..30 {
-        sys.evaluate(t, &y, ydot).map_err(|e| e.to_string())?;
-        let f = DVector::from_column_slice(sys.accelerations());
-        for j in 0..ny {
-            let delta = 1e-6 * scale[j].max(y[j].abs());
-            let saved = y[j];
-            y[j] += delta;
-            sys.evaluate(t, &y, ydot).map_err(|e| e.to_string())?;
-            y[j] = saved;
-            for i in 0..ny {
-                jac[(i, j)] = (sys.accelerations()[i] - f[i]) / delta;
-            }
-        }
-        let step = jac
-            .clone()
-            .lu()
-            .solve(&(-f))
-            .ok_or("singular balance equations")?;
-        let mut size: f64 = 0.0;
-        for j in 0..ny {
-            y[j] += step[j];
-            size = size.max(step[j].abs() / scale[j]);
-        }
-        if !size.is_finite() {
-            return Err("balance diverged".into());
-        }
-        if size < 1e-12 {
-            return Ok(y);
-        }
-    }
-    Err("balance did not converge".into())
-}
-
 fn initial_state(model: &Model) -> Result<Vec<f64>, String> {
-    let mut sys = ConstantSpeed::new(model);
-    let ny = sys.free_coordinates();
-    let zero = vec![0.0; ny];
-    let (y, ydot) = match model.initial_deflection {
-        InitialDeflection::Undeformed => (zero.clone(), zero),
-        InitialDeflection::QuasiStatic => {
-            let scale = sys.state_scale();
-            let scale = &scale.as_slice()[..ny];
-            let omega = model.drive.speed;
-            let mut ydot = zero.clone();
-            let mut y = balance(&mut sys, 0.0, &ydot, &zero, scale)?;
-            if omega != 0.0 {
-                let h = 1e-4 * 2.0 * PI / omega.abs();
-                for _ in 0..2 {
-                    let plus = balance(&mut sys, h, &ydot, &y, scale)?;
-                    let minus = balance(&mut sys, -h, &ydot, &y, scale)?;
-                    ydot = plus
-                        .iter()
-                        .zip(&minus)
-                        .map(|(p, m)| (p - m) / (2.0 * h))
-                        .collect();
-                    y = balance(&mut sys, 0.0, &ydot, &y, scale)?;
-                }
-            }
-            (y, ydot)
-        }
-    };
+    let (y, ydot) = ConstantSpeed::new(model)
+        .initial_state()
+        .map_err(|e| e.to_string())?;
     Ok([y, ydot].concat())
 }
 
