@@ -194,18 +194,6 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
             c.max_contact_force
         ));
     }
-    let nyquist = 0.5 * (s.samples.max(2) - 1) as f64 / s.duration;
-    for m in &s.numerical_damping {
-        if m.frequency_hz < nyquist && m.amplitude_retained < 0.9 {
-            say(&format!(
-                "  note: {} mode {} ({:.1} Hz) is within the output band but the integrator keeps only {:.0} % of its free vibration; tighten simulation.rtol or set simulation.max_step to resolve it",
-                m.link,
-                m.mode,
-                m.frequency_hz,
-                100.0 * m.amplitude_retained
-            ));
-        }
-    }
     say(&format!(
         "  wrote {}/timeseries.csv and summary.json",
         out.display()
@@ -224,6 +212,10 @@ fn run(
     let result = simulate(&model, &mut |f| progress.update(f));
     progress.finish();
     let run = result?;
+    // Warnings go to stderr even with --quiet: they say the result is not what was asked.
+    for w in &run.summary.warnings {
+        eprintln!("warning: {w}");
+    }
     linkdyn_io::write_run(&out, &run, &scenario)?;
     if !quiet {
         print_summary(&run.summary, &out);

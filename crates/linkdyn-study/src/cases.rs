@@ -30,6 +30,9 @@ pub const CLOSED_LOOP_CONTROLLER: ControllerSpec = ControllerSpec {
 /// sequences amplify small differences, and this rerun shows by how much.
 pub const CONVERGENCE_CHECK_RTOL: f64 = 1e-11;
 
+/// Step limit of the cases with a raised cut-off ([`Case::mode_cutoff_hz`]).
+pub const RESOLVED_MAX_STEPS: usize = 20_000_000;
+
 /// Revolutions simulated per case by `--quick` (for tests).
 pub const QUICK_CYCLES: f64 = 0.1;
 
@@ -130,6 +133,9 @@ impl Case {
     pub fn expected_cost(&self) -> u32 {
         let flexible = self.links != Links::Rigid;
         let tight = u32::from(self.rtol.is_some());
+        if self.mode_cutoff_hz().is_some() {
+            return 200;
+        }
         match (flexible, self.joint) {
             (true, JointKind::Contact) => 100,
             (true, JointKind::ClearanceLink) if self.speed != SPEEDS[0] => 50,
@@ -220,7 +226,29 @@ impl Case {
         if quick {
             s.simulation.cycles = QUICK_CYCLES;
         }
+        if let Some(cutoff) = self.mode_cutoff_hz() {
+            s.simulation.mode_cutoff = Some(cutoff);
+            s.simulation.max_steps = RESOLVED_MAX_STEPS;
+        }
         s
+    }
+
+    /// The cut-off of the cases whose events excite modes above the automatic one: the
+    /// highest mode that the automatic run of the case damps by more than 1 % of its
+    /// ripple (its warning), measured: the contact joint at 1 rev/s and the clearance
+    /// link at 3 and 5 rev/s, where the impacts and the snapping link ring the links.
+    pub fn mode_cutoff_hz(&self) -> Option<f64> {
+        let Links::Flexible(_, name) = self.links else {
+            return None;
+        };
+        let cutoff = match (self.joint, name, (self.speed / PI).round() as i32) {
+            (JointKind::Contact, "2.37e3", 2) => 4522.0,
+            (JointKind::Contact, "47.4e3", 2) => 8988.0,
+            (JointKind::ClearanceLink, "2.37e3", 6 | 10) => 4522.0,
+            (JointKind::ClearanceLink, "47.4e3", 10) => 20223.0,
+            _ => return None,
+        };
+        (self.drive == DriveMode::ConstantSpeed).then_some(cutoff)
     }
 }
 
@@ -319,6 +347,16 @@ mod tests {
         assert_eq!(
             Case::paper(Links::Rigid, JointKind::Ideal).scenario(false),
             Scenario::rigid()
+        );
+        // The contact cases resolve the modes their impacts ring.
+        let contact = Case::paper(Links::all()[2], JointKind::Contact).scenario(false);
+        assert_eq!(contact.simulation.mode_cutoff, Some(8988.0));
+        assert_eq!(
+            Case::paper(Links::all()[2], JointKind::Ideal)
+                .scenario(false)
+                .simulation
+                .mode_cutoff,
+            None
         );
     }
 }

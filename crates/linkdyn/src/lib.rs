@@ -18,6 +18,7 @@
 //! - [`control`]: the PI speed controller and the supply voltage profile;
 //! - [`integration`]: the adaptive Radau IIA integrator;
 //! - [`simulation`]: a run from t = 0 to the end, with its initial state;
+//! - [`structural`]: which modes are resolved and which quasi-static, and the checks of both;
 //! - [`output`]: time series and summary of a run;
 //! - [`analysis`]: spectra and dominant frequencies of outputs.
 //!
@@ -44,3 +45,4 @@ pub mod model;
 pub mod output;
 pub mod scenario;
 pub mod simulation;
+pub mod structural;

@@ -179,6 +179,14 @@ impl Link {
         &self.natural_frequencies
     }
 
+    /// Raise the damping ratio of mode `mode` (0-based) to at least `ratio` (the
+    /// quasi-static treatment of [`crate::structural`]).
+    pub fn damp_mode_at_least(&mut self, mode: usize, ratio: f64) {
+        let minimum = 2.0 * ratio * self.natural_frequencies[mode] * 0.5 * self.mass;
+        let c = &mut self.damping_coefficients[mode];
+        *c = c.max(minimum);
+    }
+
     /// Modal damping coefficients `c_i = 2 ζ ω_i μ L / 2` (N s/m).
     pub fn modal_damping_coefficient(&self, mode: usize) -> f64 {
         self.damping_coefficients[mode]

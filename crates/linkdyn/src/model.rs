@@ -11,8 +11,8 @@ use crate::joint::{ClearanceLink, ContactJoint, JointModel};
 use crate::kinematics::{FourBarGeometry, KinematicsError};
 use crate::link::Link;
 use crate::scenario::{
-    ContactLaw, DriveMode, DriveSpec, DriveStart, InitialDeflection, JointKind, JointSpec,
-    JournalStart, LinkSpec, Scenario, VoltageSpec,
+    ContactLaw, DriveMode, DriveSpec, DriveStart, InitialDeflection, IntegratorChoice, JointKind,
+    JointSpec, JournalStart, LinkSpec, Scenario, VoltageSpec,
 };
 use std::f64::consts::PI;
 use std::fmt;
@@ -91,6 +91,12 @@ pub struct SimulationSettings {
     pub atol: f64,
     /// Largest integration step the user asks for (s).
     pub max_step: Option<f64>,
+    /// Modes above this frequency are quasi-static (Hz); automatic when `None`.
+    pub mode_cutoff: Option<f64>,
+    /// Largest number of integrator steps.
+    pub max_steps: usize,
+    /// Which integrator the run uses.
+    pub integrator: IntegratorChoice,
 }
 
 /// The drive of the crank.
@@ -366,6 +372,13 @@ impl Model {
             Some(a) => positive("simulation.atol", a)?,
             None => rtol,
         };
+        let mode_cutoff = sim
+            .mode_cutoff
+            .map(|f| non_negative("simulation.mode_cutoff", f))
+            .transpose()?;
+        if sim.max_steps == 0 {
+            return Err(invalid("simulation.max_steps", 0, "must be ≥ 1"));
+        }
 
         if let JointModel::Contact(c) = &mut joint {
             // The journal's natural speed: the clearance turned at the crank speed (at
@@ -394,6 +407,9 @@ impl Model {
                 rtol,
                 atol,
                 max_step,
+                mode_cutoff,
+                max_steps: sim.max_steps,
+                integrator: sim.integrator,
             },
         };
         model.check_assembly()?;
@@ -403,6 +419,15 @@ impl Model {
     /// The three links in order crank, coupler, rocker.
     pub fn links(&self) -> [&Link; 3] {
         [&self.crank, &self.coupler, &self.rocker]
+    }
+
+    /// The link with index `j` (0 crank, 1 coupler, 2 rocker), mutably.
+    pub fn link_mut(&mut self, j: usize) -> &mut Link {
+        match j {
+            0 => &mut self.crank,
+            1 => &mut self.coupler,
+            _ => &mut self.rocker,
+        }
     }
 
     /// The same mechanism with rigid links and an ideal joint: the reference for the

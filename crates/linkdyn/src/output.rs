@@ -270,22 +270,29 @@ pub struct EnergySummary {
 }
 
 /// Solver statistics as reported.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct SolverSummary {
     /// Whether the run was integrated (flexible links) or evaluated algebraically (rigid).
     pub integrated: bool,
+    /// `"algebraic"`, `"exponential"` (ETDRK4, every mode exact) or `"radau"` (Radau IIA).
+    pub method: String,
     pub steps: usize,
     pub accepted_steps: usize,
     pub rejected_steps: usize,
     pub rhs_evaluations: usize,
     pub jacobian_evaluations: usize,
     pub lu_decompositions: usize,
+    /// Accepted steps in each crank revolution (the cost per revolution; empty for a
+    /// crank at rest or an algebraic run).
+    pub steps_per_revolution: Vec<usize>,
 }
 
 impl From<SolverStats> for SolverSummary {
     fn from(s: SolverStats) -> Self {
         SolverSummary {
             integrated: true,
+            method: String::new(),
+            steps_per_revolution: Vec::new(),
             steps: s.steps,
             accepted_steps: s.accepted,
             rejected_steps: s.rejected,
@@ -305,8 +312,9 @@ pub struct LinkFrequency {
     pub first_mode_hz: f64,
 }
 
-/// How much of a free vibration of one mode survives the integrator's numerical damping
-/// over the run: `Π_steps |R(i h ω)|` with `R` the Radau IIA stability function.
+/// How one mode was integrated (see [`crate::structural`]), and how much of a free
+/// vibration survives the integrator's numerical damping over the run:
+/// `Π_steps |R(i h ω)|` with `R` the Radau IIA stability function.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct ModeRetention {
     /// Link name.
@@ -315,8 +323,13 @@ pub struct ModeRetention {
     pub mode: usize,
     /// Natural frequency `ω_i / 2π` (Hz).
     pub frequency_hz: f64,
+    /// `"resolved"` or `"quasi-static"`.
+    pub treatment: String,
     /// Fraction of a free vibration's amplitude the integration keeps (1 = none lost).
     pub amplitude_retained: f64,
+    /// Free vibration the integration damped out, in units of the mode's largest
+    /// displacement (the estimate `(1 − Π |R|) max |q̈|/ω²`, see [`crate::structural`]).
+    pub largest_damped_vibration: f64,
 }
 
 /// How the clearance link follows the joint force.
@@ -343,6 +356,26 @@ pub struct ContactSummary {
     pub max_eccentricity_ratio: f64,
     /// Fraction of the samples in contact.
     pub contact_fraction: f64,
+    /// Impacts per crank revolution.
+    pub impacts_per_revolution: f64,
+    /// 50, 90 and 99 % quantiles of |i| over the samples (A).
+    pub current_abs_quantiles: [f64; 3],
+    /// 50, 90 and 99 % quantiles of the normal contact force over the samples (N).
+    pub contact_force_quantiles: [f64; 3],
+}
+
+/// The 50, 90 and 99 % quantiles of `values` (nearest rank; NaN for none).
+pub fn quantiles(values: &[f64]) -> [f64; 3] {
+    let mut sorted: Vec<f64> = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    [0.5, 0.9, 0.99].map(|p| {
+        if sorted.is_empty() {
+            f64::NAN
+        } else {
+            let rank = ((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+            sorted[rank - 1]
+        }
+    })
 }
 
 /// Speed ripple, voltage saturation and settling of a free crank.
@@ -377,8 +410,12 @@ pub struct Summary {
     pub link_first_modes: Vec<LinkFrequency>,
     pub energy: EnergySummary,
     pub solver: SolverSummary,
+    /// Cut-off frequency of the resolved modes (Hz; modes above it are quasi-static).
+    pub mode_cutoff_hz: Option<f64>,
     /// Numerical damping of each mode's free vibration (empty when nothing is integrated).
     pub numerical_damping: Vec<ModeRetention>,
+    /// What the run could not resolve, and what to set (also printed on stderr).
+    pub warnings: Vec<String>,
     /// Clearance link: how well the link follows the joint force.
     pub clearance_link: Option<ClearanceLinkSummary>,
     /// Contact joint: impacts and peaks.

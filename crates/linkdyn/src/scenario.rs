@@ -247,6 +247,18 @@ pub enum InitialDeflection {
     Undeformed,
 }
 
+/// Which integrator a run uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorChoice {
+    /// The exponential integrator (every mode exact) for flexible links with an ideal
+    /// joint at a prescribed crank, Radau IIA otherwise.
+    #[default]
+    Auto,
+    /// Radau IIA always, with the modes resolved or quasi-static by `mode_cutoff`.
+    Radau,
+}
+
 /// Time span, output sampling and solver tolerances.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -267,6 +279,20 @@ pub struct SimulationSpec {
     /// equal to `rtol` when not given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub atol: Option<f64>,
+    /// Structural modes above this frequency (Hz) are treated quasi-statically; automatic
+    /// when not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode_cutoff: Option<f64>,
+    /// Largest number of integrator steps (rejected ones included).
+    #[serde(default = "default_max_steps")]
+    pub max_steps: usize,
+    /// Which integrator the run uses.
+    #[serde(default)]
+    pub integrator: IntegratorChoice,
+}
+
+fn default_max_steps() -> usize {
+    1_000_000
 }
 
 impl Default for Scenario {
@@ -339,6 +365,9 @@ impl Default for Scenario {
                 rtol: 1e-8,
                 atol: None,
                 max_step: None,
+                mode_cutoff: None,
+                max_steps: default_max_steps(),
+                integrator: IntegratorChoice::Auto,
             },
         }
     }
@@ -577,6 +606,27 @@ pub fn fields() -> Vec<FieldDoc> {
                 "absolute tolerance in units of each state's natural scale (> 0); rtol when not set",
             )
         },
+        FieldDoc {
+            optional: true,
+            ..f(
+                "simulation.mode_cutoff",
+                "Hz",
+                "f_c",
+                "Radau IIA runs: structural modes above this frequency are quasi-static (condensed: damped at ζ ≥ 0.1 and out of the error test), those at or below it resolved (≥ 0); not set: 3 × the lowest mode, lowered until resolving costs at most 400 000 steps",
+            )
+        },
+        f(
+            "simulation.integrator",
+            "\"auto\" | \"radau\"",
+            "-",
+            "auto: the exponential integrator, exact for every mode, with flexible links, an ideal joint and a prescribed crank; Radau IIA otherwise. radau: Radau IIA always",
+        ),
+        f(
+            "simulation.max_steps",
+            "-",
+            "-",
+            "largest number of integrator steps, rejected ones included (≥ 1)",
+        ),
     ]);
     out
 }

@@ -43,16 +43,17 @@
 use crate::analysis::dominant_frequency;
 use crate::dynamics::{Energies, EquationsOfMotion};
 use crate::integration::{
-    oscillation_log_amplification, radau_b, OdeSystem, Radau5, RadauOptions, SolverError, RADAU_C,
+    radau_b, Etdrk4, OdeSystem, OscillatorSystem, Radau5, RadauOptions, SolverError, RADAU_C,
 };
 use crate::joint::{ContactState, JointLoad, JointModel};
 use crate::kinematics::{ChordKinematics, KinematicsError};
 use crate::model::Model;
 use crate::output::{
-    ClearanceLinkSummary, ContactSummary, EnergySummary, FreeDriveSummary, LinkFrequency,
-    ModeRetention, SignalStats, SolverSummary, Summary, TimeSeries,
+    quantiles, ClearanceLinkSummary, ContactSummary, EnergySummary, FreeDriveSummary,
+    LinkFrequency, SignalStats, SolverSummary, Summary, TimeSeries,
 };
-use crate::scenario::{DriveMode, DriveStart, InitialDeflection, LINK_NAMES};
+use crate::scenario::{DriveMode, DriveStart, InitialDeflection, IntegratorChoice, LINK_NAMES};
+use crate::structural::{ModeMonitor, StructuralPlan};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 use std::fmt;
@@ -67,6 +68,14 @@ pub enum SimulationError {
     Solver(SolverError),
     /// The quasi-static start did not converge.
     QuasiStatic { t: f64, reason: String },
+    /// The integrator used up `simulation.max_steps` at time `t`; `reason` says what set
+    /// the step size and which key would help.
+    StepLimit {
+        t: f64,
+        max_steps: usize,
+        reason: String,
+        impacts: usize,
+    },
 }
 
 impl fmt::Display for SimulationError {
@@ -74,6 +83,21 @@ impl fmt::Display for SimulationError {
         match self {
             SimulationError::Kinematics { t, source } => write!(f, "at t = {t:.6} s: {source}"),
             SimulationError::Solver(e) => write!(f, "integrator failed: {e}"),
+            SimulationError::StepLimit {
+                t,
+                max_steps,
+                reason,
+                impacts,
+            } => {
+                write!(
+                    f,
+                    "integrator failed: simulation.max_steps = {max_steps} steps used up at t = {t:.6} s"
+                )?;
+                if *impacts > 0 {
+                    write!(f, " ({impacts} impacts so far)")?;
+                }
+                write!(f, "; {reason}")
+            }
             SimulationError::QuasiStatic { t, reason } => write!(
                 f,
                 "quasi-static start failed at t = {t:.6} s: {reason}; try initial.deflection = \"undeformed\""
@@ -787,31 +811,47 @@ fn initial_state(sys: &mut ConstantSpeed) -> Result<(Vec<f64>, Vec<f64>), Simula
 /// Run a model from t = 0 to its end time. `progress` receives the fraction done.
 pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, SimulationError> {
     let clock = Instant::now();
+    let method = Method::of(model);
+    // Only the Radau IIA runs condense their quasi-static modes.
+    let condensed;
+    let model = if method == Method::Radau {
+        condensed = StructuralPlan::new(model).condensed(model);
+        &condensed
+    } else {
+        model
+    };
     let rigid_model = model.ideal_rigid_counterpart();
-    let mut sys = ConstantSpeed::new(model);
+    let sys = ConstantSpeed::new(model);
     let mut recorder = Recorder::new(model, &rigid_model, &sys);
     let settings = &model.simulation;
     let times = output_times(settings.duration, settings.output_step);
     recorder.series.reserve(times.len());
-    let ny = sys.free_coordinates();
 
-    let (solver_summary, numerical_damping) = if model.drive.is_free() {
-        integrate_dynamic(FreeCrank::new(model), &mut recorder, &times, progress)?
-    } else if ny == 0 {
-        (
-            integrate_algebraic(&mut sys, &mut recorder, &times, progress)?,
-            Vec::new(),
-        )
-    } else {
-        integrate_dynamic(sys, &mut recorder, &times, progress)?
+    let (solver_summary, monitor) = match method {
+        Method::Algebraic => {
+            let mut sys = sys;
+            let summary = integrate_algebraic(&mut sys, &mut recorder, &times, progress)?;
+            (summary, None)
+        }
+        Method::Exponential => (
+            integrate_oscillators(sys, &mut recorder, &times, progress)?,
+            None,
+        ),
+        Method::Radau if model.drive.is_free() => {
+            integrate_dynamic(FreeCrank::new(model), &mut recorder, &times, progress)?
+        }
+        Method::Radau => integrate_dynamic(sys, &mut recorder, &times, progress)?,
     };
     progress(1.0);
+    let mut solver_summary = solver_summary;
+    solver_summary.method = method.name().to_string();
     let summary = summarize(
         model,
+        method,
         &recorder.series,
         recorder.throughput,
         solver_summary,
-        numerical_damping,
+        monitor,
         recorder.impacts,
         clock.elapsed().as_secs_f64(),
     );
@@ -821,26 +861,82 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
     })
 }
 
+/// How a run is integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Rigid links, ideal joint, prescribed crank: no state, the outputs are algebraic in t.
+    Algebraic,
+    /// Flexible links, ideal joint, prescribed crank: the modes are linear oscillators,
+    /// integrated exactly by ETDRK4 (every mode resolved).
+    Exponential,
+    /// Everything else: Radau IIA, with the modes resolved or quasi-static by the
+    /// [`StructuralPlan`].
+    Radau,
+}
+
+impl Method {
+    /// `"algebraic"`, `"exponential"` or `"radau"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Algebraic => "algebraic",
+            Method::Exponential => "exponential",
+            Method::Radau => "radau",
+        }
+    }
+
+    /// The method of a model.
+    pub fn of(model: &Model) -> Method {
+        if model.drive.is_free() {
+            Method::Radau
+        } else if model.is_ideal_rigid() {
+            Method::Algebraic
+        } else if model.joint.coordinates() == 0
+            && model.simulation.integrator == IntegratorChoice::Auto
+        {
+            Method::Exponential
+        } else {
+            Method::Radau
+        }
+    }
+}
+
 /// Rigid links, ideal joint: τ is algebraic in t. The quadratures use the two-point
-/// Hermite rule on each output interval, `∫ p dt ≈ h (p₀ + p₁)/2 + h² (ṗ₀ − ṗ₁)/12`
-/// (error `h⁵ p⁗/720`: below 1e-12 relative for a crank-frequency signal at the default
-/// output step), with `ṗ = τ̇ θ̇2` from the flow derivative of each sample.
+/// Hermite rule on each output interval ([`HermiteWork`]).
 fn integrate_algebraic(
     sys: &mut ConstantSpeed,
     recorder: &mut Recorder,
     times: &[f64],
     progress: &mut dyn FnMut(f64),
 ) -> Result<SolverSummary, SimulationError> {
-    let mut work: Work = [0.0; 3];
+    let mut work = HermiteWork::default();
     let end = *times.last().unwrap_or(&0.0);
-    let mut previous: Option<(f64, [f64; 3], f64)> = None;
     for (k, &t) in times.iter().enumerate() {
         let sample = recorder.measure(sys, t, &[], &[])?;
+        work.add(t, &sample);
+        recorder.push(&sample, work.total);
+        if k % 256 == 0 && end > 0.0 {
+            progress(t / end);
+        }
+    }
+    Ok(SolverSummary::default())
+}
+
+/// The quadratures of a run sampled at its output times by the two-point Hermite rule on
+/// each output interval, `∫ p dt ≈ h (p₀ + p₁)/2 + h² (ṗ₀ − ṗ₁)/12` (error `h⁵ p⁗/720`:
+/// below 1e-12 relative for a crank-frequency signal at the default output step), with
+/// `ṗ = τ̇ θ̇2` from the flow derivative of each sample; the trapezoid for the dissipation,
+/// and for |p| across a sign change.
+#[derive(Default)]
+struct HermiteWork {
+    total: Work,
+    previous: Option<(f64, [f64; 3], f64)>,
+}
+
+impl HermiteWork {
+    fn add(&mut self, t: f64, sample: &Sample) {
         let (p, p_rate) = sample.powers();
-        if let Some((t0, p0, r0)) = previous {
+        if let Some((t0, p0, r0)) = self.previous {
             let h = t - t0;
-            // Slope terms: the input power's; none for the (zero) dissipation; |p|'s
-            // where p keeps its sign (trapezoid across a sign change).
             let same_sign = p0[0].signum() == p[0].signum();
             let slopes = [
                 r0 - p_rate,
@@ -852,16 +948,125 @@ fn integrate_algebraic(
                 },
             ];
             for q in 0..3 {
-                work[q] += 0.5 * h * (p0[q] + p[q]) + h * h / 12.0 * slopes[q];
+                self.total[q] += 0.5 * h * (p0[q] + p[q]) + h * h / 12.0 * slopes[q];
             }
         }
-        recorder.push(&sample, work);
-        previous = Some((t, p, p_rate));
+        self.previous = Some((t, p, p_rate));
+    }
+}
+
+/// Step of the exponential integrator at a crank speed `omega` and tolerance `rtol`: the
+/// method is exact for the modes' oscillation and of order four in the crank-driven loads,
+/// so `h = c (rtol / 1e-8)^{1/4} / |ω|` with `c` = [`EXPONENTIAL_STEP`] (0.24 ms at one
+/// revolution per second and the default rtol); no bound for a crank at rest.
+pub fn exponential_step(rtol: f64, omega: f64) -> f64 {
+    if omega == 0.0 {
+        f64::INFINITY
+    } else {
+        EXPONENTIAL_STEP * (rtol / 1e-8).powf(0.25) / omega.abs()
+    }
+}
+
+/// See [`exponential_step`]: crank radians per step at rtol = 1e-8.
+pub const EXPONENTIAL_STEP: f64 = 1.5e-3;
+
+/// Flexible links, ideal joint, prescribed crank: every free coordinate is a modal one and
+/// the modes are linear oscillators with slowly varying frequencies, integrated by the
+/// exponential method ETDRK4 ([`Etdrk4`]), which propagates their free vibration exactly:
+/// every mode is resolved, at fixed steps set by the crank ([`exponential_step`]), landing
+/// on every output time. Quadratures as [`integrate_algebraic`].
+fn integrate_oscillators(
+    sys: ConstantSpeed,
+    recorder: &mut Recorder,
+    times: &[f64],
+    progress: &mut dyn FnMut(f64),
+) -> Result<SolverSummary, SimulationError> {
+    let mut sys = sys;
+    let (y, ydot) = initial_state(&mut sys)?;
+    let model = sys.eom.model();
+    let h_max = exponential_step(model.simulation.rtol, model.drive.speed)
+        .min(model.simulation.max_step.unwrap_or(f64::INFINITY));
+    let x0 = DVector::from_iterator(2 * y.len(), y.into_iter().chain(ydot));
+    let ny = sys.free_coordinates();
+    let mut revolutions = RevolutionCounter::new(model.drive.speed);
+    let mut solver = Etdrk4::new(sys, 0.0, x0)?;
+    let mut work = HermiteWork::default();
+    let end = *times.last().unwrap_or(&0.0);
+    let mut t = 0.0;
+    for (k, &ts) in times.iter().enumerate() {
+        let span = ts - t;
+        if span > 0.0 {
+            let substeps = (span / h_max).ceil().max(1.0) as usize;
+            for _ in 0..substeps {
+                revolutions.step(solver.step(span / substeps as f64)?);
+            }
+            t = ts;
+        }
+        let state = solver.state().clone();
+        let (y, ydot) = state.as_slice().split_at(ny);
+        let sample = recorder.measure(solver.system_mut(), ts, y, ydot)?;
+        work.add(ts, &sample);
+        recorder.push(&sample, work.total);
         if k % 256 == 0 && end > 0.0 {
-            progress(t / end);
+            progress(ts / end);
         }
     }
-    Ok(SolverSummary::default())
+    let mut summary = SolverSummary::from(solver.stats());
+    summary.steps_per_revolution = revolutions.counts;
+    Ok(summary)
+}
+
+/// Accepted steps per crank revolution, by the time a step ends.
+struct RevolutionCounter {
+    period: f64,
+    counts: Vec<usize>,
+}
+
+impl RevolutionCounter {
+    fn new(crank_speed: f64) -> Self {
+        RevolutionCounter {
+            period: 2.0 * PI / crank_speed.abs(),
+            counts: Vec::new(),
+        }
+    }
+
+    /// Count a step that ends at `t` (no count for a crank at rest).
+    fn step(&mut self, t: f64) {
+        if self.period.is_finite() {
+            // A step ending exactly on a revolution belongs to the revolution it closes.
+            let k = ((t / self.period).ceil() as usize).max(1) - 1;
+            if self.counts.len() <= k {
+                self.counts.resize(k + 1, 0);
+            }
+            self.counts[k] += 1;
+        }
+    }
+}
+
+impl OscillatorSystem for ConstantSpeed<'_> {
+    /// Mode i of link j: `w = ω_i² − θ̇_j(t)²` (the centrifugal softening of the modal
+    /// equation `m (q̈ + ω_i² q) = m θ̇_j² q + F(t)` at a prescribed chord motion) and
+    /// `c = 2 ζ ω_i`. Exact for the ideal joint, whose chords move with the crank alone.
+    fn oscillators(&mut self, t: f64, w: &mut [f64], c: &mut [f64]) -> Result<(), String> {
+        let drive = &self.eom.model().drive;
+        self.x[0] = drive.crank_angle(t);
+        self.v[0] = drive.speed;
+        self.eom
+            .solve_kinematics(&self.x, &self.v)
+            .map_err(|e| e.to_string())?;
+        let model = self.eom.model();
+        let layout = self.eom.layout().clone();
+        for (j, link) in model.links().into_iter().enumerate() {
+            let rate = self.eom.kinematics.rates[j];
+            let modal_mass = link.modal_mass();
+            for (i, k) in layout.modal(j).enumerate() {
+                let omega = link.natural_frequencies()[i];
+                w[k - 1] = omega * omega - rate * rate;
+                c[k - 1] = link.modal_damping_coefficient(i) / modal_mass;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Largest step for which the dense output keeps the tolerance: the collocation
@@ -924,6 +1129,11 @@ trait RunSystem: OdeSystem {
     fn initial(&mut self) -> Result<DVector<f64>, SimulationError>;
     /// Natural scale of each state component.
     fn scale(&self) -> DVector<f64>;
+    /// The equations of motion (their buffers hold the last evaluation).
+    fn eom(&self) -> &EquationsOfMotion<'_>;
+    /// Offsets from a generalised coordinate's index in `x` to its position and its rate in
+    /// the state `X`.
+    fn coordinate_offsets(&self) -> (isize, isize);
     /// Quadrature integrands at a state: input power, dissipated power, |input power| (W).
     fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<[f64; 3], KinematicsError>;
     /// The quadrature integrands of the solver's most recent right-hand-side evaluation at
@@ -968,6 +1178,12 @@ impl RunSystem for ConstantSpeed<'_> {
     }
     fn scale(&self) -> DVector<f64> {
         self.state_scale()
+    }
+    fn coordinate_offsets(&self) -> (isize, isize) {
+        (-1, self.free_coordinates() as isize - 1)
+    }
+    fn eom(&self) -> &EquationsOfMotion<'_> {
+        &self.eom
     }
     fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<[f64; 3], KinematicsError> {
         let (y, ydot) = state.as_slice().split_at(self.free_coordinates());
@@ -1167,6 +1383,13 @@ impl RunSystem for FreeCrank<'_> {
         scale
     }
 
+    fn coordinate_offsets(&self) -> (isize, isize) {
+        (0, self.generalised() as isize)
+    }
+    fn eom(&self) -> &EquationsOfMotion<'_> {
+        &self.eom
+    }
+
     /// Electrical input `V i`; losses `R i² + n² B θ̇2² + n TL θ̇2 + n (Kg − Km) i θ̇2` and the
     /// mechanism's dissipation.
     fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<[f64; 3], KinematicsError> {
@@ -1216,25 +1439,38 @@ fn switch_contact<S: RunSystem>(sys: &mut S, state: &DVector<f64>) -> bool {
 }
 
 /// Integrate a system with Radau IIA, sampling the outputs and the quadratures, and
-/// locating the contact events.
+/// locating the contact events. The modes are resolved or quasi-static by the model's
+/// [`StructuralPlan`]: resolved ones bound the step, quasi-static ones leave the error test.
 fn integrate_dynamic<S: RunSystem>(
     mut sys: S,
     recorder: &mut Recorder,
     times: &[f64],
     progress: &mut dyn FnMut(f64),
-) -> Result<(SolverSummary, Vec<ModeRetention>), SimulationError> {
+) -> Result<(SolverSummary, Option<ModeMonitor>), SimulationError> {
     let x0 = sys.initial()?;
-    let settings = &sys.run_model().simulation;
+    let model = sys.run_model();
+    let settings = &model.simulation;
+    let plan = StructuralPlan::new(model);
+    let (position_offset, rate_offset) = sys.coordinate_offsets();
+    let dimension = sys.dimension();
+    let mode_bound = plan.step_bound(settings.duration);
     let options = RadauOptions {
         rtol: settings.rtol,
         atol: settings.atol,
         scale: Some(sys.scale()),
-        max_step: dense_output_step_bound(settings.rtol, sys.run_model().drive.speed)
+        max_step: dense_output_step_bound(settings.rtol, model.drive.speed)
+            .min(mode_bound)
             .min(settings.max_step.unwrap_or(f64::INFINITY)),
+        max_steps: settings.max_steps,
+        error_weights: Some(plan.error_weights(dimension, position_offset, rate_offset)),
+        jacobian_reuse: JACOBIAN_REUSE,
         ..RadauOptions::default()
     };
+    let step_limit_reason = step_limit_reason(model, &plan, mode_bound, options.max_step);
     let end = *times.last().unwrap_or(&0.0);
-    let mut damping = NumericalDamping::new(sys.run_model());
+    let mut monitor = ModeMonitor::new(&plan);
+    let mut revolutions = RevolutionCounter::new(model.drive.speed);
+    let model_gear_km = model.motor.gear_ratio * model.motor.torque_constant;
     let mut solver = Radau5::new(sys, 0.0, x0.clone(), options)?;
     let mut work: Work = [0.0; 3];
     let sample = solver.system_mut().sample(recorder, 0.0, &x0)?;
@@ -1242,11 +1478,29 @@ fn integrate_dynamic<S: RunSystem>(
     let b = radau_b();
     let mut next = 1;
     let mut dense = x0.clone();
+    let mut start = x0.clone();
+    let mut start_rate = solver.derivative().clone();
     while next < times.len() {
-        let t_new = solver.step(end)?;
+        let t_new = solver.step(end).map_err(|e| match e {
+            SolverError::TooManySteps { t, max_steps } => SimulationError::StepLimit {
+                t,
+                max_steps,
+                reason: step_limit_reason.clone(),
+                impacts: recorder.impacts,
+            },
+            e => SimulationError::Solver(e),
+        })?;
         let t_old = solver.t_previous();
         let h = t_new - t_old;
-        damping.step(h);
+        revolutions.step(t_new);
+        let current_scale = 1.0 / model_gear_km;
+        let mass = &solver.system().eom().mass;
+        monitor.step(
+            h,
+            |k| start[(k as isize + position_offset) as usize],
+            |k| start_rate[(k as isize + rate_offset) as usize],
+            |k| mass[(0, k)] * current_scale,
+        );
         // Stage powers of this step. The solver evaluated the right-hand side at every
         // stage in its last Newton iteration and at the new state: their powers are
         // reused where recorded, and evaluated (from a copy of the stage) where not.
@@ -1294,9 +1548,44 @@ fn integrate_dynamic<S: RunSystem>(
             }
             solver.restart(t_event, dense.clone(), None)?;
         }
+        start.copy_from(solver.state());
+        start_rate.copy_from(solver.derivative());
         progress(t_cut / end);
     }
-    Ok((solver.stats().into(), damping.finish()))
+    let mut summary = SolverSummary::from(solver.stats());
+    summary.steps_per_revolution = revolutions.counts;
+    Ok((summary, Some(monitor)))
+}
+
+/// The runs' Jacobian reuse threshold: a finite-difference Jacobian costs one right-hand
+/// side per state component (up to 25), a step about four, so it is kept while Newton's
+/// method contracts by 0.1 or better (RADAU5's advice for expensive Jacobians; measured on
+/// the contact model: see docs/model.md).
+const JACOBIAN_REUSE: f64 = 0.1;
+
+/// What bounds the step of a run, for the message of a run that runs out of steps.
+fn step_limit_reason(
+    model: &Model,
+    plan: &StructuralPlan,
+    mode_bound: f64,
+    max_step: f64,
+) -> String {
+    let duration = model.simulation.duration;
+    match plan.limiting_mode(duration) {
+        Some(m) if mode_bound <= max_step => format!(
+            "the step is bounded to {mode_bound:.3e} s to resolve {} over the {duration} s run \
+             ({:.0} steps at least): lower simulation.mode_cutoff below {:.0} Hz to treat it \
+             quasi-statically, shorten the run, or raise simulation.max_steps",
+            m.label(),
+            duration / mode_bound,
+            m.omega / (2.0 * PI)
+        ),
+        _ if matches!(model.joint, JointModel::Contact(_)) => "the contact events (each impact \
+             restarts the integrator with small steps) and the error control: raise \
+             simulation.max_steps or loosen simulation.rtol"
+            .to_string(),
+        _ => "the error control: loosen simulation.rtol, or raise simulation.max_steps".to_string(),
+    }
 }
 
 /// The first contact onset (free flight) or separation (in contact) in `(t_old, t_new]`:
@@ -1345,53 +1634,6 @@ fn locate_event<S: RunSystem>(solver: &Radau5<S>, t_old: f64, t_new: f64) -> Opt
         lo = t;
     }
     None
-}
-
-/// Accumulates `ln |R(i h ω)|` per mode over the accepted steps.
-struct NumericalDamping {
-    modes: Vec<ModeRetention>,
-    omega: Vec<f64>,
-    log_retained: Vec<f64>,
-}
-
-impl NumericalDamping {
-    fn new(model: &Model) -> Self {
-        let mut modes = Vec::new();
-        let mut omega = Vec::new();
-        for (link, name) in model.links().into_iter().zip(LINK_NAMES) {
-            for (i, w) in link.natural_frequencies().iter().enumerate() {
-                modes.push(ModeRetention {
-                    link: name.to_string(),
-                    mode: i + 1,
-                    frequency_hz: w / (2.0 * PI),
-                    amplitude_retained: 1.0,
-                });
-                omega.push(*w);
-            }
-        }
-        let log_retained = vec![0.0; omega.len()];
-        NumericalDamping {
-            modes,
-            omega,
-            log_retained,
-        }
-    }
-
-    fn step(&mut self, h: f64) {
-        // Below e^-745 the retained amplitude is 0 in f64: stop accumulating.
-        for (l, w) in self.log_retained.iter_mut().zip(&self.omega) {
-            if *l > -745.0 {
-                *l += oscillation_log_amplification(h * w);
-            }
-        }
-    }
-
-    fn finish(mut self) -> Vec<ModeRetention> {
-        for (m, l) in self.modes.iter_mut().zip(&self.log_retained) {
-            m.amplitude_retained = l.exp();
-        }
-        self.modes
-    }
 }
 
 /// How well the clearance link follows the joint force. The link can only pull: the
@@ -1474,25 +1716,43 @@ fn contact_summary(model: &Model, s: &TimeSeries, impacts: usize) -> Option<Cont
     };
     let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let radius: Vec<f64> = s.ex.iter().zip(&s.ey).map(|(x, y)| x.hypot(*y)).collect();
+    let revolutions = model.simulation.duration * model.drive.speed.abs() / (2.0 * PI);
+    let abs_current: Vec<f64> = s.current.iter().map(|i| i.abs()).collect();
     Some(ContactSummary {
         impacts,
         max_penetration: max(&s.penetration).max(0.0),
         max_contact_force: max(&s.contact_force).max(0.0),
         max_eccentricity_ratio: max(&radius) / contact.clearance,
         contact_fraction: s.in_contact.iter().sum::<f64>() / s.len().max(1) as f64,
+        impacts_per_revolution: if revolutions > 0.0 {
+            impacts as f64 / revolutions
+        } else {
+            0.0
+        },
+        current_abs_quantiles: quantiles(&abs_current),
+        contact_force_quantiles: quantiles(&s.contact_force),
     })
 }
 
+#[allow(clippy::too_many_arguments)]
 fn summarize(
     model: &Model,
+    method: Method,
     s: &TimeSeries,
     throughput: f64,
     solver: SolverSummary,
-    numerical_damping: Vec<ModeRetention>,
+    monitor: Option<ModeMonitor>,
     impacts: usize,
     wall: f64,
 ) -> Summary {
     let ripple = s.current_deviation();
+    let largest_ripple = ripple.iter().fold(0.0, |m: f64, r| m.max(r.abs()));
+    let plan = StructuralPlan::new(model);
+    let (numerical_damping, warnings) = match monitor {
+        Some(m) => m.finish(largest_ripple),
+        None if method == Method::Exponential => (plan.exact(), Vec::new()),
+        None => Default::default(),
+    };
     let max_abs_residual = s
         .energy_residual
         .iter()
@@ -1524,7 +1784,9 @@ fn summarize(
             relative_residual: max_abs_residual / throughput,
         },
         solver,
+        mode_cutoff_hz: (method == Method::Radau && !model.is_rigid()).then_some(plan.cutoff_hz),
         numerical_damping,
+        warnings,
         clearance_link: clearance_link_summary(s),
         contact: contact_summary(model, s, impacts),
         drive: drive_summary(model, s),

@@ -4,7 +4,7 @@ mod newton_euler;
 
 #[path = "common/runs.rs"]
 mod runs;
-use linkdyn::scenario::{Assembly, InitialDeflection, Scenario};
+use linkdyn::scenario::{Assembly, InitialDeflection, IntegratorChoice, Scenario};
 use linkdyn::simulation::Run;
 use runs::*;
 use std::f64::consts::PI;
@@ -164,7 +164,11 @@ fn rigid_baseline_matches_published_orientation_numbers() {
 }
 
 /// Energy balance for every flexible case at rtol 1e-9 over two cycles (undeformed start
-/// too, where the links ring, and with modal damping, whose dissipation is counted).
+/// too, where the links ring, and with modal damping, whose dissipation is counted). The
+/// quasi-static starts run on the exponential integrator; the ringing start on Radau IIA,
+/// whose quadrature follows the steps: the exponential integrator's quadrature samples the
+/// power at the output rate, far below the frequencies of the ringing (its residual there
+/// is 2e-4 of the throughput, docs/model.md).
 #[test]
 fn energy_balance_closes_for_flexible_links() {
     let mut cases = Vec::new();
@@ -177,6 +181,7 @@ fn energy_balance_closes_for_flexible_links() {
     ringing.initial.deflection = InitialDeflection::Undeformed;
     ringing.set_all_links(|l| l.modal_damping = 0.02);
     ringing.simulation.rtol = 1e-9;
+    ringing.simulation.integrator = IntegratorChoice::Radau;
     cases.push(ringing);
     for s in cases {
         let r = run(&s);
@@ -267,8 +272,9 @@ fn stiff_links_converge_to_the_rigid_current() {
         // ×10 in EI: the ripple falls by 10 within 10 % (measured 10.75 and 10.0).
         assert!((9.0..11.0).contains(&ratio), "ripples {ripple:?}");
     }
-    // The paper's "nearly rigid" links draw the rigid current to 1e-7 A.
-    assert!(ripple[2] < 2e-7, "ripples {ripple:?}");
+    // The paper's "nearly rigid" links draw the rigid current to 3e-7 A (2.56e-7 A over
+    // one revolution; an independent RK4 solution gives 2.71e-7 A over two).
+    assert!(ripple[2] < 3e-7, "ripples {ripple:?}");
 }
 
 /// The flexible current settles as modes are added (S = 1, 2, 3, 5 against S = 8). Modal
@@ -321,13 +327,11 @@ fn flexible_current_converges_in_the_tolerance() {
     assert!(errors[4] < 0.05 * errors[1], "errors {errors:?}");
 }
 
-/// The reported numerical damping predicts what the integration does to a free vibration:
-/// the coupler released straight under gravity, crank at rest, at a loose tolerance
-/// (rtol 1e-3, so that the L-stable method visibly damps it over 200 periods) — the
-/// measured loss of oscillation amplitude equals the reported one within 5 %
-/// (measured 0.0502 against 0.0507).
+/// A free vibration is kept by the exponential integrator and damped out, with a warning
+/// that names the mode and the key, when Radau IIA treats its mode quasi-statically: the
+/// coupler released straight under gravity, crank at rest, one mode.
 #[test]
-fn reported_numerical_damping_matches_the_decay_of_a_free_vibration() {
+fn a_damped_free_vibration_is_reported_and_a_kept_one_is_not() {
     let mut s = Scenario::default();
     s.set_all_links(|l| l.modes = 0);
     s.links.coupler.modes = 1;
@@ -339,24 +343,57 @@ fn reported_numerical_damping_matches_the_decay_of_a_free_vibration() {
     s.initial.deflection = InitialDeflection::Undeformed;
     s.simulation.duration = Some(200.0 * period);
     s.simulation.output_step = period / 40.0;
-    s.simulation.rtol = 1e-3;
-    let r = run(&s);
-    let retained = r.summary.numerical_damping[0].amplitude_retained;
+    let amplitude_ratio = |r: &Run| {
+        let q = r.series.column("q_coupler_1").unwrap();
+        let per = 40;
+        // Peak to peak over a period (40 samples).
+        let swing = |w: &[f64]| {
+            let hi = w.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let lo = w.iter().copied().fold(f64::INFINITY, f64::min);
+            hi - lo
+        };
+        swing(&q[q.len() - per..]) / swing(&q[..per])
+    };
+    // Exponential integrator: the vibration keeps its amplitude (to the sampling of the
+    // peaks, (π/40)²/2 = 0.3 %), every mode is reported exact, no warning.
+    let kept = run(&s);
     assert!(
-        (0.5..0.99).contains(&retained),
-        "retention {retained}: not a damping test"
+        (amplitude_ratio(&kept) - 1.0).abs() < 5e-3,
+        "{}",
+        amplitude_ratio(&kept)
     );
-    let q = r.series.column("q_coupler_1").unwrap();
-    // Static deflection: the mean over the run's first period (the oscillation is centred on it).
-    let per = 40;
-    let centre = q[..per].iter().sum::<f64>() / per as f64;
-    let amplitude = |w: &[f64]| w.iter().map(|v| (v - centre).abs()).fold(0.0, f64::max);
-    let first = amplitude(&q[..per]);
-    let last = amplitude(&q[q.len() - per..]);
-    let measured = last / first;
-    let (lost, predicted) = (1.0 - measured, 1.0 - retained);
     assert!(
-        (lost - predicted).abs() < 0.05 * predicted,
-        "measured decay {measured}, reported {retained}"
+        kept.summary.warnings.is_empty(),
+        "{:?}",
+        kept.summary.warnings
+    );
+    assert_eq!(kept.summary.numerical_damping[0].treatment, "exact");
+    // Radau IIA with the mode quasi-static: the vibration is gone and the run says so.
+    s.simulation.integrator = IntegratorChoice::Radau;
+    s.simulation.mode_cutoff = Some(0.0);
+    let damped = run(&s);
+    assert!(
+        amplitude_ratio(&damped) < 0.01,
+        "{}",
+        amplitude_ratio(&damped)
+    );
+    let w = &damped.summary.warnings;
+    assert!(
+        w.len() == 1
+            && w[0].contains("coupler mode 1 (906.8 Hz)")
+            && w[0].contains("simulation.mode_cutoff ≥ 907"),
+        "{w:?}"
+    );
+    // Radau IIA with the mode resolved (the default cut-off): kept to the step bound's
+    // budget, no warning.
+    s.simulation.mode_cutoff = None;
+    let resolved = run(&s);
+    let retained = resolved.summary.numerical_damping[0].amplitude_retained;
+    assert!(retained > 0.99, "{retained}");
+    assert!((amplitude_ratio(&resolved) - 1.0).abs() < 1e-2);
+    assert!(
+        resolved.summary.warnings.is_empty(),
+        "{:?}",
+        resolved.summary.warnings
     );
 }

@@ -111,8 +111,10 @@
 //! inside steps should bound the step (linkdyn's simulation does, see
 //! `simulation::dense_output_step_bound`).
 
+mod exponential;
 mod radau;
 
+pub use exponential::{Etdrk4, OscillatorSystem};
 pub use radau::{radau_b, Radau5, RADAU_B, RADAU_C};
 
 /// Amplitude factor `|R(i y)|` of one Radau IIA step on an undamped oscillation
@@ -187,6 +189,15 @@ pub struct RadauOptions {
     pub max_steps: usize,
     /// Maximum number of simplified Newton iterations per step (default 7).
     pub max_newton_iterations: usize,
+    /// Per-component weight w_i of the step-size error norm (default all 1):
+    /// `err = rms(w_i e_i / scal_i)`. A weight of 0 leaves a component out of the error
+    /// test (its accuracy must then come from elsewhere, e.g. a step bound); it still
+    /// counts in the Newton convergence test. Must be finite and >= 0.
+    pub error_weights: Option<DVector<f64>>,
+    /// Newton contraction rate above which the Jacobian is recomputed after an accepted
+    /// step (RADAU5's THET, default 0.001). Hairer and Wanner advise raising it (e.g. to
+    /// 0.1) when a Jacobian is expensive relative to a step; must be in [0, 1).
+    pub jacobian_reuse: f64,
 }
 
 impl Default for RadauOptions {
@@ -199,6 +210,8 @@ impl Default for RadauOptions {
             max_step: f64::INFINITY,
             max_steps: 1_000_000,
             max_newton_iterations: 7,
+            error_weights: None,
+            jacobian_reuse: 0.001,
         }
     }
 }
@@ -306,6 +319,8 @@ mod tests {
         assert_eq!(o.max_step, f64::INFINITY);
         assert_eq!(o.max_steps, 1_000_000);
         assert_eq!(o.max_newton_iterations, 7);
+        assert!(o.error_weights.is_none());
+        assert_eq!(o.jacobian_reuse, 0.001);
     }
 
     #[test]

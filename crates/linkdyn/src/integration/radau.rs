@@ -124,8 +124,12 @@ pub struct Radau5<S: OdeSystem> {
     rtol: f64,
     atol: DVector<f64>,
     scale: DVector<f64>,
+    /// Weights of the error norm (all 1 unless given).
+    error_weights: DVector<f64>,
     max_step: f64,
     max_steps: usize,
+    /// Jacobian reuse threshold (RADAU5's THET).
+    jacobian_reuse: f64,
     nit: usize,
     fnewt: f64,
     initial_step: Option<f64>,
@@ -219,6 +223,23 @@ fn validate_options(o: &RadauOptions, n: usize) -> Result<(), SolverError> {
             return Err(invalid(format!("scale[{i}] = {v}: must be finite and > 0")));
         }
     }
+    if let Some(w) = &o.error_weights {
+        if w.len() != n {
+            return Err(invalid(format!(
+                "error_weights has length {}: must equal the system dimension {n}",
+                w.len()
+            )));
+        }
+        if let Some((i, v)) = w
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(**v >= 0.0 && v.is_finite()))
+        {
+            return Err(invalid(format!(
+                "error_weights[{i}] = {v}: must be finite and >= 0"
+            )));
+        }
+    }
     if let Some(h) = o.initial_step {
         if !(h > 0.0 && h.is_finite()) {
             return Err(invalid(format!(
@@ -234,6 +255,12 @@ fn validate_options(o: &RadauOptions, n: usize) -> Result<(), SolverError> {
     }
     if o.max_steps == 0 {
         return Err(invalid("max_steps = 0: must be >= 1".into()));
+    }
+    if !(0.0..1.0).contains(&o.jacobian_reuse) {
+        return Err(invalid(format!(
+            "jacobian_reuse = {}: must be >= 0 and < 1",
+            o.jacobian_reuse
+        )));
     }
     if o.max_newton_iterations == 0 {
         return Err(invalid("max_newton_iterations = 0: must be >= 1".into()));
@@ -278,6 +305,17 @@ fn rms(v: &DVector<f64>, scal: &DVector<f64>) -> f64 {
     (sum / v.len() as f64).sqrt()
 }
 
+/// RMS norm of w_i v_i / scal_i.
+fn weighted_rms(v: &DVector<f64>, scal: &DVector<f64>, w: &DVector<f64>) -> f64 {
+    let sum: f64 = v
+        .iter()
+        .zip(scal.iter())
+        .zip(w.iter())
+        .map(|((a, s), w)| (w * a / s) * (w * a / s))
+        .sum();
+    (sum / v.len() as f64).sqrt()
+}
+
 impl<S: OdeSystem> Radau5<S> {
     /// Creates the solver at (t0, x0). Validates the options (InvalidOptions), checks x0
     /// (NonFiniteState) and evaluates f(t0, x0) (RhsFailure if it fails).
@@ -307,6 +345,10 @@ impl<S: OdeSystem> Radau5<S> {
             .clone()
             .unwrap_or_else(|| DVector::from_element(n, 1.0));
         let atol = scale.map(|s| atol_internal * s);
+        let error_weights = options
+            .error_weights
+            .clone()
+            .unwrap_or_else(|| DVector::from_element(n, 1.0));
         let fnewt = (10.0 * UROUND / rtol).max(0.03f64.min(rtol.sqrt()));
 
         let mut f0 = DVector::zeros(n);
@@ -318,8 +360,10 @@ impl<S: OdeSystem> Radau5<S> {
             rtol,
             atol,
             scale,
+            error_weights,
             max_step: options.max_step,
             max_steps: options.max_steps,
+            jacobian_reuse: options.jacobian_reuse,
             nit: options.max_newton_iterations,
             fnewt,
             initial_step: options.initial_step,
@@ -385,6 +429,11 @@ impl<S: OdeSystem> Radau5<S> {
     /// Current time.
     pub fn t(&self) -> f64 {
         self.t
+    }
+
+    /// f(t, x) at the current time and state.
+    pub fn derivative(&self) -> &DVector<f64> {
+        &self.f0
     }
 
     /// Current state.
@@ -671,7 +720,7 @@ impl<S: OdeSystem> Radau5<S> {
             if clipped && !rejected_here && self.h < h_plan {
                 self.h = h_plan;
             }
-            self.need_jac = self.theta > THET;
+            self.need_jac = self.theta > self.jacobian_reuse;
             return Ok(self.t);
         }
     }
@@ -1084,7 +1133,7 @@ impl<S: OdeSystem> Radau5<S> {
             }
         }
         self.factors.solve_real(self.etmp.as_mut_slice());
-        let mut err = rms(&self.etmp, &self.scal).max(1e-10);
+        let mut err = weighted_rms(&self.etmp, &self.scal, &self.error_weights).max(1e-10);
         if !err.is_finite() {
             return Attempt::Failed(Failure::NonFinite);
         }
@@ -1102,7 +1151,7 @@ impl<S: OdeSystem> Radau5<S> {
                     self.ftmp.as_slice(),
                 );
                 self.factors.solve_real(self.etmp.as_mut_slice());
-                let refined = rms(&self.etmp, &self.scal).max(1e-10);
+                let refined = weighted_rms(&self.etmp, &self.scal, &self.error_weights).max(1e-10);
                 // A non-finite refinement keeps the (rejecting) first estimate.
                 if refined.is_finite() {
                     err = refined;
@@ -1910,6 +1959,41 @@ mod tests {
             j[(0, 0)] = -1.0;
             true
         }
+    }
+
+    /// The numerical damping of an undamped oscillation over N steps of size h is
+    /// `|R(i h ω)|^N` (what `structural::ModeMonitor` accumulates): y = h ω = 2, N = 40.
+    #[test]
+    fn numerical_damping_of_an_oscillation_is_the_stability_function() {
+        let omega = 50.0;
+        let h = 2.0 / omega;
+        let o = RadauOptions {
+            rtol: 0.5,
+            atol: 1e3,
+            initial_step: Some(h),
+            max_step: h,
+            ..RadauOptions::default()
+        };
+        let f = move |_t: f64, x: &DVector<f64>, d: &mut DVector<f64>| {
+            d[0] = x[1];
+            d[1] = -omega * omega * x[0];
+            Ok(())
+        };
+        let mut s = Radau5::new(sys(2, f), 0.0, DVector::from_vec(vec![1.0, 0.0]), o).unwrap();
+        let end = 40.0 * h;
+        let mut predicted = 1.0;
+        while s.t() < end {
+            let t = s.step(end).unwrap();
+            predicted *= super::super::oscillation_amplification((t - s.t_previous()) * omega);
+        }
+        assert_eq!(s.stats().rejected, 0, "{:?}", s.stats());
+        let x = s.state();
+        let amplitude = (x[0] * x[0] + (x[1] / omega).powi(2)).sqrt();
+        assert!(predicted < 0.9, "not a damping test: {predicted}");
+        assert!(
+            (amplitude - predicted).abs() < 1e-10,
+            "{amplitude} vs {predicted}"
+        );
     }
 
     #[test]

@@ -1,0 +1,371 @@
+//! How the structural modes of the flexible links are integrated.
+//!
+//! The pinned–pinned modes are undamped (or lightly damped) oscillators far above the crank
+//! frequency. Each mode gets one of two treatments, chosen by its frequency against the
+//! run's cut-off `f_c` (`simulation.mode_cutoff`, automatic by default):
+//!
+//! - **resolved** (`f ≤ f_c`): the step is bounded so that the Radau IIA method keeps the
+//!   mode's free vibration. One step of size `h` multiplies it by `|R(i h ω)| ≈ 1 − y⁶/7200`
+//!   (`y = h ω`), so over a run of length `T` it keeps `exp(−T ω y⁵/7200)`; the bound
+//!   `y ≤ (7200 b/(T ω))^{1/5}` (at most [`MAX_RESOLVED_STEP`]) holds the loss to the
+//!   budget `b` = [`AMPLITUDE_BUDGET`]. The mode is also in the step-size error test.
+//! - **quasi-static** (`f > f_c`): the mode is left out of the error test, given a modal
+//!   damping ratio of at least [`CONDENSATION_DAMPING`] and integrated with steps that are
+//!   long against its period. The L-stable method then makes it follow its quasi-static
+//!   balance (its elastic force carries the load, its inertia is lost to order `(Ω/ω)²`,
+//!   Ω the frequency of the load), and a free vibration of the mode decays by
+//!   `|R(iy)| ≈ 3/y` per step and by the damping in time: the mode is condensed. The
+//!   damping's dissipation is part of the energy balance. This is the treatment of modes
+//!   that the excitation does not reach; as `f_c` rises the run converges to the full model
+//!   (tested).
+//!
+//! These plans apply to the runs integrated by Radau IIA (the clearance link, the contact
+//! joint, the free crank). With an ideal joint at a prescribed crank every mode is a
+//! linear oscillator and the exponential integrator propagates all of them exactly
+//! (`simulation`, [`crate::integration::Etdrk4`]).
+//!
+//! [`ModeMonitor`] checks both treatments on the steps the run really took and warns where
+//! the integration damped out a free vibration worth more than 1 % of the run's largest
+//! current ripple `|i − i_rigid|`. A mode's free vibration at the start of a step is
+//! estimated from its acceleration, `A ≈ |q̈|/ω²` (the quasi-static part has
+//! `|q̈| ≈ Ω² |q| ≪ ω² |q|`), and its worth in current from the crank torque of that modal
+//! acceleration, `|M_θq| |q̈| / (n Km)` (the inertial coupling of the mode to the crank, at
+//! the step's configuration). Two envelopes of that worth `V_n` follow each mode over the
+//! steps: `U_n = max(V_n, U_{n−1} e^{−ζωh})` decays only by the physical damping, and
+//! `D_n = max(V_n, D_{n−1} e^{−ζωh} |R(i h ω)|)` by the numerical damping too. A forced
+//! (quasi-static) acceleration keeps both equal; a free vibration that the integrator
+//! damps faster than the physics opens a gap, and the run warns when
+//! `max_n (U_n − D_n) > 1 % · max |i − i_rigid|`.
+
+use crate::integration::{oscillation_amplification, oscillation_log_amplification};
+use crate::model::Model;
+use crate::output::ModeRetention;
+use crate::scenario::LINK_NAMES;
+use nalgebra::DVector;
+use std::f64::consts::PI;
+
+/// Share of a resolved mode's free-vibration amplitude that the step bound lets the
+/// integrator lose over the run (half the warning threshold).
+pub const AMPLITUDE_BUDGET: f64 = 0.005;
+
+/// Largest `h ω` of a resolved mode whatever the run length (phase and dense output).
+pub const MAX_RESOLVED_STEP: f64 = 0.5;
+
+/// Damping ratio given to the quasi-static modes: their free vibration dies within a few
+/// periods (e^{−2πζ} = 53 % left per period), also where small steps around impacts would
+/// otherwise resolve it and the coupling would carry it into the joint coordinates for the
+/// rest of the run; their quasi-static response lags the load by `2 ζ Ω/ω`. Measured
+/// (docs/model.md): 0.1 keeps the clearance-link cases within 0.1 % of the full model
+/// where 1.0 (critical) loses 0.7 %, at the same cost of the contact runs.
+pub const CONDENSATION_DAMPING: f64 = 0.1;
+
+/// Loss of a free vibration above which a run warns (1 % of its amplitude).
+pub const WARNING_THRESHOLD: f64 = 0.01;
+
+/// One structural mode and its treatment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StructuralMode {
+    /// Link index (0 crank, 1 coupler, 2 rocker).
+    pub link: usize,
+    /// Mode number (1-based).
+    pub mode: usize,
+    /// Index of the modal coordinate in the generalised coordinates `x`.
+    pub coordinate: usize,
+    /// Natural frequency ω (rad/s).
+    pub omega: f64,
+    /// Physical decay rate of its free vibration, ζ ω (1/s).
+    pub decay: f64,
+    /// Resolved (true) or quasi-static.
+    pub resolved: bool,
+}
+
+impl StructuralMode {
+    /// `"coupler mode 1 (906.8 Hz)"`.
+    pub fn label(&self) -> String {
+        format!(
+            "{} mode {} ({:.1} Hz)",
+            LINK_NAMES[self.link],
+            self.mode,
+            self.omega / (2.0 * PI)
+        )
+    }
+}
+
+/// The treatment of every mode of a model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StructuralPlan {
+    /// Cut-off frequency (Hz): modes at or below it are resolved.
+    pub cutoff_hz: f64,
+    /// Every mode, link by link.
+    pub modes: Vec<StructuralMode>,
+}
+
+/// The automatic cut-off resolves the modes up to this multiple of the lowest one.
+pub const AUTOMATIC_CUTOFF_RATIO: f64 = 3.0;
+
+/// The automatic cut-off resolves no more modes than the step bound allows in this many
+/// steps over the run.
+pub const AUTOMATIC_STEP_BUDGET: f64 = 400_000.0;
+
+/// [`AUTOMATIC_CUTOFF_RATIO`] × the lowest of these frequencies (rad/s), in Hz: the
+/// cut-off that resolves every mode the quasi-static start leaves ringing at more than
+/// 1 % of the ripple (measured on the paper's four-bar: see docs/model.md), whatever it
+/// costs.
+pub fn resolving_cutoff_hz(omegas: &[f64]) -> f64 {
+    AUTOMATIC_CUTOFF_RATIO * omegas.iter().copied().fold(f64::INFINITY, f64::min) / (2.0 * PI)
+}
+
+/// The automatic cut-off (Hz) for modes of these frequencies (rad/s) over a run of
+/// `duration` seconds: [`AUTOMATIC_CUTOFF_RATIO`] × the lowest frequency, lowered past the
+/// highest resolved modes until resolving the rest takes at most
+/// [`AUTOMATIC_STEP_BUDGET`] steps (0 when even the lowest mode would take more).
+pub fn automatic_cutoff_hz(omegas: &[f64], duration: f64) -> f64 {
+    let mut sorted: Vec<f64> = omegas.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let Some(&lowest) = sorted.first() else {
+        return 0.0;
+    };
+    let mut cutoff = resolving_cutoff_hz(&[lowest]);
+    for &omega in sorted.iter().rev() {
+        let hz = omega / (2.0 * PI);
+        if hz > cutoff {
+            continue;
+        }
+        if duration / resolving_step(omega, duration) <= AUTOMATIC_STEP_BUDGET {
+            return cutoff;
+        }
+        // Resolving this mode costs too much: treat it (and the ones above) quasi-statically.
+        cutoff = 0.5
+            * (hz
+                + sorted
+                    .iter()
+                    .copied()
+                    .filter(|&w| w < omega)
+                    .fold(0.0, f64::max)
+                    / (2.0 * PI));
+    }
+    0.0
+}
+
+impl StructuralPlan {
+    /// The plan of a model, with its cut-off or the automatic one.
+    pub fn new(model: &Model) -> Self {
+        let omegas: Vec<f64> = model
+            .links()
+            .iter()
+            .flat_map(|l| l.natural_frequencies().iter().copied())
+            .collect();
+        let cutoff_hz = model
+            .simulation
+            .mode_cutoff
+            .unwrap_or_else(|| automatic_cutoff_hz(&omegas, model.simulation.duration));
+        let layout_start = 1 + model.joint.coordinates();
+        let mut modes = Vec::new();
+        let mut coordinate = layout_start;
+        for (j, link) in model.links().into_iter().enumerate() {
+            for (i, &omega) in link.natural_frequencies().iter().enumerate() {
+                modes.push(StructuralMode {
+                    link: j,
+                    mode: i + 1,
+                    coordinate,
+                    omega,
+                    decay: link.modal_damping * omega,
+                    resolved: omega / (2.0 * PI) <= cutoff_hz,
+                });
+                coordinate += 1;
+            }
+        }
+        StructuralPlan { cutoff_hz, modes }
+    }
+
+    /// The model a run integrates: `model` with every quasi-static mode damped at least
+    /// at [`CONDENSATION_DAMPING`] (its dissipation is part of the run's energy balance).
+    pub fn condensed(&self, model: &Model) -> Model {
+        let mut condensed = model.clone();
+        for m in self.modes.iter().filter(|m| !m.resolved) {
+            condensed
+                .link_mut(m.link)
+                .damp_mode_at_least(m.mode - 1, CONDENSATION_DAMPING);
+        }
+        condensed
+    }
+
+    /// The retention report of a run whose integrator propagates every mode exactly (the
+    /// exponential method of the ideal joint at a prescribed crank).
+    pub fn exact(&self) -> Vec<ModeRetention> {
+        self.modes
+            .iter()
+            .map(|m| ModeRetention {
+                link: LINK_NAMES[m.link].to_string(),
+                mode: m.mode,
+                frequency_hz: m.omega / (2.0 * PI),
+                treatment: "exact".to_string(),
+                amplitude_retained: 1.0,
+                largest_damped_vibration: 0.0,
+            })
+            .collect()
+    }
+
+    /// Largest step that keeps every resolved mode within [`AMPLITUDE_BUDGET`] over a run
+    /// of `duration` seconds (infinity when none is resolved).
+    pub fn step_bound(&self, duration: f64) -> f64 {
+        self.modes
+            .iter()
+            .filter(|m| m.resolved)
+            .map(|m| resolving_step(m.omega, duration))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The resolved mode that sets [`Self::step_bound`], if any.
+    pub fn limiting_mode(&self, duration: f64) -> Option<&StructuralMode> {
+        self.modes.iter().filter(|m| m.resolved).min_by(|a, b| {
+            resolving_step(a.omega, duration).total_cmp(&resolving_step(b.omega, duration))
+        })
+    }
+
+    /// Error-test weights of a state `X` whose generalised coordinate `k` sits at
+    /// `k + position_offset` and its rate at `k + rate_offset`: 0 for the quasi-static
+    /// modes, 1 elsewhere.
+    pub fn error_weights(
+        &self,
+        dimension: usize,
+        position_offset: isize,
+        rate_offset: isize,
+    ) -> DVector<f64> {
+        let mut w = DVector::from_element(dimension, 1.0);
+        for m in self.modes.iter().filter(|m| !m.resolved) {
+            w[(m.coordinate as isize + position_offset) as usize] = 0.0;
+            w[(m.coordinate as isize + rate_offset) as usize] = 0.0;
+        }
+        w
+    }
+}
+
+/// Step that keeps a free vibration at `omega` within [`AMPLITUDE_BUDGET`] over `duration`:
+/// `h = min((7200 b/(T ω))^{1/5}, y_max)/ω` (s).
+pub fn resolving_step(omega: f64, duration: f64) -> f64 {
+    let y = (7200.0 * AMPLITUDE_BUDGET / (duration * omega)).powf(0.2);
+    y.min(MAX_RESOLVED_STEP) / omega
+}
+
+/// Watches the modes over the accepted steps of a run (see the module docs).
+pub struct ModeMonitor {
+    modes: Vec<StructuralMode>,
+    /// Σ ln |R(i h ω)| per mode.
+    log_retained: Vec<f64>,
+    /// Physical damping rate ζω per mode (1/s).
+    decay: Vec<f64>,
+    /// Envelopes of the free vibration's worth in current, without and with the numerical
+    /// damping (A).
+    undamped: Vec<f64>,
+    damped: Vec<f64>,
+    /// Largest gap between them (A), and the same in modal displacement (m).
+    lost_current: Vec<f64>,
+    lost_displacement: Vec<f64>,
+    /// Largest |q| per mode (m).
+    largest_displacement: Vec<f64>,
+}
+
+impl ModeMonitor {
+    /// A monitor for a plan.
+    pub fn new(plan: &StructuralPlan) -> Self {
+        let n = plan.modes.len();
+        ModeMonitor {
+            modes: plan.modes.clone(),
+            log_retained: vec![0.0; n],
+            decay: plan.modes.iter().map(|m| m.decay).collect(),
+            undamped: vec![0.0; n],
+            damped: vec![0.0; n],
+            lost_current: vec![0.0; n],
+            lost_displacement: vec![0.0; n],
+            largest_displacement: vec![0.0; n],
+        }
+    }
+
+    /// Record an accepted step of size `h` that started with modal coordinates and
+    /// accelerations given by `coordinate(k)` and `acceleration(k)` (generalised index k);
+    /// `current(k)` is the motor current per unit acceleration of coordinate k (A s²/m).
+    pub fn step(
+        &mut self,
+        h: f64,
+        coordinate: impl Fn(usize) -> f64,
+        acceleration: impl Fn(usize) -> f64,
+        current: impl Fn(usize) -> f64,
+    ) {
+        for (k, m) in self.modes.iter().enumerate() {
+            let y = h * m.omega;
+            // Below e^-745 the retained amplitude is 0 in f64: stop accumulating.
+            if self.log_retained[k] > -745.0 {
+                self.log_retained[k] += oscillation_log_amplification(y);
+            }
+            let accel = acceleration(m.coordinate).abs();
+            let worth = accel * current(m.coordinate).abs();
+            let physical = (-self.decay[k] * h).exp();
+            self.undamped[k] = worth.max(self.undamped[k] * physical);
+            self.damped[k] = worth.max(self.damped[k] * physical * oscillation_amplification(y));
+            let gap = self.undamped[k] - self.damped[k];
+            if gap > self.lost_current[k] {
+                self.lost_current[k] = gap;
+                // The same in modal displacement: gap / (current per acceleration) / ω².
+                let per_accel = current(m.coordinate).abs();
+                if per_accel > 0.0 {
+                    self.lost_displacement[k] = gap / per_accel / (m.omega * m.omega);
+                }
+            }
+            self.largest_displacement[k] =
+                self.largest_displacement[k].max(coordinate(m.coordinate).abs());
+        }
+    }
+
+    /// Per-mode retention and the warnings of a run whose largest current ripple
+    /// `|i − i_rigid|` is `ripple` (A).
+    pub fn finish(self, ripple: f64) -> (Vec<ModeRetention>, Vec<String>) {
+        let mut warnings = Vec::new();
+        let mut retention = Vec::new();
+        for (k, m) in self.modes.iter().enumerate() {
+            let retained = self.log_retained[k].exp();
+            let lost = self.lost_current[k];
+            let hz = m.omega / (2.0 * PI);
+            if lost > WARNING_THRESHOLD * ripple {
+                let share = 100.0 * lost / ripple;
+                warnings.push(if m.resolved {
+                    format!(
+                        "{}: the integrator kept {:.1} % of its free vibration, and the loss is \
+                         worth about {lost:.2e} A of current ({share:.0} % of the largest ripple \
+                         |i − i_rigid|); lower simulation.max_step",
+                        m.label(),
+                        100.0 * retained
+                    )
+                } else {
+                    format!(
+                        "{}: treated quasi-statically, and a free vibration worth about \
+                         {lost:.2e} A of current ({share:.0} % of the largest ripple |i − i_rigid|) \
+                         was damped out; set simulation.mode_cutoff ≥ {:.0} (Hz) to resolve it",
+                        m.label(),
+                        hz.ceil()
+                    )
+                });
+            }
+            let largest = self.largest_displacement[k];
+            let removed = if largest > 0.0 {
+                self.lost_displacement[k] / largest
+            } else {
+                0.0
+            };
+            retention.push(ModeRetention {
+                link: LINK_NAMES[m.link].to_string(),
+                mode: m.mode,
+                frequency_hz: hz,
+                treatment: if m.resolved {
+                    "resolved"
+                } else {
+                    "quasi-static"
+                }
+                .to_string(),
+                amplitude_retained: retained,
+                largest_damped_vibration: removed,
+            });
+        }
+        (retention, warnings)
+    }
+}
