@@ -86,18 +86,20 @@ fn run_writes_the_time_series_and_the_summary() {
             "{stat}"
         );
     }
+    // The baseline (flexible links, ideal joint, prescribed crank) runs on the exponential
+    // integrator: steps of four right-hand sides, no Jacobian, no LU, nothing rejected.
+    assert_eq!(s["solver"]["method"], "exponential");
+    for key in ["steps", "rhs_evaluations"] {
+        assert!(s["solver"][key].as_u64().unwrap() > 0, "{key}");
+    }
     for key in [
-        "steps",
         "rejected_steps",
-        "rhs_evaluations",
         "jacobian_evaluations",
         "lu_decompositions",
     ] {
-        assert!(
-            s["solver"][key].as_u64().unwrap() > 0 || key == "rejected_steps",
-            "{key}"
-        );
+        assert_eq!(s["solver"][key].as_u64(), Some(0), "{key}");
     }
+    assert_eq!(s["warnings"].as_array().map(Vec::len), Some(0));
     assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
     assert_eq!(
         summary["scenario"]["links"]["coupler"]["flexural_rigidity"],

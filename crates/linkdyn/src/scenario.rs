@@ -593,7 +593,7 @@ pub fn fields() -> Vec<FieldDoc> {
                 "simulation.max_step",
                 "s",
                 "h_max",
-                "largest integration step (> 0): resolves free vibrations that the L-stable integrator would damp (see the summary's numerical_damping)",
+                "largest integration step (> 0); the steps that resolve the modes are bounded without it (docs/model.md, section 7)",
             )
         },
         f("simulation.rtol", "-", "rtol", "relative tolerance of the integrator (1e-13 ≤ rtol < 1)"),

@@ -1559,9 +1559,11 @@ fn integrate_dynamic<S: RunSystem>(
 
 /// The runs' Jacobian reuse threshold: a finite-difference Jacobian costs one right-hand
 /// side per state component (up to 25), a step about four, so it is kept while Newton's
-/// method contracts by 0.1 or better (RADAU5's advice for expensive Jacobians; measured on
-/// the contact model: see docs/model.md).
-const JACOBIAN_REUSE: f64 = 0.1;
+/// method contracts by 0.01 or better (RADAU5's THET, 0.001 by default, raised as Hairer
+/// and Wanner advise for expensive Jacobians). Measured on 20 revolutions of the contact
+/// model with quasi-static modes (docs/model.md): 2.36 s at 0.001, 1.99 s at 0.01, 1.74 s
+/// at 0.03 with 15 % more steps, 1.86 s at 0.1.
+const JACOBIAN_REUSE: f64 = 0.02;
 
 /// What bounds the step of a run, for the message of a run that runs out of steps.
 fn step_limit_reason(

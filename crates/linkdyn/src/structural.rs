@@ -37,7 +37,7 @@
 //! damps faster than the physics opens a gap, and the run warns when
 //! `max_n (U_n − D_n) > 1 % · max |i − i_rigid|`.
 
-use crate::integration::{oscillation_amplification, oscillation_log_amplification};
+use crate::integration::oscillation_amplification_squared;
 use crate::model::Model;
 use crate::output::ModeRetention;
 use crate::scenario::LINK_NAMES;
@@ -251,8 +251,9 @@ pub fn resolving_step(omega: f64, duration: f64) -> f64 {
 /// Watches the modes over the accepted steps of a run (see the module docs).
 pub struct ModeMonitor {
     modes: Vec<StructuralMode>,
-    /// Σ ln |R(i h ω)| per mode.
-    log_retained: Vec<f64>,
+    /// Π |R(i h ω)|² per mode, and the powers of 1e-300 taken out of it to stay normal.
+    retained_squared: Vec<f64>,
+    retained_exponent: Vec<f64>,
     /// Physical damping rate ζω per mode (1/s).
     decay: Vec<f64>,
     /// Envelopes of the free vibration's worth in current, without and with the numerical
@@ -272,7 +273,8 @@ impl ModeMonitor {
         let n = plan.modes.len();
         ModeMonitor {
             modes: plan.modes.clone(),
-            log_retained: vec![0.0; n],
+            retained_squared: vec![1.0; n],
+            retained_exponent: vec![0.0; n],
             decay: plan.modes.iter().map(|m| m.decay).collect(),
             undamped: vec![0.0; n],
             damped: vec![0.0; n],
@@ -293,16 +295,25 @@ impl ModeMonitor {
         current: impl Fn(usize) -> f64,
     ) {
         for (k, m) in self.modes.iter().enumerate() {
-            let y = h * m.omega;
-            // Below e^-745 the retained amplitude is 0 in f64: stop accumulating.
-            if self.log_retained[k] > -745.0 {
-                self.log_retained[k] += oscillation_log_amplification(y);
+            let amplification_squared = oscillation_amplification_squared(h * m.omega);
+            // Products, not logarithms (this runs every step): renormalised below 1e-300,
+            // and no longer tracked once the retained amplitude is 0 in f64.
+            if self.retained_exponent[k] < 3.0 {
+                self.retained_squared[k] *= amplification_squared;
+                if self.retained_squared[k] < 1e-300 {
+                    self.retained_squared[k] *= 1e300;
+                    self.retained_exponent[k] += 1.0;
+                }
             }
             let accel = acceleration(m.coordinate).abs();
             let worth = accel * current(m.coordinate).abs();
-            let physical = (-self.decay[k] * h).exp();
+            let physical = if self.decay[k] > 0.0 {
+                (-self.decay[k] * h).exp()
+            } else {
+                1.0
+            };
             self.undamped[k] = worth.max(self.undamped[k] * physical);
-            self.damped[k] = worth.max(self.damped[k] * physical * oscillation_amplification(y));
+            self.damped[k] = worth.max(self.damped[k] * physical * amplification_squared.sqrt());
             let gap = self.undamped[k] - self.damped[k];
             if gap > self.lost_current[k] {
                 self.lost_current[k] = gap;
@@ -323,7 +334,11 @@ impl ModeMonitor {
         let mut warnings = Vec::new();
         let mut retention = Vec::new();
         for (k, m) in self.modes.iter().enumerate() {
-            let retained = self.log_retained[k].exp();
+            let retained = if self.retained_exponent[k] > 0.0 {
+                0.0
+            } else {
+                self.retained_squared[k].sqrt()
+            };
             let lost = self.lost_current[k];
             let hz = m.omega / (2.0 * PI);
             if lost > WARNING_THRESHOLD * ripple {

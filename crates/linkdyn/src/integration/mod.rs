@@ -122,15 +122,16 @@ pub use radau::{radau_b, Radau5, RADAU_B, RADAU_C};
 /// is the method's stability function. `|R(iy)| < 1` for `y > 0` (numerical damping,
 /// `≈ 1 − y⁶/7200` for small `y`) and `→ 0` as `y → ∞` (L-stability).
 pub fn oscillation_amplification(y: f64) -> f64 {
-    amplification_squared(y).sqrt()
+    oscillation_amplification_squared(y).sqrt()
 }
 
 /// `ln |R(iy)|`, as [`oscillation_amplification`] but without the square root.
 pub fn oscillation_log_amplification(y: f64) -> f64 {
-    0.5 * amplification_squared(y).ln()
+    0.5 * oscillation_amplification_squared(y).ln()
 }
 
-fn amplification_squared(y: f64) -> f64 {
+/// `|R(iy)|²`, as [`oscillation_amplification`] without the square root.
+pub fn oscillation_amplification_squared(y: f64) -> f64 {
     let y2 = y * y;
     let num = (1.0 - y2 / 20.0).powi(2) + (0.4 * y).powi(2);
     let den = (1.0 - 0.15 * y2).powi(2) + (y * y2 / 60.0 - 0.6 * y).powi(2);

@@ -42,3 +42,12 @@ pub fn assert_dissipation_resolved(r: &Run) -> f64 {
     );
     dissipated
 }
+
+/// Validate and run a scenario that must fail; the error message.
+pub fn run_err(s: &Scenario) -> String {
+    let model = Model::new(s).unwrap_or_else(|e| panic!("{e}"));
+    match simulate(&model, &mut |_| {}) {
+        Ok(_) => panic!("the run succeeded"),
+        Err(e) => e.to_string(),
+    }
+}

@@ -1,0 +1,188 @@
+//! The structural vibration at default settings against converged references, the
+//! warnings of runs that damp it, the quasi-static condensation's convergence to the full
+//! model, and long contact runs at flat cost.
+//!
+//! The references (`tests/data/ripple_reference/*.csv`) are the ripple `i − i_rigid` of the
+//! paper's cases computed by `examples/ripple_reference.rs`: the classical fourth-order
+//! Runge–Kutta method at a fixed step of 0.1 / ω_max (ω_max the fastest mode), an explicit
+//! method unrelated to linkdyn's integrators, on the same equations. Each file's first line
+//! is the command that made it. Halving the step (0.2 / ω_max against 0.1 / ω_max) changes
+//! them by 1.0e-6 (EI = 2.37e3), 4.3e-6 (47.4e3) and 1.2e-4 (47.4e6) of their rms with the
+//! ideal joint, and by 1e-9 with the clearance link: converged far below the 1 % the tests
+//! ask for.
+#[path = "common/runs.rs"]
+mod runs;
+
+use linkdyn::scenario::{IntegratorChoice, JointKind, Scenario};
+use runs::*;
+
+/// The stored reference ripple of a case, one value per output sample (0.5 ms).
+fn reference(name: &str) -> Vec<f64> {
+    let path = format!(
+        "{}/tests/data/ripple_reference/{name}.csv",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{path}: {e}"))
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect()
+}
+
+/// (rms of the difference / rms of the reference, relative error of the largest |value|)
+/// over the first `reference.len()` samples (or fewer).
+fn errors(ripple: &[f64], reference: &[f64]) -> (f64, f64) {
+    let n = ripple.len().min(reference.len());
+    let (a, b) = (&ripple[..n], &reference[..n]);
+    let rms = |v: &mut dyn Iterator<Item = f64>| {
+        let (s, k) = v.fold((0.0, 0), |(s, k), x| (s + x * x, k + 1));
+        (s / k as f64).sqrt()
+    };
+    let diff = rms(&mut a.iter().zip(b).map(|(x, y)| x - y));
+    let largest = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    (
+        diff / rms(&mut b.iter().copied()),
+        (largest(a) - largest(b)).abs() / largest(b),
+    )
+}
+
+fn case(ei: f64, joint: JointKind) -> Scenario {
+    let mut s = Scenario::flexible(ei);
+    s.joint.model = joint;
+    s
+}
+
+/// The paper's Fig. 6 cases (ideal joint, quasi-static start, ζ = 0, S = 3) at default
+/// settings: the ripple within 1 % rms and its largest value within 1 % of the converged
+/// solution. Measured: 1.3e-7 / 1.1e-7 (EI = 2.37e3), 4.9e-6 / 1.2e-6 (47.4e3),
+/// 3.1e-3 / 3.2e-4 (47.4e6). The exponential integrator propagates every mode exactly,
+/// so the run resolves all of them and warns of nothing.
+#[test]
+fn fig6_ripple_at_defaults_matches_the_converged_reference() {
+    for (ei, name) in [
+        (2.37e3, "ideal_2.37e3"),
+        (47.4e3, "ideal_47.4e3"),
+        (47.4e6, "ideal_47.4e6"),
+    ] {
+        let r = run(&case(ei, JointKind::Ideal));
+        let (rms, max) = errors(&r.series.current_deviation(), &reference(name));
+        assert!(rms < 0.01 && max < 0.01, "{name}: rms {rms:e}, max {max:e}");
+        assert_eq!(r.summary.solver.method, "exponential");
+        assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
+    }
+}
+
+/// The Fig. 10 cases (clearance link) at default settings, on Radau IIA with the automatic
+/// cut-off: within 1 % rms and 1 % in the largest value. Measured 1.0e-3 / 2.3e-4
+/// (2.37e3), 4.8e-5 / 1.2e-6 (47.4e3), 2.9e-5 / 2.0e-7 (47.4e6).
+#[test]
+fn fig10_ripple_at_defaults_matches_the_converged_reference() {
+    for (ei, name) in [
+        (2.37e3, "clearance-link_2.37e3"),
+        (47.4e3, "clearance-link_47.4e3"),
+        (47.4e6, "clearance-link_47.4e6"),
+    ] {
+        let r = run(&case(ei, JointKind::ClearanceLink));
+        let (rms, max) = errors(&r.series.current_deviation(), &reference(name));
+        assert!(rms < 0.01 && max < 0.01, "{name}: rms {rms:e}, max {max:e}");
+        assert_eq!(r.summary.solver.method, "radau");
+        assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
+    }
+}
+
+/// A run that damps the vibration the user looks at says so: the baseline (EI = 47.4e3)
+/// on Radau IIA with every mode quasi-static loses 96 % of the ripple's rms (the free
+/// vibration of the coupler's first mode), and warns naming that mode, its frequency and
+/// the key to set; the resolved run (the default cut-off) warns of nothing.
+#[test]
+fn an_under_resolved_run_warns_and_a_resolved_one_does_not() {
+    let mut s = case(47.4e3, JointKind::Ideal);
+    s.simulation.integrator = IntegratorChoice::Radau;
+    s.simulation.cycles = 1.0;
+    s.simulation.mode_cutoff = Some(0.0);
+    let damped = run(&s);
+    let reference = reference("ideal_47.4e3");
+    let (rms, _) = errors(&damped.series.current_deviation(), &reference);
+    assert!(rms > 0.5, "not an under-resolved run: rms error {rms}");
+    let w = &damped.summary.warnings;
+    assert!(
+        w.iter().any(|w| w.contains("coupler mode 1 (906.8 Hz)")
+            && w.contains("simulation.mode_cutoff ≥ 907")),
+        "{w:?}"
+    );
+    // Radau IIA at its automatic cut-off resolves the modes that matter (1.3 % rms
+    // error over the first revolution, each quasi-static mode under 1 %): no warning.
+    s.simulation.mode_cutoff = None;
+    let resolved = run(&s);
+    assert!(
+        resolved.summary.warnings.is_empty(),
+        "{:?}",
+        resolved.summary.warnings
+    );
+    let (rms, _) = errors(&resolved.series.current_deviation(), &reference);
+    assert!(rms < 0.02, "resolved: rms error {rms}");
+}
+
+/// The quasi-static condensation converges to the full model as the cut-off rises (first
+/// revolution, EI = 47.4e3, Radau IIA): every mode quasi-static, then the coupler's first
+/// mode resolved (906.8 Hz), then the rocker's too (2246.9 Hz), then the coupler's second
+/// and the crank's first (3627 and 6381 Hz). Measured rms errors 0.96, 0.097, 0.013,
+/// 0.0005.
+#[test]
+fn condensation_converges_to_the_full_model_as_the_cutoff_rises() {
+    let reference = reference("ideal_47.4e3");
+    let mut s = case(47.4e3, JointKind::Ideal);
+    s.simulation.integrator = IntegratorChoice::Radau;
+    s.simulation.cycles = 1.0;
+    let errors: Vec<f64> = [0.0, 1000.0, 2500.0, 7000.0]
+        .iter()
+        .map(|&cutoff| {
+            s.simulation.mode_cutoff = Some(cutoff);
+            errors(&run(&s).series.current_deviation(), &reference).0
+        })
+        .collect();
+    assert!(errors[0] > 0.5, "{errors:?}");
+    for w in errors.windows(2) {
+        assert!(w[1] < 0.3 * w[0], "{errors:?}");
+    }
+    assert!(errors[3] < 0.002, "{errors:?}");
+}
+
+/// `simulation.max_steps` is a key, and a run that uses it up says what set the step size
+/// and which key would help.
+#[test]
+fn a_run_out_of_steps_names_the_step_bound_and_the_keys() {
+    let mut s = case(47.4e3, JointKind::ClearanceLink);
+    s.simulation.max_steps = 2000;
+    let e = run_err(&s);
+    assert!(
+        e.contains("simulation.max_steps = 2000")
+            && e.contains("rocker mode 1 (2246.9 Hz)")
+            && e.contains("simulation.mode_cutoff"),
+        "{e}"
+    );
+}
+
+/// The default contact scenario (flexible links, EI = 47.4e3, ζ = 0) runs 100 revolutions
+/// at a flat cost per revolution (the last ten cost at most 1.5 × the first ten; measured
+/// 1.0) with the energy balance closed to 1e-6 of the throughput (measured 1e-10): the
+/// automatic cut-off treats every mode quasi-statically over such a span, and the
+/// condensation damping that removes their ringing is part of the balance.
+#[test]
+fn hundred_revolutions_of_contact_at_flat_cost() {
+    let mut s = case(47.4e3, JointKind::Contact);
+    s.simulation.cycles = 100.0;
+    let r = run(&s);
+    let per_rev = &r.summary.solver.steps_per_revolution;
+    assert_eq!(per_rev.len(), 100);
+    let first: usize = per_rev[..10].iter().sum();
+    let last: usize = per_rev[90..].iter().sum();
+    assert!(
+        (last as f64) <= 1.5 * first as f64,
+        "steps per revolution {per_rev:?}"
+    );
+    assert_energy_closes(&r);
+    let contact = r.summary.contact.unwrap();
+    assert!(contact.impacts_per_revolution > 1.0, "{contact:?}");
+}
