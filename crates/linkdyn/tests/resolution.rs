@@ -53,42 +53,35 @@ fn case(ei: f64, joint: JointKind) -> Scenario {
     s
 }
 
-/// The paper's Fig. 6 cases (ideal joint, quasi-static start, ζ = 0, S = 3) at default
-/// settings: the ripple within 1 % rms and its largest value within 1 % of the converged
-/// solution. Measured: 1.3e-7 / 1.1e-7 (EI = 2.37e3), 4.9e-6 / 1.2e-6 (47.4e3),
-/// 3.1e-3 / 3.2e-4 (47.4e6). The exponential integrator propagates every mode exactly,
-/// so the run resolves all of them and warns of nothing.
-#[test]
-fn fig6_ripple_at_defaults_matches_the_converged_reference() {
-    for (ei, name) in [
-        (2.37e3, "ideal_2.37e3"),
-        (47.4e3, "ideal_47.4e3"),
-        (47.4e6, "ideal_47.4e6"),
-    ] {
-        let r = run(&case(ei, JointKind::Ideal));
-        let (rms, max) = errors(&r.series.current_deviation(), &reference(name));
+/// Runs the paper's three EI with `joint` at default settings and checks the ripple
+/// against the references `<prefix>_<EI>`: within 1 % rms and 1 % in its largest value,
+/// on `method`, with no warning.
+fn assert_defaults_match_the_references(joint: JointKind, prefix: &str, method: &str) {
+    for (ei, label) in [(2.37e3, "2.37e3"), (47.4e3, "47.4e3"), (47.4e6, "47.4e6")] {
+        let name = format!("{prefix}_{label}");
+        let r = run(&case(ei, joint));
+        let (rms, max) = errors(&r.series.current_deviation(), &reference(&name));
         assert!(rms < 0.01 && max < 0.01, "{name}: rms {rms:e}, max {max:e}");
-        assert_eq!(r.summary.solver.method, "exponential");
+        assert_eq!(r.summary.solver.method, method);
         assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
     }
 }
 
+/// The paper's Fig. 6 cases (ideal joint, quasi-static start, ζ = 0, S = 3) at default
+/// settings. Measured (rms / largest value): 1.3e-7 / 1.1e-7 (EI = 2.37e3), 4.9e-6 /
+/// 1.2e-6 (47.4e3), 3.1e-3 / 3.2e-4 (47.4e6). The exponential integrator propagates every
+/// mode exactly, so the run resolves all of them and warns of nothing.
+#[test]
+fn fig6_ripple_at_defaults_matches_the_converged_reference() {
+    assert_defaults_match_the_references(JointKind::Ideal, "ideal", "exponential");
+}
+
 /// The Fig. 10 cases (clearance link) at default settings, on Radau IIA with the automatic
-/// cut-off: within 1 % rms and 1 % in the largest value. Measured 1.0e-3 / 2.3e-4
-/// (2.37e3), 4.8e-5 / 1.2e-6 (47.4e3), 2.9e-5 / 2.0e-7 (47.4e6).
+/// cut-off. Measured 1.0e-3 / 2.3e-4 (2.37e3), 4.8e-5 / 1.2e-6 (47.4e3), 2.9e-5 / 2.0e-7
+/// (47.4e6).
 #[test]
 fn fig10_ripple_at_defaults_matches_the_converged_reference() {
-    for (ei, name) in [
-        (2.37e3, "clearance-link_2.37e3"),
-        (47.4e3, "clearance-link_47.4e3"),
-        (47.4e6, "clearance-link_47.4e6"),
-    ] {
-        let r = run(&case(ei, JointKind::ClearanceLink));
-        let (rms, max) = errors(&r.series.current_deviation(), &reference(name));
-        assert!(rms < 0.01 && max < 0.01, "{name}: rms {rms:e}, max {max:e}");
-        assert_eq!(r.summary.solver.method, "radau");
-        assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
-    }
+    assert_defaults_match_the_references(JointKind::ClearanceLink, "clearance-link", "radau");
 }
 
 /// A run that damps the vibration the user looks at says so: the baseline (EI = 47.4e3)

@@ -318,7 +318,6 @@ impl<S: OscillatorSystem> Etdrk4<S> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::DMatrix;
 
     /// q̈ = −w q − c q̇ + F cos(Ω t), one or several coordinates.
     struct Forced {
@@ -343,15 +342,6 @@ mod tests {
                     + self.force * (self.forcing * t).cos();
             }
             Ok(())
-        }
-        fn jacobian(
-            &mut self,
-            _: f64,
-            _: &DVector<f64>,
-            _: &DVector<f64>,
-            _: &mut DMatrix<f64>,
-        ) -> bool {
-            false
         }
     }
 
