@@ -184,23 +184,24 @@ impl<'m> ConstantSpeed<'m> {
         Ok(())
     }
 
-    /// `dτ/dt` along the flow at `(t, y, ẏ)`: a central difference of τ over the states
-    /// `(y + s ẏ, ẏ + s ÿ)` at `t + s` with the stencil `(s/h, weight)` and denominator
-    /// `h · denominator` (N m/s). Call right after [`Self::evaluate`] at the same point
-    /// (its `ÿ` is used).
+    /// `dτ/dt` and `dp_θ/dt` along the flow at `(t, y, ẏ)` (p_θ the crank's generalised
+    /// momentum, [`Self::crank_momentum`]): central differences of τ and p_θ over the
+    /// states `(y + s ẏ, ẏ + s ÿ)` at `t + s` with the stencil `(s/h, weight)` and
+    /// denominator `h · denominator` (N m/s). Call right after [`Self::evaluate`] at the
+    /// same point (its `ÿ` is used).
     fn torque_rate_from_evaluated(
         &mut self,
         t: f64,
         y: &[f64],
         ydot: &[f64],
         rule: &DerivativeRule,
-    ) -> Result<f64, KinematicsError> {
+    ) -> Result<(f64, f64), KinematicsError> {
         let h = rule.step;
         let n = y.len();
         let mut buf = std::mem::take(&mut self.shifted);
         let (centre, shifted) = buf.split_at_mut(n);
         centre.copy_from_slice(&self.accel);
-        let mut sum = 0.0;
+        let (mut torque, mut momentum) = (0.0, 0.0);
         for &(offset, weight) in rule.stencil {
             let s = offset * h;
             for i in 0..n {
@@ -212,10 +213,21 @@ impl<'m> ConstantSpeed<'m> {
                 self.shifted = buf;
                 return Err(e);
             }
-            sum += weight * self.torque;
+            torque += weight * self.torque;
+            momentum += weight * self.crank_momentum();
         }
         self.shifted = buf;
-        Ok(sum / (rule.denominator * h))
+        let scale = rule.denominator * h;
+        Ok((torque / scale, momentum / scale))
+    }
+
+    /// The crank's generalised momentum `p_θ = Σ_j M_θj ẋ_j` of the last evaluation
+    /// (N m s): the drive torque is `τ = dp_θ/dt − ∂L/∂θ2`, so `∫ τ dt = Δp_θ + ∫ g dt`
+    /// with `g = τ − dp_θ/dt` free of the modal accelerations (see [`HermiteWork`]).
+    pub fn crank_momentum(&self) -> f64 {
+        (0..self.v.len())
+            .map(|j| self.eom.mass[(0, j)] * self.v[j])
+            .sum()
     }
 
     /// The initial `(y, ẏ)` of a run by the rules of the model (see the module docs).
@@ -417,6 +429,8 @@ impl<'m> Recorder<'m> {
             kinematics: eom.kinematics,
             torque: 0.0,
             torque_rate: 0.0,
+            crank_momentum: 0.0,
+            momentum_rate: 0.0,
             current: 0.0,
             voltage: 0.0,
             current_rigid: 0.0,
@@ -478,9 +492,10 @@ impl<'m> Recorder<'m> {
         self.full_accel.extend_from_slice(&sys.accel);
         let mut sample = self.mechanism_part(&sys.eom, &sys.x, &sys.v, t);
         sample.torque = sys.torque;
-        // τ̇ along the flow (this moves the system's buffers off the sample state).
-        sample.torque_rate = if omega == 0.0 && y.is_empty() {
-            0.0
+        sample.crank_momentum = sys.crank_momentum();
+        // τ̇ and ṗ_θ along the flow (this moves the system's buffers off the sample state).
+        (sample.torque_rate, sample.momentum_rate) = if omega == 0.0 && y.is_empty() {
+            (0.0, 0.0)
         } else {
             sys.torque_rate_from_evaluated(t, y, ydot, &self.derivative)
                 .map_err(kin_err)?
@@ -584,6 +599,9 @@ struct Sample {
     kinematics: ChordKinematics,
     torque: f64,
     torque_rate: f64,
+    /// Crank momentum p_θ and its rate along the flow (prescribed crank only).
+    crank_momentum: f64,
+    momentum_rate: f64,
     current: f64,
     voltage: f64,
     current_rigid: f64,
@@ -921,18 +939,37 @@ fn integrate_algebraic(
     Ok(SolverSummary::default())
 }
 
-/// The quadratures of a run sampled at its output times by the two-point Hermite rule on
+/// The quadratures of a run sampled at its output times: the two-point Hermite rule on
 /// each output interval, `∫ p dt ≈ h (p₀ + p₁)/2 + h² (ṗ₀ − ṗ₁)/12` (error `h⁵ p⁗/720`:
 /// below 1e-12 relative for a crank-frequency signal at the default output step), with
 /// `ṗ = τ̇ θ̇2` from the flow derivative of each sample; the trapezoid for the dissipation,
 /// and for |p| across a sign change.
+///
+/// In the momentum form (the exponential integrator's runs, whose modes ring far above the
+/// output rate) the input work is `ω (Δp_θ + ∫ g dt)`, `g = τ − dp_θ/dt`
+/// ([`ConstantSpeed::crank_momentum`]): the modal accelerations, which carry the ringing
+/// into τ, are integrated exactly by the momentum's difference, and the Hermite rule
+/// integrates the slow rest `g`, with `ġ` from the backward three-point difference of the
+/// samples (the trapezoid on the first interval).
 #[derive(Default)]
 struct HermiteWork {
     total: Work,
     previous: Option<(f64, [f64; 3], f64)>,
+    /// Momentum form: p_θ(0), ∫ g dt, and the last samples `(t, g, ġ)`, newest first.
+    momentum_start: f64,
+    momentum_integral: f64,
+    recent: Vec<(f64, f64, f64)>,
+    momentum_form: bool,
 }
 
 impl HermiteWork {
+    fn momentum_form() -> Self {
+        HermiteWork {
+            momentum_form: true,
+            ..HermiteWork::default()
+        }
+    }
+
     fn add(&mut self, t: f64, sample: &Sample) {
         let (p, p_rate) = sample.powers();
         if let Some((t0, p0, r0)) = self.previous {
@@ -951,7 +988,41 @@ impl HermiteWork {
                 self.total[q] += 0.5 * h * (p0[q] + p[q]) + h * h / 12.0 * slopes[q];
             }
         }
+        if self.momentum_form {
+            self.add_momentum_form(t, sample);
+        }
         self.previous = Some((t, p, p_rate));
+    }
+
+    fn add_momentum_form(&mut self, t: f64, sample: &Sample) {
+        let g = sample.torque - sample.momentum_rate;
+        let slope = match self.recent.as_slice() {
+            [] => {
+                self.momentum_start = sample.crank_momentum;
+                0.0
+            }
+            [(t1, g1, _)] => (g - g1) / (t - t1),
+            [(t1, g1, _), (t2, g2, _), ..] => {
+                // Second-order backward difference on a possibly uneven grid.
+                let (h1, h2) = (t - t1, t1 - t2);
+                g * (2.0 * h1 + h2) / (h1 * (h1 + h2)) - g1 * (h1 + h2) / (h1 * h2)
+                    + g2 * h1 / (h2 * (h1 + h2))
+            }
+        };
+        if let Some(&(t1, g1, s1)) = self.recent.first() {
+            let h = t - t1;
+            let correction = if self.recent.len() >= 2 {
+                h * h / 12.0 * (s1 - slope)
+            } else {
+                0.0
+            };
+            self.momentum_integral += 0.5 * h * (g1 + g) + correction;
+        }
+        self.recent.insert(0, (t, g, slope));
+        self.recent.truncate(2);
+        let omega = sample.kinematics.rates[0];
+        self.total[0] =
+            omega * (sample.crank_momentum - self.momentum_start + self.momentum_integral);
     }
 }
 
@@ -990,7 +1061,7 @@ fn integrate_oscillators(
     let ny = sys.free_coordinates();
     let mut revolutions = RevolutionCounter::new(model.drive.speed);
     let mut solver = Etdrk4::new(sys, 0.0, x0)?;
-    let mut work = HermiteWork::default();
+    let mut work = HermiteWork::momentum_form();
     let end = *times.last().unwrap_or(&0.0);
     let mut t = 0.0;
     for (k, &ts) in times.iter().enumerate() {
@@ -1358,7 +1429,7 @@ impl RunSystem for FreeCrank<'_> {
             prescribed.evaluate(0.0, &y, &ydot).map_err(kin_err)?;
             let torque = prescribed.torque;
             let rule = DerivativeRule::new(prescribed.fastest_rate(), omega);
-            let rate = prescribed
+            let (rate, _) = prescribed
                 .torque_rate_from_evaluated(0.0, &y, &ydot, &rule)
                 .map_err(kin_err)?;
             let m = &model.motor;

@@ -165,10 +165,10 @@ fn rigid_baseline_matches_published_orientation_numbers() {
 
 /// Energy balance for every flexible case at rtol 1e-9 over two cycles (undeformed start
 /// too, where the links ring, and with modal damping, whose dissipation is counted). The
-/// quasi-static starts run on the exponential integrator; the ringing start on Radau IIA,
-/// whose quadrature follows the steps: the exponential integrator's quadrature samples the
-/// power at the output rate, far below the frequencies of the ringing (its residual there
-/// is 2e-4 of the throughput, docs/model.md).
+/// quasi-static starts run on the exponential integrator (measured residuals 1e-8 to
+/// 1e-7); the ringing start on Radau IIA, whose quadrature follows the steps: the
+/// exponential integrator's samples the output times, far below the frequencies of the
+/// ringing, and closes its balance to 1.7e-6 there (docs/model.md, section 7a).
 #[test]
 fn energy_balance_closes_for_flexible_links() {
     let mut cases = Vec::new();
