@@ -384,3 +384,85 @@ impl ModeMonitor {
         (retention, warnings)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    fn plan(cycles: f64, cutoff: Option<f64>) -> StructuralPlan {
+        let mut s = Scenario::default();
+        s.simulation.cycles = cycles;
+        s.simulation.mode_cutoff = cutoff;
+        StructuralPlan::new(&Model::new(&s).unwrap())
+    }
+
+    /// Two revolutions of the baseline: 3 × 906.8 Hz resolves the coupler's and the
+    /// rocker's first modes (906.8 and 2246.9 Hz, 1.4e5 steps); over 100 revolutions even
+    /// the coupler's first mode would take 4.5e6 steps, so nothing is resolved.
+    #[test]
+    fn automatic_cutoff_resolves_what_the_budget_allows() {
+        let short = plan(2.0, None);
+        assert!(
+            (short.cutoff_hz - 3.0 * 906.8).abs() < 1.0,
+            "{}",
+            short.cutoff_hz
+        );
+        let resolved: Vec<String> = short
+            .modes
+            .iter()
+            .filter(|m| m.resolved)
+            .map(StructuralMode::label)
+            .collect();
+        assert_eq!(
+            resolved,
+            ["coupler mode 1 (906.8 Hz)", "rocker mode 1 (2246.9 Hz)"]
+        );
+        let bound = short.step_bound(2.0);
+        assert_eq!(short.limiting_mode(2.0).unwrap().link, 2);
+        assert!(2.0 / bound <= AUTOMATIC_STEP_BUDGET);
+        let long = plan(100.0, None);
+        assert_eq!(long.cutoff_hz, 0.0);
+        assert!(long.modes.iter().all(|m| !m.resolved));
+        assert_eq!(long.step_bound(100.0), f64::INFINITY);
+    }
+
+    /// The resolving step keeps exactly the budget: T ω y⁵/7200 = b, and y ≤ 0.5.
+    #[test]
+    fn resolving_step_spends_the_amplitude_budget() {
+        let (omega, duration) = (5697.0, 2.0);
+        let y = resolving_step(omega, duration) * omega;
+        let loss = duration * omega * y.powi(5) / 7200.0;
+        assert!((loss - AMPLITUDE_BUDGET).abs() < 1e-12, "{loss}");
+        assert_eq!(resolving_step(10.0, 1.0) * 10.0, MAX_RESOLVED_STEP);
+    }
+
+    /// Quasi-static modes leave the error test at their position and their rate, and get
+    /// the condensation damping (the resolved ones keep theirs).
+    #[test]
+    fn quasi_static_modes_are_weighted_out_and_damped() {
+        let p = plan(2.0, Some(1000.0));
+        // Prescribed crank: X = (y, ẏ) with y = x[1..] (9 modes), offsets -1 and 8.
+        let w = p.error_weights(18, -1, 8);
+        for m in &p.modes {
+            let expected = if m.resolved { 1.0 } else { 0.0 };
+            assert_eq!(w[m.coordinate - 1], expected);
+            assert_eq!(w[m.coordinate + 8], expected);
+        }
+        let mut s = Scenario::default();
+        s.simulation.mode_cutoff = Some(1000.0);
+        let model = Model::new(&s).unwrap();
+        let condensed = p.condensed(&model);
+        for m in &p.modes {
+            let link = &condensed.links()[m.link];
+            let c = link.modal_damping_coefficient(m.mode - 1);
+            let zeta = c / (2.0 * m.omega * link.modal_mass());
+            let expected = if m.resolved {
+                0.0
+            } else {
+                CONDENSATION_DAMPING
+            };
+            assert!((zeta - expected).abs() < 1e-12, "{}: ζ = {zeta}", m.label());
+        }
+    }
+}

@@ -179,3 +179,55 @@ fn hundred_revolutions_of_contact_at_flat_cost() {
     let contact = r.summary.contact.unwrap();
     assert!(contact.impacts_per_revolution > 1.0, "{contact:?}");
 }
+
+/// The exponential integrator's premise: at a prescribed crank with an ideal joint the
+/// modal accelerations are `a_i = −w_i(t) q_i − c_i q̇_i + F_i(t)` with the oscillator
+/// coefficients the system states (`w = ω² − θ̇_j²`, `c = 2ζω`), and nothing else depends
+/// on the state: the finite-difference Jacobian of `a` equals `−diag(w)` and `−diag(c)`
+/// to 1e-7 of the largest coefficient, at an arbitrary state and time.
+#[test]
+fn the_modal_equations_are_the_stated_oscillators() {
+    use linkdyn::integration::OscillatorSystem;
+    use linkdyn::model::Model;
+    use linkdyn::simulation::ConstantSpeed;
+    let mut s = case(2.37e3, JointKind::Ideal);
+    s.set_all_links(|l| l.modal_damping = 0.01);
+    let model = Model::new(&s).unwrap();
+    let mut sys = ConstantSpeed::new(&model);
+    let n = sys.free_coordinates();
+    let t = 0.37;
+    let y: Vec<f64> = (0..n).map(|k| 1e-5 * (k as f64 - 3.0)).collect();
+    let v: Vec<f64> = (0..n).map(|k| 1e-3 * (2.0 - k as f64)).collect();
+    let (mut w, mut c) = (vec![0.0; n], vec![0.0; n]);
+    sys.oscillators(t, &mut w, &mut c).unwrap();
+    let largest = w.iter().copied().fold(0.0, f64::max);
+    let largest_c = c.iter().copied().fold(0.0, f64::max);
+    let accel = |sys: &mut ConstantSpeed, y: &[f64], v: &[f64]| {
+        sys.evaluate(t, y, v).unwrap();
+        sys.accelerations().to_vec()
+    };
+    let base = accel(&mut sys, &y, &v);
+    for k in 0..n {
+        for (wrt_rate, expected) in [(false, &w), (true, &c)] {
+            let (mut yp, mut vp) = (y.clone(), v.clone());
+            let delta = if wrt_rate { 1e-3 } else { 1e-8 };
+            if wrt_rate {
+                vp[k] += delta;
+            } else {
+                yp[k] += delta;
+            }
+            let a = accel(&mut sys, &yp, &vp);
+            for i in 0..n {
+                let derivative = (a[i] - base[i]) / delta;
+                let want = if i == k { -expected[k] } else { 0.0 };
+                // Finite-difference round-off: 1e-7 of the largest coefficient.
+                let tol = 1e-7 * if wrt_rate { largest_c } else { largest };
+                assert!(
+                    (derivative - want).abs() < tol,
+                    "∂a_{i}/∂{}_{k} = {derivative}, expected {want}",
+                    if wrt_rate { "v" } else { "q" }
+                );
+            }
+        }
+    }
+}
