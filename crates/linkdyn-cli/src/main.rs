@@ -208,6 +208,8 @@ fn run(
 ) -> Result<(), Box<dyn std::error::Error>> {
     let scenario = linkdyn_io::load_scenario(scenario.as_deref(), &sets)?;
     let model = Model::new(&scenario)?;
+    // Fail on an unwritable folder before the run, not after.
+    linkdyn_io::prepare_output_dir(&out)?;
     let mut progress = LazyProgress::new();
     let result = simulate(&model, &mut |f| progress.update(f));
     progress.finish();

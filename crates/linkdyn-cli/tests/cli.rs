@@ -160,6 +160,26 @@ fn the_printed_baseline_is_a_scenario_file() {
 }
 
 #[test]
+fn run_into_an_unwritable_folder_fails_before_simulating() {
+    let file = temp_dir("run-file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let out = file.join("run");
+    // A long run: if it simulated first, the test would take seconds.
+    let o = linkdyn(&[
+        "run",
+        "--set",
+        "simulation.cycles=1000",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("cannot write the output folder"), "{err}");
+    std::fs::remove_file(&file).ok();
+}
+
+#[test]
 fn paper_into_an_unwritable_folder_fails_before_running() {
     let file = temp_dir("paper-file");
     std::fs::write(&file, "not a folder").unwrap();

@@ -11,7 +11,9 @@
 mod results;
 mod scenario_file;
 
-pub use results::{write_run, write_summary_json, write_timeseries_csv, SummaryFile};
+pub use results::{
+    prepare_output_dir, write_run, write_summary_json, write_timeseries_csv, SummaryFile,
+};
 pub use scenario_file::{
     commented_baseline, load_scenario, parse_set, reference_markdown, IoError,
 };

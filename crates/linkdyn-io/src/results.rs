@@ -59,6 +59,19 @@ pub fn write_summary_json(
     std::fs::write(path, text + "\n").map_err(|e| file_error(path, e))
 }
 
+/// Create `dir` (and its parents) and check that a file can be written in it: run before
+/// a simulation, so that an unwritable output folder fails before the work, not after.
+pub fn prepare_output_dir(dir: &Path) -> Result<(), IoError> {
+    let fail = |e: std::io::Error| IoError::File {
+        path: dir.display().to_string(),
+        message: format!("cannot write the output folder: {e}"),
+    };
+    std::fs::create_dir_all(dir).map_err(fail)?;
+    let probe = dir.join(".linkdyn-write-check");
+    std::fs::write(&probe, b"").map_err(fail)?;
+    std::fs::remove_file(&probe).map_err(fail)
+}
+
 /// Write `timeseries.csv` and `summary.json` into `dir` (created if needed).
 pub fn write_run(dir: &Path, run: &Run, scenario: &Scenario) -> Result<(), IoError> {
     std::fs::create_dir_all(dir).map_err(|e| file_error(dir, e))?;

@@ -55,13 +55,24 @@ fn invalid(key: &str, value: impl fmt::Display, rule: impl Into<String>) -> Mode
     }
 }
 
+/// A number as an error message shows it: plainly between 1e-4 and 1e6, in exponent form
+/// outside (never 300 digits).
+pub fn show(value: f64) -> String {
+    let a = value.abs();
+    if a == 0.0 || !a.is_finite() || (1e-4..1e6).contains(&a) {
+        value.to_string()
+    } else {
+        format!("{value:e}")
+    }
+}
+
 /// Check that `value` is finite and satisfies `ok`, else name the rule.
 fn check(key: &str, value: f64, ok: bool, rule: &str) -> Result<f64, ModelError> {
     if !value.is_finite() {
         return Err(invalid(key, value, "must be a finite number"));
     }
     if !ok {
-        return Err(invalid(key, value, rule));
+        return Err(invalid(key, show(value), rule));
     }
     Ok(value)
 }
@@ -77,6 +88,12 @@ fn non_negative(key: &str, value: f64) -> Result<f64, ModelError> {
 fn finite(key: &str, value: f64) -> Result<f64, ModelError> {
     check(key, value, true, "")
 }
+
+/// Largest number of output samples of a run (each holds about 50 columns).
+pub const MAX_SAMPLES: f64 = 1e7;
+
+/// Largest |angle| accepted for a starting angle (rad).
+pub const MAX_ANGLE: f64 = 1e6;
 
 /// The time span and the integrator settings of a run.
 #[derive(Clone, Debug, PartialEq)]
@@ -189,7 +206,12 @@ fn build_drive(d: &DriveSpec, start: DriveStart) -> Result<Drive, ModelError> {
     Ok(Drive {
         mode: d.mode,
         speed: finite("drive.speed", d.speed)?,
-        initial_angle: finite("drive.initial_angle", d.initial_angle)?,
+        initial_angle: check(
+            "drive.initial_angle",
+            d.initial_angle,
+            d.initial_angle.abs() <= MAX_ANGLE,
+            "must be within ±1e6 rad (the angle is 2π-periodic; beyond, f64 loses the fraction of a turn)",
+        )?,
         controller,
         voltage,
         start,
@@ -351,6 +373,16 @@ impl Model {
             }
         };
         let output_step = positive("simulation.output_step", sim.output_step)?;
+        let samples = duration / output_step;
+        if !(samples <= MAX_SAMPLES) {
+            return Err(invalid(
+                "simulation.output_step",
+                show(output_step),
+                format!(
+                    "a span of {duration:.4e} s (simulation.duration, or simulation.cycles at drive.speed) at this step makes {samples:.4e} samples: at most {MAX_SAMPLES:e} (about 4 GB of outputs); raise simulation.output_step or shorten the run"
+                ),
+            ));
+        }
         if output_step > duration {
             return Err(invalid(
                 "simulation.output_step",

@@ -387,7 +387,8 @@ pub struct FreeDriveSummary {
     pub mean_speed_last_cycle: f64,
     /// Time with the controller output at its limit (s, from the samples).
     pub time_at_voltage_limit_s: f64,
-    /// Closed loop: the last time the speed was outside ±2 % of the reference (s).
+    /// Closed loop: the time from which the speed stays within ±2 % of the reference to
+    /// the end (s); none when it is outside the band at the end (it never settled).
     pub settling_time_s: Option<f64>,
 }
 

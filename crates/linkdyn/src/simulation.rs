@@ -68,6 +68,9 @@ pub enum SimulationError {
     Solver(SolverError),
     /// The quasi-static start did not converge.
     QuasiStatic { t: f64, reason: String },
+    /// An output became NaN or infinite (the first such column and sample time): the
+    /// run's scales are beyond what f64 carries.
+    NonFinite { column: String, t: f64 },
     /// The integrator used up `simulation.max_steps` at time `t`; `reason` says what set
     /// the step size and which key would help.
     StepLimit {
@@ -83,6 +86,11 @@ impl fmt::Display for SimulationError {
         match self {
             SimulationError::Kinematics { t, source } => write!(f, "at t = {t:.6} s: {source}"),
             SimulationError::Solver(e) => write!(f, "integrator failed: {e}"),
+            SimulationError::NonFinite { column, t } => write!(
+                f,
+                "the output `{column}` is not finite at t = {t:.6} s: the scenario's values are \
+                 beyond what 64-bit floating point carries (check their scales)"
+            ),
             SimulationError::StepLimit {
                 t,
                 max_steps,
@@ -861,6 +869,7 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
         Method::Radau => integrate_dynamic(sys, &mut recorder, &times, progress)?,
     };
     progress(1.0);
+    check_finite(&recorder.series)?;
     let mut solver_summary = solver_summary;
     solver_summary.method = method.name().to_string();
     let summary = summarize(
@@ -877,6 +886,19 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
         series: recorder.series,
         summary,
     })
+}
+
+/// The first non-finite value of the outputs, as an error naming its column and time.
+fn check_finite(series: &TimeSeries) -> Result<(), SimulationError> {
+    for column in series.columns() {
+        if let Some(k) = column.values.iter().position(|v| !v.is_finite()) {
+            return Err(SimulationError::NonFinite {
+                column: column.name.to_string(),
+                t: series.t.get(k).copied().unwrap_or(f64::NAN),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// How a run is integrated.
@@ -1764,16 +1786,17 @@ fn drive_summary(model: &Model, s: &TimeSeries) -> Option<FreeDriveSummary> {
     } else {
         0.0
     };
-    // Settling: the last time the speed was outside ±2 % of the reference.
+    // Settling: the time from which the speed stays within ±2 % of the reference to the
+    // end (none when it is outside the band at the last sample: it never settled).
     let band = 0.02 * drive.speed.abs();
+    let outside = |w: f64| (w - drive.speed).abs() > band;
     let settling = (drive.mode == crate::scenario::DriveMode::ClosedLoop && drive.speed != 0.0)
-        .then(|| {
-            s.t.iter()
-                .zip(&s.omega2)
-                .filter(|(_, w)| (**w - drive.speed).abs() > band)
-                .map(|(t, _)| *t)
-                .fold(0.0, f64::max)
-        });
+        .then(|| match s.omega2.iter().rposition(|w| outside(*w)) {
+            None => Some(0.0),
+            Some(k) if k + 1 < s.len() => Some(s.t[k + 1]),
+            Some(_) => None,
+        })
+        .flatten();
     Some(FreeDriveSummary {
         speed_ripple: (hi - lo) / mean.abs().max(f64::MIN_POSITIVE),
         mean_speed_last_cycle: mean,

@@ -155,3 +155,23 @@ fn drive_parameters_are_validated() {
         "drive.voltage[2][0] = 0.5: times must increase (previous 1)"
     );
 }
+
+/// "Settled" means the speed stays within ±2 % of the reference from that time to the
+/// end: the default gains (kp = 50, ki = 500) leave a 71 % speed ripple on the baseline,
+/// which never settles; stiff gains on rigid links settle, and stay in the band after.
+#[test]
+fn settling_is_reported_only_when_the_speed_stays_in_the_band() {
+    let mut s = Scenario::rigid();
+    s.drive.mode = DriveMode::ClosedLoop;
+    let loose = run(&s).summary.drive.unwrap();
+    assert!(loose.speed_ripple > 0.5, "{loose:?}");
+    assert_eq!(loose.settling_time_s, None, "{loose:?}");
+    let r = run(&closed_loop(Scenario::rigid(), 1000.0, 10_000.0));
+    let settled = r.summary.drive.unwrap().settling_time_s.expect("settles");
+    let band = 0.02 * s.drive.speed;
+    for (t, w) in r.series.t.iter().zip(&r.series.omega2) {
+        if *t >= settled {
+            assert!((w - s.drive.speed).abs() <= band, "outside at t = {t}: {w}");
+        }
+    }
+}

@@ -209,3 +209,53 @@ fn only_the_visited_crank_angles_must_assemble() {
     s.drive.initial_angle = -0.5;
     assert!(Model::new(&s).is_ok());
 }
+
+/// The number of output samples is bounded (a huge span or a tiny step is an error with the
+/// numbers, not a capacity overflow or an aborted allocation).
+#[test]
+fn the_number_of_samples_is_bounded() {
+    for f in [
+        (|s: &mut Scenario| s.drive.speed = 1e-300) as fn(&mut Scenario),
+        |s| s.simulation.cycles = 1e300,
+        |s| s.simulation.duration = Some(1e300),
+        |s| s.simulation.output_step = 5e-324,
+        |s| {
+            s.simulation.cycles = 1e6;
+            s.simulation.output_step = 1e-9
+        },
+    ] {
+        let msg = error(f);
+        assert_message(&msg, &["simulation.output_step", "samples: at most 1e7"]);
+    }
+}
+
+/// A starting angle beyond ±1e6 rad is an error (f64 would lose the fraction of a turn),
+/// and numbers far from 1 are printed in exponent form, not with 300 digits.
+#[test]
+fn starting_angles_are_bounded_and_numbers_are_short() {
+    assert_message(
+        &error(|s| s.drive.initial_angle = 1e20),
+        &["drive.initial_angle = 1e20", "±1e6 rad"],
+    );
+    assert_eq!(
+        error(|s| s.links.coupler.length = -1e-300),
+        "links.coupler.length = -1e-300: must be > 0"
+    );
+}
+
+/// A run whose outputs overflow fails naming the column and the time, instead of writing
+/// `inf` into the CSV and `null` into the summary.
+#[test]
+fn non_finite_outputs_fail_with_the_column() {
+    let mut s = Scenario::rigid();
+    s.motor.torque_constant = 1e-300;
+    let model = Model::new(&s).unwrap();
+    let e = linkdyn::simulation::simulate(&model, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`current`") || e.contains("`electrical_power`"),
+        "{e}"
+    );
+    assert!(e.contains("not finite at t = "), "{e}");
+}
