@@ -374,7 +374,7 @@ impl Model {
         };
         let output_step = positive("simulation.output_step", sim.output_step)?;
         let samples = duration / output_step;
-        if !(samples <= MAX_SAMPLES) {
+        if samples.is_nan() || samples > MAX_SAMPLES {
             return Err(invalid(
                 "simulation.output_step",
                 show(output_step),
