@@ -888,6 +888,35 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
     })
 }
 
+/// Largest mid-span deflection, as a share of the link's length, that the run accepts
+/// without a warning: the assumed modes are small-deflection, axially rigid beam theory.
+pub const MAX_DEFLECTION_RATIO: f64 = 0.02;
+
+/// A warning for each link whose mid-span deflection exceeds [`MAX_DEFLECTION_RATIO`] of
+/// its length.
+fn deflection_warnings(model: &Model, s: &TimeSeries) -> Vec<String> {
+    let columns = [&s.w_crank_mid, &s.w_coupler_mid, &s.w_rocker_mid];
+    model
+        .links()
+        .into_iter()
+        .zip(columns)
+        .zip(LINK_NAMES)
+        .filter_map(|((link, w), name)| {
+            let largest = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let ratio = largest / link.length;
+            (ratio > MAX_DEFLECTION_RATIO).then(|| {
+                format!(
+                    "the {name}'s mid-span deflection reaches {largest:.3e} m, {:.1} % of its \
+                     {} m length: beyond the small-deflection beam model (a few %); raise \
+                     links.{name}.flexural_rigidity or read the results as qualitative",
+                    100.0 * ratio,
+                    link.length
+                )
+            })
+        })
+        .collect()
+}
+
 /// The first non-finite value of the outputs, as an error naming its column and time.
 fn check_finite(series: &TimeSeries) -> Result<(), SimulationError> {
     for column in series.columns() {
@@ -1844,11 +1873,12 @@ fn summarize(
     let ripple = s.current_deviation();
     let largest_ripple = ripple.iter().fold(0.0, |m: f64, r| m.max(r.abs()));
     let plan = StructuralPlan::new(model);
-    let (numerical_damping, warnings) = match monitor {
+    let (numerical_damping, mut warnings) = match monitor {
         Some(m) => m.finish(largest_ripple),
         None if method == Method::Exponential => (plan.exact(), Vec::new()),
         None => Default::default(),
     };
+    warnings.extend(deflection_warnings(model, s));
     let max_abs_residual = s
         .energy_residual
         .iter()

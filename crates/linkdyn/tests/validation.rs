@@ -259,3 +259,25 @@ fn non_finite_outputs_fail_with_the_column() {
     );
     assert!(e.contains("not finite at t = "), "{e}");
 }
+
+/// Links bent beyond the small-deflection model get a warning naming the link (EI = 1 N m²
+/// on the coupler: 7.6 cm at mid-span on a 0.295 m link), the paper's links none.
+#[test]
+fn large_deflections_are_warned_about() {
+    let mut s = Scenario::default();
+    s.links.coupler.flexural_rigidity = 1.0;
+    s.simulation.cycles = 0.5;
+    let model = Model::new(&s).unwrap();
+    let r = linkdyn::simulation::simulate(&model, &mut |_| {}).unwrap();
+    let w = &r.summary.warnings;
+    assert!(
+        w.len() == 1
+            && w[0].contains("coupler's mid-span deflection")
+            && w[0].contains("links.coupler.flexural_rigidity"),
+        "{w:?}"
+    );
+    s.links.coupler.flexural_rigidity = 2.37e3;
+    let model = Model::new(&s).unwrap();
+    let r = linkdyn::simulation::simulate(&model, &mut |_| {}).unwrap();
+    assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
+}
