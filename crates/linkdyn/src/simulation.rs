@@ -1110,6 +1110,31 @@ fn integrate_oscillators(
         .min(model.simulation.max_step.unwrap_or(f64::INFINITY));
     let x0 = DVector::from_iterator(2 * y.len(), y.into_iter().chain(ydot));
     let ny = sys.free_coordinates();
+    // The steps are fixed: a run that would exceed simulation.max_steps fails before it
+    // starts, at the time the limit would be reached.
+    let substeps = |span: f64| (span / h_max).ceil().max(1.0) as usize;
+    let mut planned = 0;
+    let mut previous = 0.0;
+    for &ts in times {
+        if ts > previous {
+            planned += substeps(ts - previous);
+            if planned > model.simulation.max_steps {
+                return Err(SimulationError::StepLimit {
+                    t: ts,
+                    max_steps: model.simulation.max_steps,
+                    reason: format!(
+                        "the exponential integrator's fixed step h = {h_max:.3e} s (set by \
+                         drive.speed and simulation.rtol, or simulation.max_step) needs about \
+                         {:.0} steps over the run: raise simulation.max_steps, loosen \
+                         simulation.rtol or shorten the run (checked before integrating)",
+                        model.simulation.duration / h_max
+                    ),
+                    impacts: 0,
+                });
+            }
+            previous = ts;
+        }
+    }
     let mut revolutions = RevolutionCounter::new(model.drive.speed);
     let mut solver = Etdrk4::new(sys, 0.0, x0)?;
     let mut work = HermiteWork::momentum_form();
@@ -1118,7 +1143,7 @@ fn integrate_oscillators(
     for (k, &ts) in times.iter().enumerate() {
         let span = ts - t;
         if span > 0.0 {
-            let substeps = (span / h_max).ceil().max(1.0) as usize;
+            let substeps = substeps(span);
             for _ in 0..substeps {
                 revolutions.step(solver.step(span / substeps as f64)?);
             }

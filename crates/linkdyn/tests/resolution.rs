@@ -143,9 +143,19 @@ fn condensation_converges_to_the_full_model_as_the_cutoff_rises() {
 }
 
 /// `simulation.max_steps` is a key, and a run that uses it up says what set the step size
-/// and which key would help.
+/// and which key would help; the exponential integrator's fixed steps are counted before
+/// it starts.
 #[test]
 fn a_run_out_of_steps_names_the_step_bound_and_the_keys() {
+    let mut s = case(47.4e3, JointKind::Ideal);
+    s.simulation.max_steps = 2000;
+    let e = run_err(&s);
+    assert!(
+        e.contains("simulation.max_steps = 2000")
+            && e.contains("exponential integrator's fixed step")
+            && e.contains("simulation.rtol"),
+        "{e}"
+    );
     let mut s = case(47.4e3, JointKind::ClearanceLink);
     s.simulation.max_steps = 2000;
     let e = run_err(&s);
