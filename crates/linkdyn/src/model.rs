@@ -308,6 +308,35 @@ fn build_link(name: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
         spec.modes,
         modal_damping,
     );
+    // The modal quantities the integrators scale by must be normal numbers: a static
+    // deflection q = m g/k, a frequency ω, ω² and the products q ω, q ω² of every mode
+    // (they overflow or vanish when the link's mass, length and EI are far apart in scale).
+    let scales_ok = link
+        .modal_scale()
+        .zip(link.natural_frequencies())
+        .all(|(q, w)| {
+            let w2 = w * w;
+            q.is_normal() && w2.is_normal() && (q * w).is_normal() && (q * w2).is_normal()
+        });
+    if !scales_ok {
+        let first = link
+            .natural_frequencies()
+            .first()
+            .copied()
+            .unwrap_or(f64::NAN);
+        let deflection = link.modal_scale().next().unwrap_or(f64::NAN);
+        return Err(invalid(
+            &key("flexural_rigidity"),
+            show(flexural_rigidity),
+            format!(
+                "with links.{name}.mass = {} kg and links.{name}.length = {} m the modes' static deflection ({}) or frequency ({} rad/s) is outside the range of 64-bit floating point; check the scales of these keys",
+                show(mass),
+                show(length),
+                show(deflection),
+                show(first)
+            ),
+        ));
+    }
     // The modes can represent part of the rigid rotation about the centre of mass; the
     // given centroidal inertia must exceed that part or the mass matrix is indefinite.
     let carried = link.inertia_carried_by_modes();

@@ -243,17 +243,26 @@ impl SignalStats {
                 rms: v.abs(),
             };
         }
+        // Sums of values scaled by the largest |value|, so that neither the mean nor the
+        // squares of the rms overflow for values near f64's range.
+        let scale = max.abs().max(min.abs());
+        let scale = if scale > 0.0 && scale.is_finite() {
+            scale
+        } else {
+            1.0
+        };
         let (mut s1, mut s2) = (0.0, 0.0);
         for k in 1..values.len() {
             let dt = t[k] - t[k - 1];
-            s1 += 0.5 * dt * (values[k] + values[k - 1]);
-            s2 += 0.5 * dt * (values[k] * values[k] + values[k - 1] * values[k - 1]);
+            let (a, b) = (values[k] / scale, values[k - 1] / scale);
+            s1 += 0.5 * dt * (a + b);
+            s2 += 0.5 * dt * (a * a + b * b);
         }
         SignalStats {
             min,
             max,
-            mean: s1 / span,
-            rms: (s2 / span).sqrt(),
+            mean: s1 / span * scale,
+            rms: (s2 / span).sqrt() * scale,
         }
     }
 }

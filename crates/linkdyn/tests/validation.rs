@@ -281,3 +281,42 @@ fn large_deflections_are_warned_about() {
     let r = linkdyn::simulation::simulate(&model, &mut |_| {}).unwrap();
     assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
 }
+
+/// A link whose mass, length and EI are so far apart in scale that its modes' static
+/// deflection or frequency leaves f64 is an error naming the keys (it used to reach the
+/// integrator as `scale[1] = 0`).
+#[test]
+fn modal_scales_outside_f64_are_errors() {
+    for f in [
+        (|s: &mut Scenario| s.links.crank.mass = 1e-300) as fn(&mut Scenario),
+        |s| s.links.crank.length = 1e-300,
+        |s| s.links.coupler.flexural_rigidity = 5e-324,
+    ] {
+        let msg = error(f);
+        assert_message(
+            &msg,
+            &[
+                "flexural_rigidity",
+                "mass",
+                "length",
+                "64-bit floating point",
+            ],
+        );
+    }
+}
+
+/// Statistics of values near f64's range stay finite (the rms used to overflow to inf,
+/// written as null): a 1e300 Ω armature.
+#[test]
+fn statistics_of_huge_values_are_finite() {
+    let mut s = Scenario::rigid();
+    s.motor.resistance = 1e300;
+    s.simulation.duration = Some(0.01);
+    let model = Model::new(&s).unwrap();
+    let r = linkdyn::simulation::simulate(&model, &mut |_| {}).unwrap();
+    let v = r.summary.voltage;
+    assert!(
+        v.rms.is_finite() && v.rms > 1e299 && v.mean.is_finite(),
+        "{v:?}"
+    );
+}

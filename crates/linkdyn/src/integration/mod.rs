@@ -132,6 +132,10 @@ pub fn oscillation_log_amplification(y: f64) -> f64 {
 
 /// `|R(iy)|²`, as [`oscillation_amplification`] without the square root.
 pub fn oscillation_amplification_squared(y: f64) -> f64 {
+    // Beyond y = 1e50 the polynomials overflow; |R(iy)| ≈ 3/y is 0 in f64 terms there.
+    if y.abs() > 1e50 {
+        return 9.0 / (y * y);
+    }
     let y2 = y * y;
     let num = (1.0 - y2 / 20.0).powi(2) + (0.4 * y).powi(2);
     let den = (1.0 - 0.15 * y2).powi(2) + (y * y2 / 60.0 - 0.6 * y).powi(2);
@@ -307,6 +311,8 @@ mod tests {
         let expected = (num.0.hypot(num.1)) / (den.0.hypot(den.1));
         assert!((a(2.0) - expected).abs() < 1e-14);
         assert!((super::oscillation_log_amplification(2.0) - expected.ln()).abs() < 1e-14);
+        // Far beyond the polynomials' range: the asymptote 3/y, never NaN.
+        assert!((a(1e60) - 3e-60).abs() < 1e-72 && a(1e200) == 0.0);
     }
 
     use super::*;
