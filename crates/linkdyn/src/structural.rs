@@ -59,7 +59,8 @@ pub const MAX_RESOLVED_STEP: f64 = 0.5;
 /// where 1.0 (critical) loses 0.7 %, at the same cost of the contact runs.
 pub const CONDENSATION_DAMPING: f64 = 0.1;
 
-/// Loss of a free vibration above which a run warns (1 % of its amplitude).
+/// A damped-out free vibration worth more than this share of the run's largest current
+/// ripple `|i − i_rigid|` makes the run warn.
 pub const WARNING_THRESHOLD: f64 = 0.01;
 
 /// One structural mode and its treatment.
@@ -107,10 +108,9 @@ pub const AUTOMATIC_CUTOFF_RATIO: f64 = 3.0;
 /// steps over the run.
 pub const AUTOMATIC_STEP_BUDGET: f64 = 400_000.0;
 
-/// [`AUTOMATIC_CUTOFF_RATIO`] × the lowest of these frequencies (rad/s), in Hz: the
-/// cut-off that resolves every mode the quasi-static start leaves ringing at more than
-/// 1 % of the ripple (measured on the paper's four-bar: see docs/model.md), whatever it
-/// costs.
+/// [`AUTOMATIC_CUTOFF_RATIO`] × the lowest of these frequencies (rad/s), in Hz: on the
+/// paper's four-bar this resolves the coupler's and the rocker's first modes, which carry
+/// all but 0.2 % of the ripple the quasi-static start leaves (docs/model.md, section 7b).
 pub fn resolving_cutoff_hz(omegas: &[f64]) -> f64 {
     AUTOMATIC_CUTOFF_RATIO * omegas.iter().copied().fold(f64::INFINITY, f64::min) / (2.0 * PI)
 }
