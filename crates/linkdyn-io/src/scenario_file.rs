@@ -136,6 +136,21 @@ pub fn parse_set(argument: &str) -> Result<(String, Value), IoError> {
     if key.is_empty() {
         return Err(bad("the key is empty"));
     }
+    // A number that f64 cannot hold: Rust parses it to ±inf or 0, TOML rejects it or
+    // rounds it to 0; neither is silently accepted.
+    if let Ok(v) = value.parse::<f64>() {
+        let literal = value.to_ascii_lowercase();
+        let named = literal.contains("inf") || literal.contains("nan");
+        let digits = literal
+            .split(['e', 'E'])
+            .next()
+            .is_some_and(|m| m.chars().any(|c| ('1'..='9').contains(&c)));
+        if !named && (!v.is_finite() || (v == 0.0 && digits)) {
+            return Err(bad(&format!(
+                "{value} is outside the range of 64-bit floating point (about 2.2e-308 to 1.8e308 in magnitude)"
+            )));
+        }
+    }
     match toml::from_str::<Table>(&format!("v = {value}")) {
         Ok(mut t) => Ok((key.to_string(), t.remove("v").expect("parsed key v"))),
         Err(e) => {
@@ -261,6 +276,42 @@ pub fn reference_markdown() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Numbers that f64 cannot hold are errors naming the argument (not a type error of the
+    /// bare-word fallback, not a silent 0); named infinities reach validation, whose rule
+    /// names the key.
+    #[test]
+    fn unrepresentable_numbers_are_errors() {
+        for value in ["1e400", "-1e400", "1e-400", "-2.5e-999"] {
+            let e = parse_set(&format!("drive.speed={value}"))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("drive.speed")
+                    && e.contains("outside the range of 64-bit floating point"),
+                "{value}: {e}"
+            );
+        }
+        for value in ["0", "0e5", "1e300", "5e-324", "inf", "nan"] {
+            assert!(
+                parse_set(&format!("drive.speed={value}")).is_ok(),
+                "{value}"
+            );
+        }
+    }
+
+    /// A malformed voltage table says what a voltage must be, at its key.
+    #[test]
+    fn a_bad_voltage_table_says_what_is_expected() {
+        let e = load_scenario(None, &["drive.voltage=[[0,24],[1]]".to_string()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("drive.voltage") && e.contains("a table of [t, V] pairs of numbers"),
+            "{e}"
+        );
+        assert!(load_scenario(None, &["drive.voltage=[[0,24],[1,12]]".to_string()]).is_ok());
+    }
 
     #[test]
     fn docs_scenario_reference_is_up_to_date() {

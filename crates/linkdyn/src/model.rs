@@ -92,6 +92,9 @@ fn finite(key: &str, value: f64) -> Result<f64, ModelError> {
 /// Largest number of output samples of a run (each holds about 50 columns).
 pub const MAX_SAMPLES: f64 = 1e7;
 
+/// Smallest non-zero |crank speed| (rad/s).
+pub const MIN_SPEED: f64 = 1e-6;
+
 /// Largest |angle| accepted for a starting angle (rad).
 pub const MAX_ANGLE: f64 = 1e6;
 
@@ -205,7 +208,12 @@ fn build_drive(d: &DriveSpec, start: DriveStart) -> Result<Drive, ModelError> {
     };
     Ok(Drive {
         mode: d.mode,
-        speed: finite("drive.speed", d.speed)?,
+        speed: check(
+            "drive.speed",
+            d.speed,
+            d.speed == 0.0 || d.speed.abs() >= MIN_SPEED,
+            "must be 0 (the crank held still) or at least 1e-6 rad/s in magnitude (a slower crank's period is beyond the run's time scales)",
+        )?,
         initial_angle: check(
             "drive.initial_angle",
             d.initial_angle,

@@ -195,13 +195,32 @@ pub struct ControllerSpec {
 }
 
 /// A constant voltage or a table of `[t, V]` pairs.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum VoltageSpec {
     /// Constant voltage (V).
     Constant(f64),
     /// `[t, V]` pairs, linearly interpolated.
     Table(Vec<[f64; 2]>),
+}
+
+impl<'de> Deserialize<'de> for VoltageSpec {
+    /// As the untagged enum, with a message that says what is expected.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Constant(f64),
+            Table(Vec<[f64; 2]>),
+        }
+        match Raw::deserialize(d) {
+            Ok(Raw::Constant(v)) => Ok(VoltageSpec::Constant(v)),
+            Ok(Raw::Table(t)) => Ok(VoltageSpec::Table(t)),
+            Err(_) => Err(serde::de::Error::custom(
+                "expected a voltage in V (a number) or a table of [t, V] pairs of numbers, e.g. [[0, 0], [0.1, 24]]",
+            )),
+        }
+    }
 }
 
 /// Drive modes.

@@ -215,7 +215,7 @@ fn only_the_visited_crank_angles_must_assemble() {
 #[test]
 fn the_number_of_samples_is_bounded() {
     for f in [
-        (|s: &mut Scenario| s.drive.speed = 1e-300) as fn(&mut Scenario),
+        (|s: &mut Scenario| s.drive.speed = 1e-6) as fn(&mut Scenario),
         |s| s.simulation.cycles = 1e300,
         |s| s.simulation.duration = Some(1e300),
         |s| s.simulation.output_step = 5e-324,
@@ -318,5 +318,15 @@ fn statistics_of_huge_values_are_finite() {
     assert!(
         v.rms.is_finite() && v.rms > 1e299 && v.mean.is_finite(),
         "{v:?}"
+    );
+}
+
+/// A crank slower than 1e-6 rad/s is an error (its period is beyond the run's time
+/// scales; 5e-324 rad/s used to fail in the quasi-static start at t = inf).
+#[test]
+fn tiny_crank_speeds_are_errors() {
+    assert_message(
+        &error(|s| s.drive.speed = 5e-324),
+        &["drive.speed = 5e-324", "1e-6 rad/s"],
     );
 }
