@@ -572,7 +572,7 @@ pub fn fields() -> Vec<FieldDoc> {
             "-",
             "crank at exactly drive.speed; free crank under PI speed control; free crank at the supply drive.voltage",
         ),
-        f("drive.speed", "rad/s", "ω", "crank speed, or the controller's reference (finite; 0 holds the crank still)"),
+        f("drive.speed", "rad/s", "ω", "crank speed, or the controller's reference (0 holds the crank still, else |ω| ≥ 1e-6 rad/s)"),
         f("drive.initial_angle", "rad", "θ2(0)", "crank angle at t = 0"),
         f(
             "drive.voltage",
