@@ -260,10 +260,11 @@ fn paper(
     let files = study.write(&out)?;
     if !quiet {
         say(&format!(
-            "{} cases run in {:.2} s on {} threads; {} files written to {} in {:.2} s in all",
+            "{} cases run in {:.2} s on {} thread{}; {} files written to {} in {:.2} s in all",
             study.results.len(),
             study.wall_time_s,
             study.threads,
+            if study.threads == 1 { "" } else { "s" },
             files.len(),
             out.display(),
             start.elapsed().as_secs_f64()
@@ -271,7 +272,7 @@ fn paper(
         for r in &study.results {
             let c = &r.stats.current;
             say(&format!(
-                "  {:<38} i {:>9.3} .. {:>8.3} A   {:>7.1} ms",
+                "  {:<38} current {:>8.3} .. {:>7.3} A {:>7.1} ms",
                 r.case.id(),
                 c.min,
                 c.max,

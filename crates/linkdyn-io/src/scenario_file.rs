@@ -120,6 +120,9 @@ fn insert(table: &mut Table, path: &str, value: Value) {
     t.insert(last.to_string(), value);
 }
 
+/// Longest `--set` key accepted (the longest scenario key has 36 characters).
+const MAX_KEY_CHARS: usize = 100;
+
 /// Parse one `KEY=VALUE` override: the key path and a TOML value. A bare word
 /// (letters, digits, `-`, `_`) that is not valid TOML is taken as a string, so that
 /// `--set drive.mode=constant-speed` works without shell quoting.
@@ -135,6 +138,17 @@ pub fn parse_set(argument: &str) -> Result<(String, Value), IoError> {
     let value = value.trim();
     if key.is_empty() {
         return Err(bad("the key is empty"));
+    }
+    if key.chars().count() > MAX_KEY_CHARS {
+        // Neither echo nor compare a huge key: quote its start only.
+        let start: String = key.chars().take(40).collect();
+        return Err(IoError::BadSet {
+            argument: format!("{start}…"),
+            message: format!(
+                "the key is {} characters long; no scenario key has more than {MAX_KEY_CHARS}",
+                key.chars().count()
+            ),
+        });
     }
     // A number that f64 cannot hold: Rust parses it to ±inf or 0, TOML rejects it or
     // rounds it to 0; neither is silently accepted.
@@ -298,6 +312,24 @@ mod tests {
                 "{value}"
             );
         }
+    }
+
+    /// A huge key is refused at once, quoting only its start.
+    #[test]
+    fn a_huge_key_is_refused_without_echoing_it() {
+        let key = "k".repeat(10_000_000);
+        let e = parse_set(&format!("{key}=1")).unwrap_err().to_string();
+        assert!(
+            e.len() < 200 && e.contains("10000000 characters"),
+            "{}",
+            &e[..e.len().min(200)]
+        );
+        let longest = fields()
+            .iter()
+            .map(|f| f.key.chars().count())
+            .max()
+            .unwrap();
+        assert!(longest <= MAX_KEY_CHARS, "{longest}");
     }
 
     /// A malformed voltage table says what a voltage must be, at its key.
