@@ -147,24 +147,26 @@ fn condensation_converges_to_the_full_model_as_the_cutoff_rises() {
 /// it starts.
 #[test]
 fn a_run_out_of_steps_names_the_step_bound_and_the_keys() {
-    let mut s = case(47.4e3, JointKind::Ideal);
-    s.simulation.max_steps = 2000;
-    let e = run_err(&s);
-    assert!(
-        e.contains("simulation.max_steps = 2000")
-            && e.contains("exponential integrator's fixed step")
-            && e.contains("simulation.rtol"),
-        "{e}"
-    );
-    let mut s = case(47.4e3, JointKind::ClearanceLink);
-    s.simulation.max_steps = 2000;
-    let e = run_err(&s);
-    assert!(
-        e.contains("simulation.max_steps = 2000")
-            && e.contains("rocker mode 1 (2246.9 Hz)")
-            && e.contains("simulation.mode_cutoff"),
-        "{e}"
-    );
+    for (joint, bound, key) in [
+        (
+            JointKind::Ideal,
+            "exponential integrator's fixed step",
+            "simulation.rtol",
+        ),
+        (
+            JointKind::ClearanceLink,
+            "rocker mode 1 (2246.9 Hz)",
+            "simulation.mode_cutoff",
+        ),
+    ] {
+        let mut s = case(47.4e3, joint);
+        s.simulation.max_steps = 2000;
+        let e = run_err(&s);
+        assert!(
+            e.contains("simulation.max_steps = 2000") && e.contains(bound) && e.contains(key),
+            "{e}"
+        );
+    }
 }
 
 /// The default contact scenario (flexible links, EI = 47.4e3, ζ = 0) runs 100 revolutions

@@ -209,36 +209,16 @@ fn validate_options(o: &RadauOptions, n: usize) -> Result<(), SolverError> {
         )));
     }
     if let Some(s) = &o.scale {
-        if s.len() != n {
-            return Err(invalid(format!(
-                "scale has length {}: must equal the system dimension {n}",
-                s.len()
-            )));
-        }
-        if let Some((i, v)) = s
-            .iter()
-            .enumerate()
-            .find(|(_, v)| !(**v > 0.0 && v.is_finite()))
-        {
-            return Err(invalid(format!("scale[{i}] = {v}: must be finite and > 0")));
-        }
+        check_components("scale", s, n, |v| v > 0.0, "must be finite and > 0")?;
     }
     if let Some(w) = &o.error_weights {
-        if w.len() != n {
-            return Err(invalid(format!(
-                "error_weights has length {}: must equal the system dimension {n}",
-                w.len()
-            )));
-        }
-        if let Some((i, v)) = w
-            .iter()
-            .enumerate()
-            .find(|(_, v)| !(**v >= 0.0 && v.is_finite()))
-        {
-            return Err(invalid(format!(
-                "error_weights[{i}] = {v}: must be finite and >= 0"
-            )));
-        }
+        check_components(
+            "error_weights",
+            w,
+            n,
+            |v| v >= 0.0,
+            "must be finite and >= 0",
+        )?;
     }
     if let Some(h) = o.initial_step {
         if !(h > 0.0 && h.is_finite()) {
@@ -266,6 +246,30 @@ fn validate_options(o: &RadauOptions, n: usize) -> Result<(), SolverError> {
         return Err(invalid("max_newton_iterations = 0: must be >= 1".into()));
     }
     Ok(())
+}
+
+/// A per-component option: of length `n`, every entry finite and satisfying `ok`.
+fn check_components(
+    name: &str,
+    v: &DVector<f64>,
+    n: usize,
+    ok: impl Fn(f64) -> bool,
+    rule: &str,
+) -> Result<(), SolverError> {
+    if v.len() != n {
+        return Err(invalid(format!(
+            "{name} has length {}: must equal the system dimension {n}",
+            v.len()
+        )));
+    }
+    match v
+        .iter()
+        .enumerate()
+        .find(|(_, x)| !(x.is_finite() && ok(**x)))
+    {
+        Some((i, x)) => Err(invalid(format!("{name}[{i}] = {x}: {rule}"))),
+        None => Ok(()),
+    }
 }
 
 fn check_state(t: f64, x: &DVector<f64>, n: usize, name: &str) -> Result<(), SolverError> {
