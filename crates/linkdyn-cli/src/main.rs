@@ -213,7 +213,7 @@ fn run(
     let mut progress = LazyProgress::new();
     let result = simulate(&model, &mut |f| progress.update(f));
     progress.finish();
-    let run = result?;
+    let run = result.map_err(|e| linkdyn_io::explain_failure(&e, &scenario))?;
     // Warnings go to stderr even with --quiet: they say the result is not what was asked.
     for w in &run.summary.warnings {
         eprintln!("warning: {w}");

@@ -225,6 +225,10 @@ fn toml_value(v: &Value) -> String {
                 format!("{s}.0")
             }
         }
+        Value::Array(items) => {
+            let items: Vec<String> = items.iter().map(toml_value).collect();
+            format!("[{}]", items.join(", "))
+        }
         other => other.to_string(),
     }
 }
@@ -285,6 +289,63 @@ pub fn reference_markdown() -> String {
         ));
     }
     out
+}
+
+/// Magnitudes outside `[EXTREME_SMALL, EXTREME_LARGE]` (other than 0) that
+/// [`extreme_values`] lists: no quantity of a planar mechanism in SI units is near them.
+pub const EXTREME_LARGE: f64 = 1e30;
+/// See [`EXTREME_LARGE`].
+pub const EXTREME_SMALL: f64 = 1e-30;
+
+/// The scenario's numbers of extreme scale (`|v| > 1e30` or `0 < |v| < 1e-30`), as
+/// `key = value`, in file order: where a solver failure that names only a time most
+/// likely comes from.
+pub fn extreme_values(scenario: &Scenario) -> Vec<String> {
+    let Ok(Value::Table(table)) = Value::try_from(scenario) else {
+        return Vec::new();
+    };
+    let mut all = Vec::new();
+    leaves("", &table, &mut all);
+    let extreme = |v: &Value| match v {
+        Value::Float(f) => *f != 0.0 && !(EXTREME_SMALL..=EXTREME_LARGE).contains(&f.abs()),
+        Value::Integer(i) => (*i as f64).abs() > EXTREME_LARGE,
+        _ => false,
+    };
+    let mut out = Vec::new();
+    for (key, value) in all {
+        let hit = match &value {
+            Value::Array(rows) => rows.iter().any(|r| match r {
+                Value::Array(pair) => pair.iter().any(extreme),
+                other => extreme(other),
+            }),
+            other => extreme(other),
+        };
+        if hit {
+            out.push(format!("{key} = {}", toml_value(&value)));
+        }
+    }
+    out
+}
+
+/// A simulation error with, when it names only a time (an integrator failure or a
+/// non-finite output), the scenario's values of extreme scale that most likely caused it.
+pub fn explain_failure(
+    error: &linkdyn::simulation::SimulationError,
+    scenario: &Scenario,
+) -> String {
+    use linkdyn::simulation::SimulationError as E;
+    let message = error.to_string();
+    if !matches!(error, E::Solver(_) | E::NonFinite { .. }) {
+        return message;
+    }
+    let extreme = extreme_values(scenario);
+    if extreme.is_empty() {
+        return message;
+    }
+    format!(
+        "{message}\n  the scenario has values of extreme scale (beyond 1e30 or below 1e-30 in magnitude), the likely cause: {}",
+        extreme.join(", ")
+    )
 }
 
 #[cfg(test)]
@@ -448,5 +509,35 @@ mod tests {
     fn malformed_set_is_an_error() {
         assert!(parse_set("drive.speed").is_err());
         assert!(parse_set("drive.speed=[1,").is_err());
+    }
+
+    /// A solver failure that names only a time gets the scenario's values of extreme
+    /// scale appended: a 1e300 V supply fails at t ≈ 1e-102 s on a non-finite
+    /// derivative, and the message now names `drive.voltage`. Values of ordinary scale,
+    /// including the baseline's, are not listed.
+    #[test]
+    fn a_failure_names_the_values_of_extreme_scale() {
+        let s = load_scenario(
+            None,
+            &[
+                "drive.mode=\"voltage\"".into(),
+                "drive.voltage=1e300".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(extreme_values(&s), ["drive.voltage = 1e300"]);
+        let model = linkdyn::model::Model::new(&s).unwrap();
+        let e = linkdyn::simulation::simulate(&model, &mut |_| {}).unwrap_err();
+        let msg = explain_failure(&e, &s);
+        assert!(
+            msg.starts_with(&e.to_string()) && msg.contains("drive.voltage = 1e300"),
+            "{msg}"
+        );
+        assert!(extreme_values(&Scenario::default()).is_empty());
+        let s = load_scenario(None, &["drive.voltage=[[0, 0], [1, 1e-40]]".into()]).unwrap();
+        assert_eq!(
+            extreme_values(&s),
+            ["drive.voltage = [[0.0, 0.0], [1.0, 1e-40]]"]
+        );
     }
 }

@@ -14,6 +14,8 @@
 //! side stays continuous (a conditional-integration switch would not), which the implicit
 //! integrator needs.
 
+use crate::drive::Motor;
+
 /// A PI speed controller with an output limit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PiController {
@@ -32,6 +34,43 @@ impl PiController {
         let voltage = unsaturated.clamp(-self.voltage_limit, self.voltage_limit);
         let tracking = (voltage - unsaturated) * self.ki / self.kp;
         (voltage, self.ki * error + tracking)
+    }
+}
+
+impl PiController {
+    /// The largest integral gain for which the PI loop on the motor alone (armature
+    /// circuit and the motor's inertia referred to the crank, `J_c = n² J`, `b = n² B`) is
+    /// stable. Routh on the characteristic polynomial
+    /// `L J_c s³ + (L b + R J_c) s² + (R b + n Km (kp + n Kg)) s + n Km ki` gives
+    /// `ki < (L b + R J_c)(R b + n Km (kp + n Kg)) / (L J_c n Km)`, that is
+    /// `ki/kp < R/L + B/J` for stiff gains. The mechanism's own inertia adds to `J_c`,
+    /// which lowers the bound further (it is the loosest one). `None` without inductance
+    /// or motor inertia (no third-order loop).
+    pub fn integral_gain_limit(&self, motor: &Motor) -> Option<f64> {
+        let (l, r, n, km) = (
+            motor.inductance,
+            motor.resistance,
+            motor.gear_ratio,
+            motor.torque_constant,
+        );
+        let j = n * n * motor.inertia;
+        let b = n * n * motor.damping;
+        (l > 0.0 && j > 0.0).then(|| {
+            (l * b + r * j) * (r * b + n * km * (self.kp + n * motor.emf_constant))
+                / (l * j * n * km)
+        })
+    }
+
+    /// A warning when `ki` exceeds [`Self::integral_gain_limit`].
+    pub fn stability_warning(&self, motor: &Motor) -> Option<String> {
+        let limit = self.integral_gain_limit(motor)?;
+        (self.ki > limit).then(|| {
+            format!(
+                "drive.controller.ki = {} V/rad is above {limit:.4e} V/rad, the Routh bound of the PI loop on this motor (ki/kp < R/L + B/J = {:.3} 1/s for stiff gains): the speed loop is unstable; lower ki or raise kp",
+                self.ki,
+                motor.resistance / motor.inductance + motor.damping / motor.inertia
+            )
+        })
     }
 }
 
@@ -68,6 +107,93 @@ impl VoltageProfile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn baseline_motor() -> Motor {
+        Motor {
+            resistance: 0.4,
+            inductance: 0.05,
+            torque_constant: 0.678,
+            emf_constant: 0.678,
+            inertia: 0.056,
+            load_torque: 0.0,
+            damping: 0.226,
+            gear_ratio: 2.0,
+        }
+    }
+
+    /// Largest |state| after 20 s of the linear loop (i, ω, ∫e) under the PI controller
+    /// without limit, started from a unit speed error (RK4, h = 1e-4 s).
+    fn loop_growth(pi: &PiController, m: &Motor) -> f64 {
+        let n = m.gear_ratio;
+        let (j, b) = (n * n * m.inertia, n * n * m.damping);
+        let f = |x: [f64; 3]| {
+            let [i, w, integral] = x;
+            let e = -w;
+            let v = pi.kp * e + pi.ki * integral;
+            [
+                (v - m.resistance * i - n * m.emf_constant * w) / m.inductance,
+                (n * m.torque_constant * i - b * w) / j,
+                e,
+            ]
+        };
+        let (h, mut x) = (1e-4, [0.0, 1.0, 0.0]);
+        for _ in 0..200_000 {
+            let add = |x: [f64; 3], k: [f64; 3], s: f64| [0, 1, 2].map(|c| x[c] + s * k[c]);
+            let k1 = f(x);
+            let k2 = f(add(x, k1, 0.5 * h));
+            let k3 = f(add(x, k2, 0.5 * h));
+            let k4 = f(add(x, k3, h));
+            x = [0, 1, 2].map(|c| x[c] + h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]));
+        }
+        x[1].abs()
+    }
+
+    /// The Routh bound separates decay from growth of the linear loop, at loose and stiff
+    /// proportional gains (an independent time integration, not the formula).
+    #[test]
+    fn integral_gain_limit_is_the_stability_boundary() {
+        let m = baseline_motor();
+        for kp in [5.0, 1000.0] {
+            let probe = PiController {
+                kp,
+                ki: 0.0,
+                voltage_limit: 1.0,
+            };
+            let limit = probe.integral_gain_limit(&m).unwrap();
+            let below = PiController {
+                ki: 0.9 * limit,
+                ..probe.clone()
+            };
+            let above = PiController {
+                ki: 1.1 * limit,
+                ..probe.clone()
+            };
+            assert!(
+                loop_growth(&below, &m) < 1e-2,
+                "kp = {kp}: decays below {limit}"
+            );
+            assert!(
+                loop_growth(&above, &m) > 10.0,
+                "kp = {kp}: grows above {limit}"
+            );
+            assert!(below.stability_warning(&m).is_none());
+            assert!(above
+                .stability_warning(&m)
+                .unwrap()
+                .contains("drive.controller.ki"));
+        }
+        // Stiff gains: ki/kp tends to R/L + B/J.
+        let stiff = PiController {
+            kp: 1e6,
+            ki: 0.0,
+            voltage_limit: 1.0,
+        };
+        let ratio = stiff.integral_gain_limit(&m).unwrap() / 1e6;
+        assert!(
+            (ratio - (0.4 / 0.05 + 0.226 / 0.056)).abs() < 1e-3,
+            "{ratio}"
+        );
+    }
 
     #[test]
     fn pi_output_saturates_and_tracks_back() {

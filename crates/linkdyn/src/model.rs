@@ -12,7 +12,7 @@ use crate::kinematics::{FourBarGeometry, KinematicsError};
 use crate::link::Link;
 use crate::scenario::{
     ContactLaw, DriveMode, DriveSpec, DriveStart, InitialDeflection, IntegratorChoice, JointKind,
-    JointSpec, JournalStart, LinkSpec, Scenario, VoltageSpec,
+    JointSpec, JournalStart, LinkSpec, Scenario, VoltageSpec, LINK_NAMES,
 };
 use std::f64::consts::PI;
 use std::fmt;
@@ -34,6 +34,12 @@ pub enum ModelError {
     },
     /// The mechanism cannot assemble (or reaches a toggle) at some crank angle of the run.
     Geometry(KinematicsError),
+    /// A free crank (closed-loop or voltage drive) can reach any angle, and the loop does
+    /// not close over the whole revolution (`mode` is the drive mode's word).
+    FreeCrankGeometry {
+        mode: &'static str,
+        source: KinematicsError,
+    },
 }
 
 impl fmt::Display for ModelError {
@@ -41,6 +47,10 @@ impl fmt::Display for ModelError {
         match self {
             ModelError::InvalidValue { key, value, rule } => write!(f, "{key} = {value}: {rule}"),
             ModelError::Geometry(e) => write!(f, "mechanism: {e}"),
+            ModelError::FreeCrankGeometry { mode, source } => write!(
+                f,
+                "mechanism: drive.mode = \"{mode}\" leaves the crank free to turn to any angle, and {source}; a free crank needs a loop that closes over the whole revolution (a crank-rocker: the crank the shortest link, Grashof's condition); change the lengths (links.*.length, mechanism.ground_length) or prescribe the crank (drive.mode = \"constant-speed\")"
+            ),
         }
     }
 }
@@ -361,6 +371,49 @@ fn build_link(name: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
     Ok(link)
 }
 
+/// The ratio of a link's first natural frequency to the crank's rate (at least 1 rad/s)
+/// above which the flexible model is refused: the modes' response to the crank, of
+/// relative size `(ω/ω₁)²`, is then below 1e-24 of the loads, and the fourth-order
+/// difference for `L di/dt` loses its accuracy in f64 (measured on the baseline with every
+/// link equally stiff: the peak voltage is within 4e-6 of its limit at ω₁/ω = 4e10,
+/// EI = 1e20 N m², and 3 % off at 1.3e13, EI = 1e25).
+pub const MAX_STIFFNESS_RATIO: f64 = 1e12;
+
+/// The ratio above which a run warns that the links' flexibility changes nothing that f64
+/// resolves: `(ω/ω₁)² < 1e-16` of the current.
+pub const RIGID_STIFFNESS_RATIO: f64 = 1e8;
+
+/// `ω₁ / max(|ω|, 1)` of a flexible link (0 for a rigid one).
+pub fn stiffness_ratio(link: &Link, crank_speed: f64) -> f64 {
+    link.natural_frequencies()
+        .first()
+        .map_or(0.0, |w| w / crank_speed.abs().max(1.0))
+}
+
+/// A link whose first mode is more than [`MAX_STIFFNESS_RATIO`] times faster than the
+/// crank is refused, naming its flexural rigidity.
+fn check_stiffness_scale(
+    name: &str,
+    link: &Link,
+    flexural_rigidity: f64,
+    crank_speed: f64,
+) -> Result<(), ModelError> {
+    let ratio = stiffness_ratio(link, crank_speed);
+    if ratio <= MAX_STIFFNESS_RATIO {
+        return Ok(());
+    }
+    Err(invalid(
+        &format!("links.{name}.flexural_rigidity"),
+        show(flexural_rigidity),
+        format!(
+            "makes the first mode ({:.3e} Hz) {:.3e} times faster than the crank: its response, about {:.0e} of the loads, vanishes in 64-bit floating point and the computation of L di/dt loses its accuracy (at most {MAX_STIFFNESS_RATIO:e} times); for a link this stiff set links.{name}.modes = 0 (rigid)",
+            link.natural_frequencies()[0] / (2.0 * PI),
+            ratio,
+            ratio.powi(-2),
+        ),
+    ))
+}
+
 impl Model {
     /// Validate a scenario and build the model.
     pub fn new(scenario: &Scenario) -> Result<Model, ModelError> {
@@ -394,6 +447,19 @@ impl Model {
             ));
         }
 
+        let specs = [
+            &scenario.links.crank,
+            &scenario.links.coupler,
+            &scenario.links.rocker,
+        ];
+        for ((name, link), spec) in LINK_NAMES
+            .iter()
+            .zip([&crank, &coupler, &rocker])
+            .zip(specs)
+        {
+            check_stiffness_scale(name, link, spec.flexural_rigidity, drive.speed)?;
+        }
+
         let sim = &scenario.simulation;
         let duration = match sim.duration {
             Some(t) => positive("simulation.duration", t)?,
@@ -424,7 +490,7 @@ impl Model {
             return Err(invalid(
                 "simulation.output_step",
                 output_step,
-                format!("must be ≤ the simulated span {duration} s"),
+                format!("must be ≤ the simulated span {} s (simulation.duration, or simulation.cycles at drive.speed)", show(duration)),
             ));
         }
         let rtol = check(
@@ -535,7 +601,12 @@ impl Model {
     /// Check that the loop closes, away from a toggle, at every crank angle of the run.
     fn check_assembly(&self) -> Result<(), ModelError> {
         let swept = (self.drive.speed * self.simulation.duration).abs();
-        let span = swept.min(2.0 * PI);
+        // A free crank's angle is not known before the run: the whole revolution.
+        let span = if self.drive.is_free() {
+            2.0 * PI
+        } else {
+            swept.min(2.0 * PI)
+        };
         // 1 mrad resolution, plus the analytic extremes of |O4 − A| (crank along ±O4).
         let samples = (span / 1e-3).ceil() as usize + 1;
         let theta1 = self.geometry.ground_angle;
@@ -549,7 +620,17 @@ impl Model {
         for theta2 in angles {
             self.geometry
                 .check_assembles(theta2, self.joint.max_eccentricity())
-                .map_err(ModelError::Geometry)?;
+                .map_err(|source| match self.drive.mode {
+                    DriveMode::ConstantSpeed => ModelError::Geometry(source),
+                    DriveMode::ClosedLoop => ModelError::FreeCrankGeometry {
+                        mode: "closed-loop",
+                        source,
+                    },
+                    DriveMode::Voltage => ModelError::FreeCrankGeometry {
+                        mode: "voltage",
+                        source,
+                    },
+                })?;
         }
         Ok(())
     }

@@ -397,7 +397,8 @@ pub struct FreeDriveSummary {
     /// Time with the controller output at its limit (s, from the samples).
     pub time_at_voltage_limit_s: f64,
     /// Closed loop: the time from which the speed stays within ±2 % of the reference to
-    /// the end (s); none when it is outside the band at the end (it never settled).
+    /// the end (s), at least one revolution before the end; none otherwise (it never
+    /// settled, or not for a whole revolution).
     pub settling_time_s: Option<f64>,
 }
 

@@ -367,8 +367,8 @@ impl Default for Scenario {
                 speed: 2.0 * std::f64::consts::PI,
                 initial_angle: 0.0,
                 controller: ControllerSpec {
-                    kp: 50.0,
-                    ki: 500.0,
+                    kp: 1000.0,
+                    ki: 5000.0,
                     voltage_limit: 100.0,
                 },
                 voltage: VoltageSpec::Constant(24.0),
@@ -580,8 +580,18 @@ pub fn fields() -> Vec<FieldDoc> {
             "V(t)",
             "voltage mode: constant supply voltage, or (t, V) points linearly interpolated (t increasing)",
         ),
-        f("drive.controller.kp", "V s/rad", "kp", "closed loop: proportional gain (> 0)"),
-        f("drive.controller.ki", "V/rad", "ki", "closed loop: integral gain (≥ 0)"),
+        f(
+            "drive.controller.kp",
+            "V s/rad",
+            "kp",
+            "closed loop: proportional gain (> 0); the default holds the baseline within ±1 % of drive.speed (kp = 50 leaves a 71 % speed ripple)",
+        ),
+        f(
+            "drive.controller.ki",
+            "V/rad",
+            "ki",
+            "closed loop: integral gain (≥ 0); the loop is unstable once ki/kp exceeds about R/L + B/J (8 + 4 = 12 1/s on the baseline motor: Routh, stiff gains), and a run warns above it",
+        ),
         f("drive.controller.voltage_limit", "V", "V_max", "closed loop: output limit ±V_max (> 0)"),
         f(
             "initial.deflection",

@@ -43,11 +43,11 @@
 use crate::analysis::dominant_frequency;
 use crate::dynamics::{Energies, EquationsOfMotion};
 use crate::integration::{
-    radau_b, Etdrk4, OdeSystem, OscillatorSystem, Radau5, RadauOptions, SolverError, RADAU_C,
+    radau_b, Etdrk4, OdeSystem, OscillatorSystem, Radau5, RadauOptions, SolverError, Time, RADAU_C,
 };
 use crate::joint::{ContactState, JointLoad, JointModel};
 use crate::kinematics::{ChordKinematics, KinematicsError};
-use crate::model::Model;
+use crate::model::{stiffness_ratio, Model, RIGID_STIFFNESS_RATIO};
 use crate::output::{
     quantiles, ClearanceLinkSummary, ContactSummary, EnergySummary, FreeDriveSummary,
     LinkFrequency, SignalStats, SolverSummary, Summary, TimeSeries,
@@ -84,12 +84,15 @@ pub enum SimulationError {
 impl fmt::Display for SimulationError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            SimulationError::Kinematics { t, source } => write!(f, "at t = {t:.6} s: {source}"),
+            SimulationError::Kinematics { t, source } => {
+                write!(f, "at t = {}: {source}", Time(*t))
+            }
             SimulationError::Solver(e) => write!(f, "integrator failed: {e}"),
             SimulationError::NonFinite { column, t } => write!(
                 f,
-                "the output `{column}` is not finite at t = {t:.6} s: the scenario's values are \
-                 beyond what 64-bit floating point carries (check their scales)"
+                "the output `{column}` is not finite at t = {}: the scenario's values are \
+                 beyond what 64-bit floating point carries (check their scales)",
+                Time(*t)
             ),
             SimulationError::StepLimit {
                 t,
@@ -99,7 +102,8 @@ impl fmt::Display for SimulationError {
             } => {
                 write!(
                     f,
-                    "integrator failed: simulation.max_steps = {max_steps} steps used up at t = {t:.6} s"
+                    "integrator failed: simulation.max_steps = {max_steps} steps used up at t = {}",
+                    Time(*t)
                 )?;
                 if *impacts > 0 {
                     write!(f, " ({impacts} impacts so far)")?;
@@ -108,7 +112,8 @@ impl fmt::Display for SimulationError {
             }
             SimulationError::QuasiStatic { t, reason } => write!(
                 f,
-                "quasi-static start failed at t = {t:.6} s: {reason}; try initial.deflection = \"undeformed\""
+                "quasi-static start failed at t = {}: {reason}; try initial.deflection = \"undeformed\"",
+                Time(*t)
             ),
         }
     }
@@ -283,10 +288,20 @@ impl<'m> ConstantSpeed<'m> {
     /// Largest rate in the system: crank speed, the joint's own rate or the highest modal
     /// frequency, at least 1 rad/s (rad/s).
     fn fastest_rate(&self) -> f64 {
+        self.eom
+            .model()
+            .links()
+            .iter()
+            .flat_map(|l| l.natural_frequencies().iter().copied())
+            .fold(self.non_modal_rate(), f64::max)
+    }
+
+    /// The fastest rate other than the modes' (rad/s): the crank's, and the joint's own
+    /// rate: the clearance link's swing under the coupler's weight, sqrt(g₀/c); the
+    /// journal's vibration on the Hertz contact at 1 % of the clearance (at least 1).
+    fn non_modal_rate(&self) -> f64 {
         let model = self.eom.model();
         let mass = model.coupler.mass;
-        // The joint's own rate: the clearance link's swing under the coupler's weight,
-        // sqrt(g₀/c); the journal's vibration on the Hertz contact at 1 % of the clearance.
         let joint = match &model.joint {
             JointModel::Ideal => 0.0,
             JointModel::ClearanceLink(l) => (9.81 / l.clearance).sqrt(),
@@ -294,11 +309,16 @@ impl<'m> ConstantSpeed<'m> {
                 (1.5 * c.stiffness * (0.01 * c.clearance).sqrt() / mass).sqrt()
             }
         };
-        model
-            .links()
-            .iter()
-            .flat_map(|l| l.natural_frequencies().iter().copied())
-            .fold(model.drive.speed.abs().max(joint).max(1.0), f64::max)
+        model.drive.speed.abs().max(joint).max(1.0)
+    }
+
+    /// The rule for `τ̇` of this system (see [`DerivativeRule`]).
+    fn derivative_rule(&self) -> DerivativeRule {
+        DerivativeRule::new(
+            self.fastest_rate(),
+            self.non_modal_rate(),
+            self.eom.model().drive.speed,
+        )
     }
 
     /// Input power, dissipated power and |input power| at `(t, y, ẏ)` (W).
@@ -339,8 +359,19 @@ impl OdeSystem for ConstantSpeed<'_> {
 /// `h` is truncation `(h Ω)^p` (Ω the fastest rate, p the order) plus the round-off of
 /// shifting the crank angle, `ε_θ/(h |ω|)` with `ε_θ ≈ 1e-15` rad. The second-order rule at
 /// its best step has an error `≈ (ε_θ Ω/|ω|)^{2/3}`: with rigid links (Ω = ω) 1.6e-10, so it
-/// is used there (two evaluations); stiff modes (Ω/ω up to 1e6) need the fourth-order rule
-/// with `h = 1e-3/Ω` (four evaluations, error ≈ 1e-13 + 1e-12).
+/// is used there (two evaluations); stiff modes need the fourth-order rule with
+/// `h = 1e-3/Ω` (four evaluations, error ≈ 1e-13 + 1e-12 while Ω/ω ≤ 1e6).
+///
+/// Stiffer modes do not need that step. The differences are taken along the straight
+/// path `(y + s ẏ, ẏ + s ÿ)`, not along the flow, and on that path a mode enters τ
+/// linearly (`M_θq q̈` with `q̈ = −ω_q² (q + s q̇) + …`) or quadratically (gyroscopic
+/// terms): polynomials of degree ≤ 2 in `s`, which the stencil differentiates exactly
+/// whatever `h ω_q`. Only the crank's and the joint's rates (`Ω_s`, the journal's
+/// contact is not polynomial) bound the step, so `h` is never below
+/// `min(1e-3/Ω_s, 1e-6/|ω|)`: a crank-angle shift of 1e-6 rad, round-off 1e-9. Without
+/// that floor the round-off `1e-12 Ω/ω` reached 8 % of `L di/dt` at EI = 1e17 N m²
+/// (Ω/ω = 1e10); with it the peak voltage there is 31.50074 V against 31.50070 V at
+/// 1e10, and a free vibration at hΩ ≫ 1 (an undeformed start) gives the same τ̇ to 1e-10.
 struct DerivativeRule {
     stencil: &'static [(f64, f64)],
     denominator: f64,
@@ -348,8 +379,10 @@ struct DerivativeRule {
 }
 
 impl DerivativeRule {
-    fn new(fastest: f64, crank_speed: f64) -> Self {
+    fn new(fastest: f64, non_modal: f64, crank_speed: f64) -> Self {
         const ROUND_OFF: f64 = 1e-15;
+        /// The smallest crank-angle shift of the fourth-order rule (rad).
+        const MIN_SHIFT: f64 = 1e-6;
         let omega = crank_speed.abs();
         let second_order_error =
             (ROUND_OFF * fastest / omega.max(f64::MIN_POSITIVE)).powf(2.0 / 3.0);
@@ -360,10 +393,15 @@ impl DerivativeRule {
                 step: (3.0 * ROUND_OFF / (fastest * fastest * omega)).cbrt(),
             }
         } else {
+            let floor = if omega > 0.0 {
+                (1e-3 / non_modal).min(MIN_SHIFT / omega)
+            } else {
+                0.0
+            };
             DerivativeRule {
                 stencil: &[(1.0, 8.0), (-1.0, -8.0), (2.0, -1.0), (-2.0, 1.0)],
                 denominator: 12.0,
-                step: 1e-3 / fastest,
+                step: (1e-3 / fastest).max(floor),
             }
         }
     }
@@ -415,7 +453,7 @@ impl<'m> Recorder<'m> {
             series,
             rigid: (!model.is_ideal_rigid() || model.drive.is_free())
                 .then(|| ConstantSpeed::new(rigid_model)),
-            derivative: DerivativeRule::new(system.fastest_rate(), model.drive.speed),
+            derivative: system.derivative_rule(),
             initial_energy: None,
             throughput: 0.0,
             modal_values: Vec::new(),
@@ -917,6 +955,31 @@ fn deflection_warnings(model: &Model, s: &TimeSeries) -> Vec<String> {
         .collect()
 }
 
+/// A warning for each flexible link whose first mode is more than
+/// [`RIGID_STIFFNESS_RATIO`] times faster than the crank: its flexibility changes the
+/// current by `(ω/ω₁)²`, less than f64 resolves, so the flexible run costs for nothing.
+fn stiffness_warnings(model: &Model) -> Vec<String> {
+    model
+        .links()
+        .into_iter()
+        .zip(LINK_NAMES)
+        .filter_map(|(link, name)| {
+            let ratio = stiffness_ratio(link, model.drive.speed);
+            (ratio > RIGID_STIFFNESS_RATIO).then(|| {
+                format!(
+                    "the {name}'s first mode ({:.3e} Hz) is {:.3e} times faster than the crank: its \
+                     flexibility changes the current by about {:.0e} of it, below what 64-bit \
+                     floating point resolves; set links.{name}.modes = 0 (rigid) for the same \
+                     result at a fraction of the cost",
+                    link.natural_frequencies()[0] / (2.0 * PI),
+                    ratio,
+                    ratio.powi(-2),
+                )
+            })
+        })
+        .collect()
+}
+
 /// The first non-finite value of the outputs, as an error naming its column and time.
 fn check_finite(series: &TimeSeries) -> Result<(), SimulationError> {
     for column in series.columns() {
@@ -1037,6 +1100,13 @@ impl HermiteWork {
             ];
             for q in 0..3 {
                 self.total[q] += 0.5 * h * (p0[q] + p[q]) + h * h / 12.0 * slopes[q];
+            }
+            // |P| ≥ 0: a Hermite correction that would make an interval's throughput
+            // negative (or halve it) means the power is not resolved by the samples (a
+            // mode ringing far faster than the output step); the trapezoid is kept.
+            let trapezoid = 0.5 * h * (p0[2] + p[2]);
+            if (h * h / 12.0 * slopes[2]).abs() > 0.5 * trapezoid {
+                self.total[2] -= h * h / 12.0 * slopes[2];
             }
         }
         if self.momentum_form {
@@ -1504,7 +1574,7 @@ impl RunSystem for FreeCrank<'_> {
             let kin_err = |source| SimulationError::Kinematics { t: 0.0, source };
             prescribed.evaluate(0.0, &y, &ydot).map_err(kin_err)?;
             let torque = prescribed.torque;
-            let rule = DerivativeRule::new(prescribed.fastest_rate(), omega);
+            let rule = prescribed.derivative_rule();
             let (rate, _) = prescribed
                 .torque_rate_from_evaluated(0.0, &y, &ydot, &rule)
                 .map_err(kin_err)?;
@@ -1841,13 +1911,14 @@ fn drive_summary(model: &Model, s: &TimeSeries) -> Option<FreeDriveSummary> {
         0.0
     };
     // Settling: the time from which the speed stays within ±2 % of the reference to the
-    // end (none when it is outside the band at the last sample: it never settled).
+    // end, and for at least the last revolution (none otherwise: a speed that enters
+    // the band in the last moments of a run has not shown that it stays there).
     let band = 0.02 * drive.speed.abs();
     let outside = |w: f64| (w - drive.speed).abs() > band;
     let settling = (drive.mode == crate::scenario::DriveMode::ClosedLoop && drive.speed != 0.0)
         .then(|| match s.omega2.iter().rposition(|w| outside(*w)) {
             None => Some(0.0),
-            Some(k) if k + 1 < s.len() => Some(s.t[k + 1]),
+            Some(k) if k + 1 < s.len() && s.t[k + 1] <= end - period => Some(s.t[k + 1]),
             Some(_) => None,
         })
         .flatten();
@@ -1904,6 +1975,10 @@ fn summarize(
         None => Default::default(),
     };
     warnings.extend(deflection_warnings(model, s));
+    warnings.extend(stiffness_warnings(model));
+    if model.drive.mode == DriveMode::ClosedLoop {
+        warnings.extend(model.drive.controller.stability_warning(&model.motor));
+    }
     let max_abs_residual = s
         .energy_residual
         .iter()

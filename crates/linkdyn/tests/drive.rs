@@ -157,12 +157,12 @@ fn drive_parameters_are_validated() {
 }
 
 /// "Settled" means the speed stays within ±2 % of the reference from that time to the
-/// end: the default gains (kp = 50, ki = 500) leave a 71 % speed ripple on the baseline,
-/// which never settles; stiff gains on rigid links settle, and stay in the band after.
+/// end, for at least the last revolution: loose gains (kp = 50, ki = 500) leave a 71 %
+/// speed ripple on the baseline, which never settles; stiff gains on rigid links settle,
+/// and stay in the band after.
 #[test]
 fn settling_is_reported_only_when_the_speed_stays_in_the_band() {
-    let mut s = Scenario::rigid();
-    s.drive.mode = DriveMode::ClosedLoop;
+    let s = closed_loop(Scenario::rigid(), 50.0, 500.0);
     let loose = run(&s).summary.drive.unwrap();
     assert!(loose.speed_ripple > 0.5, "{loose:?}");
     assert_eq!(loose.settling_time_s, None, "{loose:?}");
@@ -174,4 +174,40 @@ fn settling_is_reported_only_when_the_speed_stays_in_the_band() {
             assert!((w - s.drive.speed).abs() <= band, "outside at t = {t}: {w}");
         }
     }
+}
+
+/// The default gains hold the baseline (flexible links, EI = 47.4e3) within ±2 % of the
+/// set speed from the steady start on, below the Routh bound and without a warning; from
+/// rest they settle within the first revolution of a two-revolution run.
+#[test]
+fn default_gains_hold_the_baseline_within_two_percent() {
+    let mut s = Scenario::default();
+    s.drive.mode = DriveMode::ClosedLoop;
+    let r = run(&s);
+    let d = r.summary.drive.unwrap();
+    assert!(d.speed_ripple < 0.02, "{d:?}");
+    assert_eq!(d.settling_time_s, Some(0.0), "{d:?}");
+    assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
+    let band = 0.02 * s.drive.speed;
+    assert!(r
+        .series
+        .omega2
+        .iter()
+        .all(|w| (w - s.drive.speed).abs() <= band));
+    s.initial.drive = DriveStart::Rest;
+    let d = run(&s).summary.drive.unwrap();
+    let settled = d.settling_time_s.expect("settles from rest");
+    assert!(settled < 1.0, "{d:?}");
+}
+
+/// Above the Routh bound of the motor's loop, ki/kp > R/L + B/J, the run says so.
+#[test]
+fn an_integral_gain_above_the_routh_bound_is_warned() {
+    let s = closed_loop(Scenario::rigid(), 1000.0, 13_000.0);
+    let w = run(&s).summary.warnings;
+    assert!(
+        w.iter()
+            .any(|w| w.contains("drive.controller.ki = 13000") && w.contains("Routh")),
+        "{w:?}"
+    );
 }

@@ -330,3 +330,116 @@ fn tiny_crank_speeds_are_errors() {
         &["drive.speed = 5e-324", "1e-6 rad/s"],
     );
 }
+
+fn simulate(s: &Scenario) -> linkdyn::simulation::Run {
+    let model = Model::new(s).unwrap();
+    linkdyn::simulation::simulate(&model, &mut |_| {}).unwrap()
+}
+
+/// Very stiff links: `L di/dt` used to be lost (peak voltage 34.07 V at EI = 1e17 N m²
+/// on every link, 61 V at 1e20, against 31.5007 V, the rigid-limit value), because the
+/// difference for τ̇ shifted the crank by 1e-3/ω₁ of a radian. Now the peak voltage stays
+/// within 1e-5 of the EI = 1e10 value up to 1e20 (with a warning that the flexibility is
+/// below f64's resolution from ω₁/ω = 1e8 on), the energy balance closes, and beyond
+/// ω₁/ω = 1e12 the flexural rigidity is an error naming the key.
+#[test]
+fn very_stiff_links_keep_the_inductive_voltage_or_are_refused() {
+    let stiff = |ei: f64| {
+        let mut s = Scenario::default();
+        s.set_all_links(|l| l.flexural_rigidity = ei);
+        s
+    };
+    let reference = simulate(&stiff(1e10)).summary;
+    assert!(reference.warnings.is_empty(), "{:?}", reference.warnings);
+    for ei in [1e17, 1e20] {
+        let r = simulate(&stiff(ei)).summary;
+        let relative = (r.voltage.max - reference.voltage.max).abs() / reference.voltage.max;
+        assert!(
+            relative < 1e-5,
+            "EI = {ei}: {} V against {} V",
+            r.voltage.max,
+            reference.voltage.max
+        );
+        assert!(
+            r.energy.relative_residual < 1e-7,
+            "EI = {ei}: {:?}",
+            r.energy
+        );
+        assert!(
+            r.warnings
+                .iter()
+                .any(|w| w.contains("links.crank.modes = 0")),
+            "{:?}",
+            r.warnings
+        );
+    }
+    let msg = error(|s| s.links.rocker.flexural_rigidity = 1e25);
+    assert_message(
+        &msg,
+        &[
+            "links.rocker.flexural_rigidity = 1e25",
+            "Hz",
+            "links.rocker.modes = 0",
+        ],
+    );
+    assert_message(
+        &error(|s| s.links.coupler.flexural_rigidity = 1e300),
+        &["links.coupler.flexural_rigidity = 1e300"],
+    );
+}
+
+/// A free vibration far faster than the output step (an undeformed start of stiff links)
+/// cannot be integrated from the samples: the throughput used to come out 0 J and the
+/// relative energy residual 4e303: the Hermite correction of |P|, built on a rate that
+/// the samples do not resolve, outweighed the trapezoid. Such intervals keep the
+/// trapezoid.
+#[test]
+fn an_unresolved_ringing_keeps_a_meaningful_throughput() {
+    let mut s = Scenario::default();
+    s.links.coupler.flexural_rigidity = 1e12;
+    s.initial.deflection = linkdyn::scenario::InitialDeflection::Undeformed;
+    let e = simulate(&s).summary.energy;
+    assert!(e.throughput > 30.0, "{e:?}");
+    assert!(e.relative_residual < 1e-5, "{e:?}");
+}
+
+/// A free crank can reach any angle, so its loop must close over the whole revolution:
+/// a non-Grashof linkage in voltage mode used to pass validation for a short run and fail
+/// on the step limit (7 s) when the crank reached the toggle; now it is an error naming
+/// the crank angle and the drive mode.
+#[test]
+fn a_free_crank_must_close_over_the_whole_revolution() {
+    let msg = error(|s| {
+        s.links.crank.length = 0.2;
+        s.links.crank.inertia = 0.01;
+        s.drive.initial_angle = 3.14159;
+        s.drive.mode = linkdyn::scenario::DriveMode::Voltage;
+        s.simulation.duration = Some(0.4);
+    });
+    assert_message(
+        &msg,
+        &[
+            "drive.mode = \"voltage\"",
+            "θ2 = 5.834",
+            "whole revolution",
+            "Grashof",
+        ],
+    );
+}
+
+/// Times in messages are short: a failure at 1e-102 s prints `9.962e-103 s`, not 100
+/// zeros.
+#[test]
+fn a_tiny_failure_time_is_printed_short() {
+    let mut s = Scenario::default();
+    s.drive.mode = linkdyn::scenario::DriveMode::Voltage;
+    s.drive.voltage = linkdyn::scenario::VoltageSpec::Constant(1e300);
+    let model = Model::new(&s).unwrap();
+    let e = linkdyn::simulation::simulate(&model, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.len() < 300 && e.contains("e-") && !e.contains("0.00000000"),
+        "{e}"
+    );
+}

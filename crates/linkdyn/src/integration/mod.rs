@@ -262,19 +262,26 @@ impl std::fmt::Display for SolverError {
         match self {
             SolverError::StepSizeTooSmall { t, h } => write!(
                 f,
-                "step size too small at t = {t}: h = {h:e} (the tolerance cannot be met or \
-                 the solution is singular there)"
+                "step size too small at t = {}: h = {h:e} (the tolerance cannot be met or \
+                 the solution is singular there)",
+                Time(*t)
             ),
             SolverError::TooManySteps { t, max_steps } => write!(
                 f,
-                "maximum number of steps ({max_steps}) reached at t = {t}"
+                "maximum number of steps ({max_steps}) reached at t = {}",
+                Time(*t)
             ),
             SolverError::RhsFailure { t, message } => {
-                write!(f, "right-hand side evaluation failed at t = {t}: {message}")
+                write!(
+                    f,
+                    "right-hand side evaluation failed at t = {}: {message}",
+                    Time(*t)
+                )
             }
             SolverError::NonFiniteState { t } => write!(
                 f,
-                "non-finite (NaN or infinite) state, derivative or Jacobian at t = {t}"
+                "non-finite (NaN or infinite) state, derivative or Jacobian at t = {}",
+                Time(*t)
             ),
             SolverError::InvalidOptions(message) => write!(f, "invalid solver input: {message}"),
         }
@@ -282,6 +289,21 @@ impl std::fmt::Display for SolverError {
 }
 
 impl std::error::Error for SolverError {}
+
+/// A time in seconds as messages print it: fixed point with six decimals, or three
+/// significant digits in scientific notation below 1 ms (never 100 zeros).
+pub struct Time(pub f64);
+
+impl std::fmt::Display for Time {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let t = self.0;
+        if t == 0.0 || (1e-3..1e9).contains(&t.abs()) {
+            write!(f, "{t:.6} s")
+        } else {
+            write!(f, "{t:.3e} s")
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {
