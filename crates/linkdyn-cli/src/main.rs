@@ -67,7 +67,9 @@ enum Command {
 }
 
 /// A progress bar on stderr that appears once a run has taken more than a second (and
-/// only when stderr is a terminal: indicatif hides it otherwise).
+/// only when stderr is a terminal: indicatif hides it otherwise). Its clock starts with
+/// the run, and the remaining time is the elapsed time scaled by the simulated fraction
+/// still to go (the cost per simulated second is nearly flat, docs/model.md section 7).
 struct LazyProgress {
     start: Instant,
     bar: Option<ProgressBar>,
@@ -82,11 +84,13 @@ impl LazyProgress {
     }
 
     fn update(&mut self, fraction: f64) {
-        if self.bar.is_none() && self.start.elapsed() > Duration::from_secs(1) {
-            let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
+        let elapsed = self.start.elapsed();
+        if self.bar.is_none() && elapsed > Duration::from_secs(1) {
+            let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr())
+                .with_elapsed(elapsed);
             bar.set_style(
                 ProgressStyle::with_template(
-                    "{elapsed_precise} [{bar:40}] {percent:>3}% simulated time, eta {eta}",
+                    "{elapsed_precise} [{bar:40}] {percent:>3}% simulated time, {msg}",
                 )
                 .expect("valid template")
                 .progress_chars("=> "),
@@ -94,7 +98,9 @@ impl LazyProgress {
             self.bar = Some(bar);
         }
         if let Some(bar) = &self.bar {
-            bar.set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
+            let fraction = fraction.clamp(0.0, 1.0);
+            bar.set_position((fraction * 1000.0) as u64);
+            bar.set_message(remaining(elapsed.as_secs_f64(), fraction));
         }
     }
 
@@ -102,6 +108,19 @@ impl LazyProgress {
         if let Some(bar) = self.bar {
             bar.finish_and_clear();
         }
+    }
+}
+
+/// "eta …" for a run that has done `fraction` of its simulated time in `elapsed` s.
+fn remaining(elapsed: f64, fraction: f64) -> String {
+    if fraction <= 0.0 {
+        return "eta unknown".into();
+    }
+    let left = (elapsed * (1.0 - fraction) / fraction).round() as u64;
+    if left < 60 {
+        format!("eta {left} s")
+    } else {
+        format!("eta {} min {:02} s", left / 60, left % 60)
     }
 }
 
@@ -314,5 +333,19 @@ fn main() -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::remaining;
+
+    #[test]
+    fn remaining_time_scales_the_elapsed_time() {
+        assert_eq!(remaining(2.0, 0.5), "eta 2 s");
+        assert_eq!(remaining(3.0, 0.25), "eta 9 s");
+        assert_eq!(remaining(30.0, 0.25), "eta 1 min 30 s");
+        assert_eq!(remaining(1.0, 0.0), "eta unknown");
+        assert_eq!(remaining(5.0, 1.0), "eta 0 s");
     }
 }

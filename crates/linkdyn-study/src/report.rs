@@ -8,7 +8,7 @@ use crate::cases::{
 };
 use crate::stats::mode_frequencies;
 use crate::{CaseResult, Study};
-use linkdyn::scenario::{DriveMode, InitialDeflection, JointKind, Scenario};
+use linkdyn::scenario::{DriveMode, InitialDeflection, JointKind, Scenario, LINK_NAMES};
 use std::fmt::Write;
 
 /// Header of every case table; [`table_row`] fills it.
@@ -64,6 +64,7 @@ pub fn markdown(study: &Study) -> String {
     figures_section(w);
     findings(w, study);
     tables(w, study);
+    baseline(w);
     assumptions(w);
     notes(w, study);
     md
@@ -84,9 +85,19 @@ fn figures_section(w: &mut String) {
     let _ = writeln!(w, "\n![Fig. 6](fig6_current.png)\n");
 }
 
-fn verdict(holds: bool) -> &'static str {
-    if holds {
+/// The smallest change a finding needs to be called confirmed: 2 %, twice the runs'
+/// numerical uncertainty (the converged quantities agree within 1 % against tighter
+/// tolerances, docs/contact-convergence.md); a ×1.00 change is no change.
+pub const CONFIRMING_CHANGE: f64 = 0.02;
+
+/// "confirmed" when every ratio (effect / baseline, each expected above 1) exceeds
+/// 1 + [`CONFIRMING_CHANGE`].
+fn verdict(ratios: impl IntoIterator<Item = f64>) -> &'static str {
+    let ratios: Vec<f64> = ratios.into_iter().collect();
+    if ratios.iter().all(|r| *r > 1.0 + CONFIRMING_CHANGE) {
         "confirmed"
+    } else if ratios.iter().all(|r| *r > 1.0) {
+        "not confirmed by this run (a change of less than 2 %, within twice the numerical uncertainty)"
     } else {
         "not confirmed by this run"
     }
@@ -127,7 +138,10 @@ fn findings(w: &mut String, study: &Study) {
     let _ = writeln!(
         w,
         "- **Flexibility adds oscillations whose magnitude and period grow as EI falls (the paper's Fig. 6): {} with the quasi-static start.** The current follows the rigid current ({:.3} to {:.3} A); the largest |i − i_rigid| is {}: it grows ×{:.1} from EI = {} to {} N m² (EI ×{:.0}) and ×{:.0} from {} to {} (EI ×{:.0}). The oscillation is the coupler's first pinned–pinned mode, whose period 1/f₁ ∝ 1/√EI grows as EI falls: f₁ = {}. Spectral peak found: {}; where there is none, the mode is above the output's Nyquist frequency and its ringing is aliased in the samples. The deviation is that free vibration, which the quasi-static start leaves at about (ω_crank/ω₁)² of the static deflection and which, undamped (ζ = 0), never decays, on top of the quasi-static deflection following the load; both scale as 1/EI. These cases run on the exponential integrator, which keeps the free vibration of every mode exactly, and agree with an independent fixed-step RK4 solution to 0.3 % rms or better (docs/model.md, sections 7a and 9).",
-        verdict(deviation(&flexible[0]) > deviation(&flexible[1]) && deviation(&flexible[1]) > deviation(&flexible[2])),
+        verdict([
+            deviation(&flexible[0]) / deviation(&flexible[1]),
+            deviation(&flexible[1]) / deviation(&flexible[2]),
+        ]),
         rigid.stats.current.min,
         rigid.stats.current.max,
         list(flexible.iter().map(|l| format!("{:.3e} A at {}", deviation(l), l.label()))),
@@ -158,7 +172,7 @@ fn findings(w: &mut String, study: &Study) {
     let _ = writeln!(
         w,
         "- **Clearance adds current peaks (the paper's Fig. 10): {}.** The clearance link raises the peak current from {:.2} A (ideal joint, rigid links) to {:.2} A (×{:.2}, rigid links); the spikes sit where the joint force reverses and the light link snaps round. Flexibility changes the spike by {} against rigid links. The contact–impact model, where the journal leaves the wall and strikes it again, gives {} with {} impacts; the differences between these are within the contact model's sensitivity to the tolerance (next point), so read them as the size of the impact spikes, not as a trend with EI.",
-        verdict(Links::all().iter().all(|l| link_peak(l) > peak(rigid))),
+        verdict(Links::all().iter().map(|l| link_peak(l) / peak(rigid))),
         peak(rigid),
         link_peak(&Links::Rigid),
         link_peak(&Links::Rigid) / peak(rigid),
@@ -257,6 +271,42 @@ fn tables(w: &mut String, study: &Study) {
     }
 }
 
+/// The baseline's parameters: what every case shares unless its name says otherwise.
+fn baseline(w: &mut String) {
+    let s = Scenario::default();
+    let m = &s.motor;
+    let _ = writeln!(
+        w,
+        "## The baseline mechanism and motor
+"
+    );
+    let _ = writeln!(
+        w,
+        "Every case uses these values (the paper's, with the assumptions of the next section) unless its name says otherwise. Ground length O2O4 = {} m.\n",
+        s.mechanism.ground_length
+    );
+    let _ = writeln!(
+        w,
+        "| link | length (m) | mass (kg) | centroidal inertia (kg m²) |"
+    );
+    let _ = writeln!(w, "|---|---|---|---|");
+    for (name, l) in LINK_NAMES
+        .iter()
+        .zip([&s.links.crank, &s.links.coupler, &s.links.rocker])
+    {
+        let _ = writeln!(w, "| {name} | {} | {} | {} |", l.length, l.mass, l.inertia);
+    }
+    let _ = writeln!(
+        w,
+        "\nDC motor: R = {} Ω, L = {} H, Km = {} N m/A, Kg = {} V s/rad, J = {} kg m², B = {} N m s/rad, TL = {} N m, gear ratio n = {}.\n",
+        m.resistance, m.inductance, m.torque_constant, m.emf_constant, m.inertia, m.damping, m.load_torque, m.gear_ratio
+    );
+    let _ = writeln!(
+        w,
+        "Case names: `<joint>_<links>` with joint `ideal`, `clearance-link` or `contact` and links `rigid` or `ei<EI>` (the flexural rigidity of every link, N m²), then the variations: `_undeformed` (links released straight, ζ = {UNDEFORMED_START_DAMPING}), `_<k>pi` (crank speed k π rad/s, so `_6pi` is 3 rev/s and `_10pi` 5 rev/s; no suffix is 2π rad/s, 1 rev/s), `_rtol<value>` (a tighter tolerance, for the convergence check), and a `closed-loop_` prefix for the PI-driven crank.\n"
+    );
+}
+
 fn assumptions(w: &mut String) {
     let s = Scenario::default();
     let l = &s.links;
@@ -304,5 +354,21 @@ fn notes(w: &mut String, study: &Study) {
             let _ = writeln!(w, "- {l}");
         }
         let _ = writeln!(w);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::verdict;
+
+    /// A finding is confirmed only by a change beyond 2 %: the quick study's ×1.00 rise of
+    /// the clearance-link peak (13.98 A to 14.01 A) used to be "confirmed".
+    #[test]
+    fn a_change_within_the_numerical_uncertainty_confirms_nothing() {
+        assert_eq!(verdict([14.01 / 13.98]), verdict([1.019]));
+        assert!(verdict([1.019]).starts_with("not confirmed"));
+        assert!(verdict([1.019]).contains("less than 2 %"));
+        assert_eq!(verdict([1.5, 19.6]), "confirmed");
+        assert_eq!(verdict([19.6, 0.9]), "not confirmed by this run");
     }
 }
