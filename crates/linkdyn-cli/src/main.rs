@@ -279,11 +279,14 @@ fn paper(
     let files = study.write(&out)?;
     if !quiet {
         say(&format!(
-            "{} cases run in {:.2} s on {} thread{}; {} files written to {} in {:.2} s in all",
+            "{} cases run in {:.2} s on {} thread{}",
             study.results.len(),
             study.wall_time_s,
             study.threads,
             if study.threads == 1 { "" } else { "s" },
+        ));
+        say(&format!(
+            "{} files written to {} ({:.2} s in all)",
             files.len(),
             out.display(),
             start.elapsed().as_secs_f64()
@@ -291,7 +294,7 @@ fn paper(
         for r in &study.results {
             let c = &r.stats.current;
             say(&format!(
-                "  {:<38} current {:>8.3} .. {:>7.3} A {:>7.1} ms",
+                "  {:<36} current {:>8.3} .. {:>7.3} A {:>7.1} ms",
                 r.case.id(),
                 c.min,
                 c.max,

@@ -318,6 +318,14 @@ mod tests {
     use linkdyn::model::Model;
     use std::collections::HashSet;
 
+    /// `linkdyn paper` lists the cases in lines of 80 columns: a 36-column id field.
+    #[test]
+    fn ids_fit_the_listing() {
+        for case in study_cases() {
+            assert!(case.id().chars().count() <= 36, "{}", case.id());
+        }
+    }
+
     #[test]
     fn ids_are_unique_and_scenarios_valid() {
         let cases = study_cases();
