@@ -15,6 +15,6 @@ pub use results::{
     prepare_output_dir, write_run, write_summary_json, write_timeseries_csv, SummaryFile,
 };
 pub use scenario_file::{
-    commented_baseline, explain_failure, extreme_values, load_scenario, parse_set,
+    commented_baseline, explain_failure, extreme_values, load_scenario, parse_scenario, parse_set,
     reference_markdown, IoError, EXTREME_LARGE, EXTREME_SMALL,
 };

@@ -183,24 +183,33 @@ pub fn parse_set(argument: &str) -> Result<(String, Value), IoError> {
 
 /// Load a scenario: the baseline, merged with the file (if any), then the overrides.
 pub fn load_scenario(path: Option<&Path>, sets: &[String]) -> Result<Scenario, IoError> {
+    match path {
+        Some(path) => {
+            let shown = path.display().to_string();
+            let text = std::fs::read_to_string(path).map_err(|e| IoError::File {
+                path: shown.clone(),
+                message: e.to_string(),
+            })?;
+            parse_scenario(&text, &shown, sets)
+        }
+        None => parse_scenario("", "", sets),
+    }
+}
+
+/// A scenario from the TOML `text` of a file named `origin` (for messages), merged over
+/// the baseline, then the overrides `sets`.
+pub fn parse_scenario(text: &str, origin: &str, sets: &[String]) -> Result<Scenario, IoError> {
     let docs = fields();
     let mut table = baseline_table();
-    if let Some(path) = path {
-        let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| IoError::File {
-            path: shown.clone(),
-            message: e.to_string(),
-        })?;
-        let user: Table = toml::from_str(&text).map_err(|e| IoError::Syntax {
-            path: shown.clone(),
-            message: e.to_string(),
-        })?;
-        let mut user_leaves = Vec::new();
-        leaves("", &user, &mut user_leaves);
-        for (key, value) in user_leaves {
-            check_key(&key, &format!("in {shown}"), &docs)?;
-            insert(&mut table, &key, value);
-        }
+    let user: Table = toml::from_str(text).map_err(|e| IoError::Syntax {
+        path: origin.to_string(),
+        message: e.to_string(),
+    })?;
+    let mut user_leaves = Vec::new();
+    leaves("", &user, &mut user_leaves);
+    for (key, value) in user_leaves {
+        check_key(&key, &format!("in {origin}"), &docs)?;
+        insert(&mut table, &key, value);
     }
     for argument in sets {
         let (key, value) = parse_set(argument)?;

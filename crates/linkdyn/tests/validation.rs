@@ -412,7 +412,7 @@ fn a_free_crank_must_close_over_the_whole_revolution() {
     let msg = error(|s| {
         s.links.crank.length = 0.2;
         s.links.crank.inertia = 0.01;
-        s.drive.initial_angle = 3.14159;
+        s.drive.initial_angle = std::f64::consts::PI;
         s.drive.mode = linkdyn::scenario::DriveMode::Voltage;
         s.simulation.duration = Some(0.4);
     });
