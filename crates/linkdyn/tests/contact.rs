@@ -277,3 +277,20 @@ fn continuous_contact_matches_the_clearance_link() {
         "contact vs clearance link: {diff} A rms of a {scale} A rms effect"
     );
 }
+
+/// The documented contact options run at their defaults on the flexible baseline
+/// (EI = 47.4e3, ζ = 0, two revolutions): a journal starting centred, and links released
+/// undeformed (each used to stop on the 1e6-step limit). Both close the energy balance.
+#[test]
+fn contact_options_run_at_their_defaults() {
+    let mut centred = contact(Scenario::default());
+    centred.joint.initial = JournalStart::Centred;
+    let mut undeformed = contact(Scenario::default());
+    undeformed.initial.deflection = linkdyn::scenario::InitialDeflection::Undeformed;
+    for s in [centred, undeformed] {
+        let r = run(&s);
+        assert_eq!(r.summary.duration, 2.0);
+        assert!(r.summary.contact.unwrap().impacts > 0);
+        assert_energy_closes(&r);
+    }
+}

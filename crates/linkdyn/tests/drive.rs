@@ -211,3 +211,21 @@ fn an_integral_gain_above_the_routh_bound_is_warned() {
         "{w:?}"
     );
 }
+
+/// A rest start in voltage mode on the flexible baseline (EI = 47.4e3) runs to the end at
+/// the defaults (it used to stop on the 1e6-step limit) and spins the crank up: at 24 V the
+/// last revolution's mean speed is positive, the current stays below the stall current
+/// V/R = 60 A, and the energy balance closes.
+#[test]
+fn a_rest_start_in_voltage_mode_runs_at_the_defaults() {
+    let mut s = Scenario::default();
+    s.drive.mode = DriveMode::Voltage;
+    s.initial.drive = DriveStart::Rest;
+    let r = run(&s);
+    assert_eq!(r.summary.duration, 2.0);
+    let d = r.summary.drive.unwrap();
+    assert!(d.mean_speed_last_cycle > 1.0, "{d:?}");
+    let stall = 24.0 / s.motor.resistance;
+    assert!(r.summary.current.max < stall, "{:?}", r.summary.current);
+    assert_energy_closes(&r);
+}
