@@ -93,6 +93,13 @@ impl ContactJoint {
         4.0 / (3.0 * 2.0 * sigma) * (rj * rb / (rb - rj)).sqrt()
     }
 
+    /// The journal's own rate on the contact (rad/s): the linearised Hertz spring at 1 % of
+    /// the clearance's penetration, `sqrt(1.5 K sqrt(0.01 c) / m)`, carrying the coupler's
+    /// mass `m`.
+    pub fn natural_rate(&self, coupler_mass: f64) -> f64 {
+        (1.5 * self.stiffness * (0.01 * self.clearance).sqrt() / coupler_mass).sqrt()
+    }
+
     /// Elastic (Hertz) part of the normal force `K δ^{3/2}` (N; 0 out of contact).
     pub fn elastic_force(&self, penetration: f64) -> f64 {
         if penetration <= 0.0 {

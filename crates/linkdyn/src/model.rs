@@ -241,7 +241,14 @@ fn build_joint(spec: &JointSpec) -> Result<JointModel, ModelError> {
     let damping = non_negative("joint.damping", spec.damping)?;
     let initial_angle = spec
         .initial_angle
-        .map(|a| finite("joint.initial_angle", a))
+        .map(|a| {
+            check(
+                "joint.initial_angle",
+                a,
+                a.abs() <= MAX_ANGLE,
+                "must be within ±1e6 rad (the angle is 2π-periodic; beyond, f64 loses the fraction of a turn)",
+            )
+        })
         .transpose()?;
     let initial_rate = spec
         .initial_rate
@@ -371,6 +378,98 @@ fn build_link(name: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
     Ok(link)
 }
 
+/// The smallest clearance, as a share of the mechanism's largest length: below it the
+/// journal's offset `e` is lost in `B = A + e` (f64 positions resolve about 2e-16 of the
+/// size; at 1e-14 m the contact model's start no longer converges, at 1e-12 m it runs),
+/// and it is far below any bearing's surface roughness (0.1–1 µm).
+pub const MIN_CLEARANCE_RATIO: f64 = 1e-10;
+
+/// The largest ratio of the contact's own rate (the journal's vibration on the Hertz
+/// stiffness at 1 % of the clearance, [`ContactJoint::natural_rate`]) to the crank's rate
+/// (at least 1 rad/s): the baseline's steel pin gives about 1e3; 1e9 is reached at a
+/// Young's modulus about 1e12 times steel's, where every impact would take billions of
+/// steps.
+pub const MAX_CONTACT_RATE_RATIO: f64 = 1e9;
+
+/// The clearance, journal and contact stiffness against the mechanism's scales: a
+/// clearance f64 can resolve, a journal smaller than the crank, a contact that does not
+/// sink by the clearance under the coupler's weight.
+fn check_joint_scales(
+    joint: &JointModel,
+    spec: &JointSpec,
+    lengths: &[f64],
+    coupler_mass: f64,
+    gravity: f64,
+) -> Result<(), ModelError> {
+    if matches!(joint, JointModel::Ideal) {
+        return Ok(());
+    }
+    let size = lengths.iter().copied().fold(0.0, f64::max);
+    let smallest = MIN_CLEARANCE_RATIO * size;
+    if spec.clearance < smallest {
+        return Err(invalid(
+            "joint.clearance",
+            show(spec.clearance),
+            format!(
+                "must be ≥ {smallest:.3e} m, 1e-10 of the mechanism's largest length {} m: a smaller gap is lost in 64-bit positions and is no clearance (use joint.model = \"ideal\")",
+                show(size)
+            ),
+        ));
+    }
+    let JointModel::Contact(c) = joint else {
+        return Ok(());
+    };
+    let crank = lengths[1];
+    if c.journal_radius >= crank {
+        return Err(invalid(
+            "joint.journal_radius",
+            show(c.journal_radius),
+            format!(
+                "must be < links.crank.length = {} m: the pin sits at the crank's end",
+                show(crank)
+            ),
+        ));
+    }
+    let weight = coupler_mass * gravity.abs().max(9.81);
+    let sinking = (weight / c.stiffness).powf(2.0 / 3.0);
+    if !c.stiffness.is_normal() || sinking.is_nan() || sinking >= c.clearance {
+        return Err(invalid(
+            "joint.youngs_modulus",
+            show(spec.youngs_modulus),
+            format!(
+                "gives a Hertz stiffness of {:.3e} N/m^1.5, under which the coupler's weight alone pushes the journal {:.3e} m into the bearing, more than the clearance joint.clearance = {} m: outside the contact model (check joint.youngs_modulus, joint.poisson_ratio, joint.journal_radius and joint.clearance)",
+                c.stiffness,
+                sinking,
+                show(c.clearance)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The contact's rate against the crank's ([`MAX_CONTACT_RATE_RATIO`]).
+fn check_contact_rate(
+    joint: &JointModel,
+    spec: &JointSpec,
+    coupler_mass: f64,
+    crank_speed: f64,
+) -> Result<(), ModelError> {
+    let JointModel::Contact(c) = joint else {
+        return Ok(());
+    };
+    let ratio = c.natural_rate(coupler_mass) / crank_speed.abs().max(1.0);
+    if ratio <= MAX_CONTACT_RATE_RATIO {
+        return Ok(());
+    }
+    Err(invalid(
+        "joint.youngs_modulus",
+        show(spec.youngs_modulus),
+        format!(
+            "makes the journal's contact vibration {ratio:.3e} times faster than the crank (at most {MAX_CONTACT_RATE_RATIO:e}; steel gives about 1e3): each impact would take billions of steps"
+        ),
+    ))
+}
+
 /// The ratio of a link's first natural frequency to the crank's rate (at least 1 rad/s)
 /// above which the flexible model is refused: the modes' response to the crank, of
 /// relative size `(ω/ω₁)²`, is then below 1e-24 of the loads, and the fourth-order
@@ -420,7 +519,12 @@ impl Model {
         let gravity = finite("gravity", scenario.gravity)?;
         let mech = &scenario.mechanism;
         let ground_length = positive("mechanism.ground_length", mech.ground_length)?;
-        let ground_angle = finite("mechanism.ground_angle", mech.ground_angle)?;
+        let ground_angle = check(
+            "mechanism.ground_angle",
+            mech.ground_angle,
+            mech.ground_angle.abs() <= MAX_ANGLE,
+            "must be within ±1e6 rad (the angle is 2π-periodic; beyond, f64 loses the fraction of a turn)",
+        )?;
         let crank = build_link("crank", &scenario.links.crank)?;
         let coupler = build_link("coupler", &scenario.links.coupler)?;
         let rocker = build_link("rocker", &scenario.links.rocker)?;
@@ -447,6 +551,9 @@ impl Model {
             ));
         }
 
+        let lengths = [ground_length, crank.length, coupler.length, rocker.length];
+        check_joint_scales(&joint, &scenario.joint, &lengths, coupler.mass, gravity)?;
+        check_contact_rate(&joint, &scenario.joint, coupler.mass, drive.speed)?;
         let specs = [
             &scenario.links.crank,
             &scenario.links.coupler,

@@ -305,9 +305,7 @@ impl<'m> ConstantSpeed<'m> {
         let joint = match &model.joint {
             JointModel::Ideal => 0.0,
             JointModel::ClearanceLink(l) => (9.81 / l.clearance).sqrt(),
-            JointModel::Contact(c) => {
-                (1.5 * c.stiffness * (0.01 * c.clearance).sqrt() / mass).sqrt()
-            }
+            JointModel::Contact(c) => c.natural_rate(mass),
         };
         model.drive.speed.abs().max(joint).max(1.0)
     }

@@ -443,3 +443,60 @@ fn a_tiny_failure_time_is_printed_short() {
         "{e}"
     );
 }
+
+/// The joint's scales: a clearance below 1e-10 of the mechanism's size (lost in f64
+/// positions: the contact start failed from 1e-14 m, with "balance equations are
+/// singular" at 1e-300), a journal larger than the crank (1e300 gave NaN positions), a
+/// contact so soft that the coupler's weight sinks the journal by the clearance (E = 1e-300
+/// gave |O4 − B| = inf) or so stiff that impacts cannot be integrated (E = 1e300 failed at
+/// t = 3e-11 s), and angles beyond ±1e6 rad.
+#[test]
+fn joint_scales_are_checked() {
+    let contact = |f: fn(&mut Scenario)| {
+        error(|s| {
+            s.joint.model = linkdyn::scenario::JointKind::Contact;
+            f(s)
+        })
+    };
+    assert_message(
+        &contact(|s| s.joint.clearance = 1e-300),
+        &["joint.clearance = 1e-300", "must be ≥ 2.950e-11 m", "ideal"],
+    );
+    assert_message(
+        &contact(|s| s.joint.journal_radius = 1e300),
+        &["joint.journal_radius = 1e300", "links.crank.length = 0.111"],
+    );
+    assert_message(
+        &contact(|s| s.joint.youngs_modulus = 1e-300),
+        &["joint.youngs_modulus = 1e-300", "more than the clearance"],
+    );
+    assert_message(
+        &contact(|s| s.joint.youngs_modulus = 1e300),
+        &[
+            "joint.youngs_modulus = 1e300",
+            "times faster than the crank",
+        ],
+    );
+    assert_message(
+        &error(|s| {
+            s.joint.model = linkdyn::scenario::JointKind::ClearanceLink;
+            s.joint.clearance = 1e-25;
+        }),
+        &["joint.clearance = 1e-25"],
+    );
+    assert_message(
+        &error(|s| s.mechanism.ground_angle = 1e20),
+        &["mechanism.ground_angle = 1e20", "±1e6 rad"],
+    );
+    // A 30 pm clearance passes the f64 rule but the weight sinks the steel journal by
+    // 3.4 nm, more than the gap; 0.1 µm runs (contact, a fifth of a revolution).
+    assert_message(
+        &contact(|s| s.joint.clearance = 3e-11),
+        &["joint.youngs_modulus = ", "joint.clearance = 3e-11 m"],
+    );
+    let mut s = Scenario::default();
+    s.joint.model = linkdyn::scenario::JointKind::Contact;
+    s.joint.clearance = 1e-7;
+    s.simulation.cycles = 0.2;
+    assert!(simulate(&s).summary.current.max.is_finite());
+}
