@@ -459,7 +459,7 @@ pub fn fields() -> Vec<FieldDoc> {
             "mechanism.ground_angle",
             "rad",
             "θ1",
-            "direction of O4 seen from O2",
+            "direction of O4 seen from O2 (within ±1e6 rad)",
         ),
         f(
             "mechanism.assembly",
@@ -520,7 +520,7 @@ pub fn fields() -> Vec<FieldDoc> {
             "-",
             "crank–coupler joint: ideal revolute, the constant-contact clearance link, or journal-bearing contact (free flight, impact, contact)",
         ),
-        f("joint.clearance", "m", "c = r2", "radial clearance, the clearance link's length (> 0)"),
+        f("joint.clearance", "m", "c = r2", "radial clearance, the clearance link's length (> 0; with a clearance joint ≥ 1e-10 of the mechanism's largest length)"),
         f(
             "joint.damping",
             "N m s",
@@ -531,7 +531,7 @@ pub fn fields() -> Vec<FieldDoc> {
             "joint.initial_angle",
             "rad",
             "α2(0)",
-            "clearance-link angle at t = 0; by default the stable quasi-static root",
+            "clearance-link angle at t = 0 (within ±1e6 rad); by default the stable quasi-static root",
         )),
         optional(f(
             "joint.initial_rate",
@@ -539,7 +539,7 @@ pub fn fields() -> Vec<FieldDoc> {
             "α̇2(0)",
             "clearance-link rate at t = 0; by default the crank rate",
         )),
-        f("joint.journal_radius", "m", "R_j", "contact: pin radius; the bearing's is R_j + c (> 0)"),
+        f("joint.journal_radius", "m", "R_j", "contact: pin radius; the bearing's is R_j + c (> 0 and < the crank's length)"),
         f("joint.restitution", "-", "c_e", "contact: coefficient of restitution (0 < c_e ≤ 1)"),
         f(
             "joint.contact_law",
@@ -547,7 +547,7 @@ pub fn fields() -> Vec<FieldDoc> {
             "D",
             "contact: hysteresis damping law, D = 3(1 − c_e²)/4, 8(1 − c_e)/(5 c_e) or 3(1 − c_e)/2",
         ),
-        f("joint.youngs_modulus", "Pa", "E", "contact: Young's modulus of pin and bearing (> 0)"),
+        f("joint.youngs_modulus", "Pa", "E", "contact: Young's modulus of pin and bearing (> 0; the coupler's weight must sink the journal by less than the clearance, and the contact vibrate at most 1e9 times faster than the crank)"),
         f("joint.poisson_ratio", "-", "ν", "contact: Poisson's ratio of pin and bearing (0 ≤ ν < 0.5)"),
         f("joint.friction", "-", "μ", "contact: friction coefficient (≥ 0)"),
         f("joint.friction_v0", "m/s", "v0", "contact: sliding speed below which friction vanishes (≥ 0)"),
