@@ -364,6 +364,29 @@ fn build_link(name: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
     }
     // The modes can represent part of the rigid rotation about the centre of mass; the
     // given centroidal inertia must exceed that part or the mass matrix is indefinite.
+    // A link that its own weight would bend by a tenth of its length is far outside the
+    // small-deflection beam model (its first mode's static deflection under 1 g,
+    // transverse: 4 m g L³/(π⁵ EI)); the integrator would fail on it without a key.
+    if spec.modes > 0 {
+        let sag = 4.0 * mass * 9.81 * length.powi(3) / (PI.powi(5) * flexural_rigidity);
+        if sag > MAX_WEIGHT_SAG * length {
+            return Err(invalid(
+                &key("flexural_rigidity"),
+                show(flexural_rigidity),
+                format!(
+                    "is too soft: the link's own weight (1 g, transverse) would bend it {sag:.3e} m at mid-span, {} its {} m length, far outside the small-deflection beam model (at most {:.0} %; the loads in motion bend it further): must be ≥ {:.3e} N m²",
+                    if sag < 10.0 * length {
+                        format!("{:.0} % of", 100.0 * sag / length)
+                    } else {
+                        format!("{:.3e} times", sag / length)
+                    },
+                    show(length),
+                    100.0 * MAX_WEIGHT_SAG,
+                    flexural_rigidity * sag / (MAX_WEIGHT_SAG * length)
+                ),
+            ));
+        }
+    }
     let carried = link.inertia_carried_by_modes();
     if inertia <= carried {
         return Err(invalid(
@@ -469,6 +492,13 @@ fn check_contact_rate(
         ),
     ))
 }
+
+/// The largest static mid-span deflection of a flexible link under its own weight, as a
+/// share of its length, that the model accepts: 10 %. The small-deflection beam model
+/// holds to a few % (a run warns above [`crate::simulation::MAX_DEFLECTION_RATIO`]), and
+/// the loads in motion add to the weight (the baseline coupler at EI = 1 N m² sags 6.2 %
+/// under its weight and reaches 26 % in motion; at 1e-3 the integrator failed at once).
+pub const MAX_WEIGHT_SAG: f64 = 0.1;
 
 /// The ratio of a link's first natural frequency to the crank's rate (at least 1 rad/s)
 /// above which the flexible model is refused: the modes' response to the crank, of

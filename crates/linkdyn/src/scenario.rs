@@ -493,7 +493,7 @@ pub fn fields() -> Vec<FieldDoc> {
                 &k("flexural_rigidity"),
                 "N m²",
                 "EI_j",
-                "bending stiffness E I (> 0)",
+                "bending stiffness E I (> 0; a flexible link's own weight must bend it less than 10 % of its length, and its first mode be at most 1e12 times faster than the crank)",
             ),
             f(
                 &k("modes"),

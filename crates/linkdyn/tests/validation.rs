@@ -500,3 +500,25 @@ fn joint_scales_are_checked() {
     s.simulation.cycles = 0.2;
     assert!(simulate(&s).summary.current.max.is_finite());
 }
+
+/// A flexible link so soft that its own weight bends it by more than 10 % of its length is
+/// an error naming its flexural rigidity and the smallest accepted one (EI = 1e-3 N m² on
+/// the coupler used to fail in the integrator at t = 8e-5 s naming no key); EI = 1 N m²,
+/// a 6 % sag, runs with the deflection warning.
+#[test]
+fn a_link_bent_by_its_own_weight_is_refused() {
+    assert_message(
+        &error(|s| s.links.coupler.flexural_rigidity = 1e-3),
+        &[
+            "links.coupler.flexural_rigidity = 0.001",
+            "6.182e1 times its 0.295 m length",
+            "must be ≥ 6.182e-1 N m²",
+        ],
+    );
+    let mut s = Scenario::default();
+    s.links.coupler.flexural_rigidity = 0.62;
+    assert!(Model::new(&s).is_ok());
+    s.links.coupler.modes = 0;
+    s.links.coupler.flexural_rigidity = 1e-3;
+    assert!(Model::new(&s).is_ok(), "a rigid link's EI is not used");
+}
