@@ -3,7 +3,11 @@
 //! - `linkdyn run [SCENARIO.toml] [--set KEY=VALUE]... [--out DIR]`
 //! - `linkdyn paper [--out DIR] [--quick] [--jobs N]` reproduces the source study: every case, the
 //!   figures and `report.md`.
+//! - `linkdyn sweep [SCENARIO.toml] --vary KEY=VALUES... [--out DIR]` runs a parameter
+//!   sweep into one table; `linkdyn sweep merge DIR...` joins its shards.
 //! - `linkdyn scenario` prints the built-in paper baseline as commented TOML.
+
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -58,6 +62,9 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a parameter sweep: a grid or a sample of scenario keys, in parallel, into
+    /// sweep.csv and sweep.parquet (one row per run); rerunning resumes.
+    Sweep(sweep::SweepArgs),
     /// Print the built-in baseline scenario as commented TOML.
     Scenario {
         /// Print the scenario reference as a Markdown table instead.
@@ -321,6 +328,7 @@ fn main() -> ExitCode {
             jobs,
             quiet,
         } => paper(out, quick, jobs, quiet),
+        Command::Sweep(args) => sweep::sweep(args),
         Command::Scenario { markdown } => {
             if markdown {
                 say(linkdyn_io::reference_markdown().trim_end_matches('\n'));

@@ -194,3 +194,119 @@ fn paper_into_an_unwritable_folder_fails_before_running() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--jobs"));
     std::fs::remove_file(&file).ok();
 }
+
+/// `linkdyn sweep` writes one row per run whose numbers are, bit for bit, those of
+/// `linkdyn run`'s summary.json for the same keys (the wall time aside); `sweep merge`
+/// joins shards into the same CSV.
+#[test]
+fn sweep_rows_are_the_summaries_of_linkdyn_run() {
+    let dir = temp_dir("sweep");
+    let common = [
+        "--set",
+        "simulation.cycles=0.25",
+        "--set",
+        "joint.model=\"clearance-link\"",
+    ];
+    let mut args = vec![
+        "sweep",
+        "--quiet",
+        "--vary",
+        "joint.clearance=[1e-4, 2.5e-4]",
+    ];
+    args.extend(common);
+    let out = dir.join("full");
+    let out_s = out.to_str().unwrap().to_string();
+    args.extend(["--out", &out_s]);
+    let o = linkdyn(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut reader = csv::Reader::from_path(out.join("sweep.csv")).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    let rows: Vec<Vec<String>> = reader
+        .records()
+        .map(|r| r.unwrap().iter().map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), 2);
+    for (row, clearance) in rows.iter().zip(["1e-4", "2.5e-4"]) {
+        let run_dir = dir.join(format!("run{clearance}"));
+        let set = format!("joint.clearance={clearance}");
+        let mut args = vec!["run", "--quiet", "--set", &set];
+        args.extend(common);
+        let run_s = run_dir.to_str().unwrap().to_string();
+        args.extend(["--out", &run_s]);
+        assert!(linkdyn(&args).status.success());
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(run_dir.join("summary.json")).unwrap())
+                .unwrap();
+        let numbers = linkdyn_sweep::row::flatten_summary(&summary["summary"]);
+        assert!(numbers.len() > 30);
+        for (name, value) in numbers.iter().filter(|(n, _)| n != "wall_time_s") {
+            let k = header
+                .iter()
+                .position(|h| h == name)
+                .unwrap_or_else(|| panic!("no column {name}"));
+            let cell: f64 = row[k].parse().unwrap();
+            assert_eq!(
+                cell.to_bits(),
+                value.to_bits(),
+                "{name}: {} against {value}",
+                row[k]
+            );
+        }
+    }
+    // Two shards, merged: the same table but for the wall time.
+    let mut shard_dirs = Vec::new();
+    for k in ["1/2", "2/2"] {
+        let d = dir
+            .join(format!("shard{}", &k[..1]))
+            .to_str()
+            .unwrap()
+            .to_string();
+        let mut args = vec![
+            "sweep",
+            "--quiet",
+            "--vary",
+            "joint.clearance=[1e-4, 2.5e-4]",
+            "--shard",
+            k,
+        ];
+        args.extend(common);
+        args.extend(["--out", &d]);
+        assert!(linkdyn(&args).status.success());
+        shard_dirs.push(d);
+    }
+    let merged = dir.join("merged").to_str().unwrap().to_string();
+    let o = linkdyn(&[
+        "sweep",
+        "merge",
+        &shard_dirs[0],
+        &shard_dirs[1],
+        "--out",
+        &merged,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let strip = |path: PathBuf| -> Vec<String> {
+        let mut r = csv::Reader::from_path(path).unwrap();
+        let wall = r
+            .headers()
+            .unwrap()
+            .iter()
+            .position(|h| h == "wall_time_s")
+            .unwrap();
+        r.records()
+            .map(|rec| {
+                let rec = rec.unwrap();
+                rec.iter()
+                    .enumerate()
+                    .filter(|(i, _)| *i != wall)
+                    .map(|(_, c)| c.to_string())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            })
+            .collect()
+    };
+    assert_eq!(
+        strip(PathBuf::from(&merged).join("sweep.csv")),
+        strip(out.join("sweep.csv"))
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

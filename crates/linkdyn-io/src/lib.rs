@@ -10,6 +10,7 @@
 
 mod results;
 mod scenario_file;
+mod table;
 
 pub use results::{
     prepare_output_dir, write_run, write_summary_json, write_timeseries_csv, SummaryFile,
@@ -18,3 +19,4 @@ pub use scenario_file::{
     commented_baseline, explain_failure, extreme_values, load_scenario, parse_scenario, parse_set,
     reference_markdown, IoError, EXTREME_LARGE, EXTREME_SMALL,
 };
+pub use table::{read_table_parquet, write_table_csv, write_table_parquet, Cells, Column, Table};

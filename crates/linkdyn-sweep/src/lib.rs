@@ -1,0 +1,416 @@
+//! Parameter sweeps: many linkdyn runs over a grid or a sample of scenario keys, in
+//! parallel, into one table (`sweep.csv`, `sweep.parquet`), one row per run.
+//!
+//! - [`plan`]: `--vary KEY=VALUES` (arrays and ranges), grids, random and Latin-hypercube
+//!   samples.
+//! - [`row`]: a run's row (the summary's numbers flattened), stored as `rows/<run>.json`.
+//! - [`run_sweep`]: runs the plan (or the shard `K/N` of it) in a rayon pool, the
+//!   longest expected runs first, reusing the stored rows of the same scenario (resume);
+//!   a run that fails is a row with its error, never a lost sweep.
+//! - [`assemble`] and [`merge`]: the table from the rows, identical whether the rows
+//!   came from one sweep or from its shards.
+//!
+//! A row's numbers are the same f64 values as the `summary.json` of the same run made by
+//! `linkdyn run` (the wall time aside): both serialise the same summary.
+
+pub mod plan;
+pub mod row;
+
+use linkdyn::model::Model;
+use linkdyn::scenario::{JointKind, Scenario};
+use linkdyn::simulation::simulate;
+use linkdyn_io::{Cells, Column, Table};
+use rayon::prelude::*;
+use row::Row;
+use serde_json::Value as Json;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+pub use plan::{parse_sampling, parse_vary, plan, Plan, Sampling, Vary};
+
+/// What stops a sweep before it runs (a failed run is a row, not an error).
+#[derive(Debug)]
+pub enum SweepError {
+    /// A `--vary` argument that cannot be read.
+    Vary { argument: String, message: String },
+    /// A `--sample` argument that cannot be read.
+    Sample { argument: String, message: String },
+    /// A `--shard` argument that cannot be read.
+    Shard { argument: String, message: String },
+    /// The plan cannot be built.
+    Plan(String),
+    /// A scenario file or override that cannot be read.
+    Scenario(linkdyn_io::IoError),
+    /// A file of the sweep folder.
+    File { path: String, message: String },
+}
+
+impl fmt::Display for SweepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SweepError::Vary { argument, message } => write!(f, "--vary {argument}: {message}"),
+            SweepError::Sample { argument, message } => {
+                write!(f, "--sample {argument}: {message}")
+            }
+            SweepError::Shard { argument, message } => write!(f, "--shard {argument}: {message}"),
+            SweepError::Plan(m) => write!(f, "{m}"),
+            SweepError::Scenario(e) => write!(f, "{e}"),
+            SweepError::File { path, message } => write!(f, "{path}: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for SweepError {}
+
+fn file_error(path: &Path, e: impl fmt::Display) -> SweepError {
+    SweepError::File {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Parse `K/N` (1 ≤ K ≤ N) into `(K, N)`.
+pub fn parse_shard(text: &str) -> Result<(usize, usize), SweepError> {
+    let bad = |message: &str| SweepError::Shard {
+        argument: text.chars().take(100).collect(),
+        message: message.to_string(),
+    };
+    let (k, n) = text.split_once('/').ok_or_else(|| bad("expected K/N"))?;
+    let k: usize = k
+        .trim()
+        .parse()
+        .map_err(|_| bad("K must be a whole number"))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|_| bad("N must be a whole number"))?;
+    if n == 0 || k == 0 || k > n {
+        return Err(bad("expected 1 ≤ K ≤ N"));
+    }
+    Ok((k, n))
+}
+
+/// A sweep to run.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    /// The scenario file's text ("" for the baseline) and its name for messages.
+    pub scenario_text: String,
+    pub scenario_origin: String,
+    /// `--set` overrides applied to every run, before the varied keys.
+    pub sets: Vec<String>,
+    /// The runs.
+    pub plan: Plan,
+    /// The output folder.
+    pub out: PathBuf,
+    /// `(K, N)`: run the K-th of N slices (runs with index ≡ K − 1 mod N).
+    pub shard: Option<(usize, usize)>,
+    /// Write each run's time series as `runs/<run>.parquet`.
+    pub keep_series: bool,
+}
+
+/// How a sweep went.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Outcome {
+    /// Runs of this shard.
+    pub runs: usize,
+    /// Runs taken from stored rows of the same scenario.
+    pub reused: usize,
+    /// Runs that failed (their rows hold the error).
+    pub failed: usize,
+    /// The files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// The `--set` arguments of run `index`: the sweep's, then the varied keys.
+fn run_sets(sweep: &Sweep, index: usize) -> Vec<String> {
+    let mut sets = sweep.sets.clone();
+    for (key, value) in sweep.plan.keys.iter().zip(&sweep.plan.points[index]) {
+        sets.push(format!("{key}={value}"));
+    }
+    sets
+}
+
+/// A relative cost of a scenario, to start the longest runs first: simulated revolutions,
+/// ×3 for the clearance link, ×10 for the contact, ×4 for flexible links on the implicit
+/// integrator, ×2 for a free crank (measured orders of magnitude of `linkdyn paper`).
+pub fn expected_cost(s: &Scenario) -> f64 {
+    let revolutions = match s.simulation.duration {
+        Some(t) => t * s.drive.speed.abs() / (2.0 * std::f64::consts::PI),
+        None => s.simulation.cycles,
+    }
+    .max(0.01);
+    let flexible = [&s.links.crank, &s.links.coupler, &s.links.rocker]
+        .iter()
+        .any(|l| l.modes > 0);
+    let joint = match s.joint.model {
+        JointKind::Ideal => 1.0,
+        JointKind::ClearanceLink => 3.0,
+        JointKind::Contact => 10.0,
+    };
+    let free = s.drive.mode != linkdyn::scenario::DriveMode::ConstantSpeed;
+    let implicit = s.joint.model != JointKind::Ideal || free;
+    revolutions
+        * joint
+        * if flexible && implicit { 4.0 } else { 1.0 }
+        * if free { 2.0 } else { 1.0 }
+}
+
+/// One run: its row, and its series when kept.
+fn run_one(sweep: &Sweep, index: usize, scenario: Result<Scenario, String>) -> Row {
+    let varied = sweep
+        .plan
+        .keys
+        .iter()
+        .zip(&sweep.plan.points[index])
+        .map(|(k, v)| (k.clone(), toml_to_json(v)))
+        .collect();
+    let mut row = Row {
+        run: index,
+        scenario_hash: String::new(),
+        varied,
+        status: "error".into(),
+        error: None,
+        numbers: Vec::new(),
+    };
+    let scenario = match scenario {
+        Ok(s) => s,
+        Err(e) => {
+            row.error = Some(e);
+            return row;
+        }
+    };
+    row.scenario_hash = row::scenario_hash(&scenario);
+    let result = Model::new(&scenario)
+        .map_err(|e| e.to_string())
+        .and_then(|m| {
+            simulate(&m, &mut |_| {}).map_err(|e| linkdyn_io::explain_failure(&e, &scenario))
+        });
+    match result {
+        Ok(run) => {
+            let summary = serde_json::to_value(&run.summary).unwrap_or(Json::Null);
+            row.numbers = row::flatten_summary(&summary);
+            row.status = "ok".into();
+            if sweep.keep_series {
+                let path = sweep.out.join("runs").join(format!("{index}.parquet"));
+                if let Err(e) =
+                    linkdyn_io::write_table_parquet(&path, &Table::of_series(&run.series))
+                {
+                    row.status = "error".into();
+                    row.error = Some(format!(
+                        "the run finished but its series was not written: {e}"
+                    ));
+                }
+            }
+        }
+        Err(e) => row.error = Some(e),
+    }
+    row
+}
+
+fn toml_to_json(v: &toml::Value) -> Json {
+    match v {
+        toml::Value::Float(x) => serde_json::Number::from_f64(*x).map_or(Json::Null, Json::Number),
+        toml::Value::Integer(i) => Json::from(*i),
+        toml::Value::String(s) => Json::from(s.clone()),
+        toml::Value::Boolean(b) => Json::from(*b),
+        other => Json::from(other.to_string()),
+    }
+}
+
+/// Run a sweep (or its shard) into `sweep.out`: rows under `rows/`, then `sweep.csv` and
+/// `sweep.parquet` of this folder's rows. `progress(done, total)` is called as runs end.
+pub fn run_sweep(
+    sweep: &Sweep,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Outcome, SweepError> {
+    for sub in ["rows", "runs"] {
+        let dir = sweep.out.join(sub);
+        if sub == "runs" && !sweep.keep_series {
+            continue;
+        }
+        std::fs::create_dir_all(&dir).map_err(|e| file_error(&dir, e))?;
+    }
+    let mine: Vec<usize> = (0..sweep.plan.points.len())
+        .filter(|i| sweep.shard.is_none_or(|(k, n)| i % n == k - 1))
+        .collect();
+    // Resolve every scenario first (fast), then reuse or run.
+    let scenarios: Vec<(usize, Result<Scenario, String>)> = mine
+        .iter()
+        .map(|&i| {
+            let s = linkdyn_io::parse_scenario(
+                &sweep.scenario_text,
+                &sweep.scenario_origin,
+                &run_sets(sweep, i),
+            )
+            .map_err(|e| e.to_string());
+            (i, s)
+        })
+        .collect();
+    let mut todo = Vec::new();
+    let mut reused = 0;
+    for (i, s) in scenarios {
+        let stored = s
+            .as_ref()
+            .ok()
+            .and_then(|s| row::read_row(&sweep.out, i, &row::scenario_hash(s)))
+            .filter(|r| {
+                !sweep.keep_series
+                    || r.status != "ok"
+                    || sweep.out.join("runs").join(format!("{i}.parquet")).exists()
+            });
+        match stored {
+            Some(_) => reused += 1,
+            None => todo.push((i, s)),
+        }
+    }
+    todo.sort_by(|a, b| {
+        let cost = |s: &Result<Scenario, String>| s.as_ref().map_or(0.0, expected_cost);
+        cost(&b.1).total_cmp(&cost(&a.1)).then(a.0.cmp(&b.0))
+    });
+    let total = mine.len();
+    let done = std::sync::atomic::AtomicUsize::new(reused);
+    progress(reused, total);
+    let written: Result<Vec<()>, SweepError> = todo
+        .into_par_iter()
+        .map(|(i, s)| {
+            let row = run_one(sweep, i, s);
+            let path = row::row_path(&sweep.out, i);
+            row::write_row(&sweep.out, &row).map_err(|e| file_error(&path, e))?;
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(n, total);
+            Ok(())
+        })
+        .collect();
+    written?;
+    let rows: Vec<Row> = mine
+        .iter()
+        .filter_map(|&i| {
+            let text = std::fs::read_to_string(row::row_path(&sweep.out, i)).ok()?;
+            serde_json::from_str(&text).ok()
+        })
+        .collect();
+    let failed = rows.iter().filter(|r| r.status != "ok").count();
+    let files = write_tables(&sweep.out, &rows)?;
+    Ok(Outcome {
+        runs: total,
+        reused,
+        failed,
+        files,
+    })
+}
+
+/// Write `sweep.csv` and `sweep.parquet` of `rows` into `dir`.
+fn write_tables(dir: &Path, rows: &[Row]) -> Result<Vec<PathBuf>, SweepError> {
+    let table = assemble(rows);
+    let csv = dir.join("sweep.csv");
+    let parquet = dir.join("sweep.parquet");
+    linkdyn_io::write_table_csv(&csv, &table).map_err(SweepError::Scenario)?;
+    linkdyn_io::write_table_parquet(&parquet, &table).map_err(SweepError::Scenario)?;
+    Ok(vec![csv, parquet])
+}
+
+/// The table of `rows`, sorted by run: `run`, the varied keys, `status`, `error`,
+/// `scenario_hash`, then every summary number in the order of first appearance.
+pub fn assemble(rows: &[Row]) -> Table {
+    let mut rows: Vec<&Row> = rows.iter().collect();
+    rows.sort_by_key(|r| r.run);
+    let number =
+        |f: &dyn Fn(&Row) -> Option<f64>| Cells::Number(rows.iter().map(|r| f(r)).collect());
+    let text =
+        |f: &dyn Fn(&Row) -> Option<String>| Cells::Text(rows.iter().map(|r| f(r)).collect());
+    let mut columns = vec![Column {
+        name: "run".into(),
+        cells: number(&|r| Some(r.run as f64)),
+    }];
+    let mut varied: Vec<String> = Vec::new();
+    for r in &rows {
+        for (k, _) in &r.varied {
+            if !varied.contains(k) {
+                varied.push(k.clone());
+            }
+        }
+    }
+    for key in &varied {
+        let value = |r: &Row| {
+            r.varied
+                .iter()
+                .find(|(k, _)| k == key)
+                .map(|(_, v)| v.clone())
+        };
+        let numeric = rows.iter().all(|r| value(r).is_none_or(|v| v.is_number()));
+        columns.push(Column {
+            name: key.clone(),
+            cells: if numeric {
+                number(&|r| value(r).and_then(|v| v.as_f64()))
+            } else {
+                text(&|r| {
+                    value(r).map(|v| match v {
+                        Json::String(s) => s,
+                        other => other.to_string(),
+                    })
+                })
+            },
+        });
+    }
+    columns.push(Column {
+        name: "status".into(),
+        cells: text(&|r| Some(r.status.clone())),
+    });
+    columns.push(Column {
+        name: "error".into(),
+        cells: text(&|r| r.error.clone()),
+    });
+    columns.push(Column {
+        name: "scenario_hash".into(),
+        cells: text(&|r| (!r.scenario_hash.is_empty()).then(|| r.scenario_hash.clone())),
+    });
+    let mut names: Vec<String> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for r in &rows {
+        for (n, _) in &r.numbers {
+            if seen.insert(n.clone()) {
+                names.push(n.clone());
+            }
+        }
+    }
+    for name in names {
+        columns.push(Column {
+            cells: number(&|r| r.numbers.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)),
+            name,
+        });
+    }
+    Table { columns }
+}
+
+/// Join the rows of the sweep folders `dirs` (the shards of one sweep) into `out`: the
+/// same table as the unsharded sweep. A run found in two folders must agree.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Outcome, SweepError> {
+    let mut rows: Vec<Row> = Vec::new();
+    for dir in dirs {
+        for r in row::read_rows(dir).map_err(|e| file_error(dir, e))? {
+            match rows.iter().find(|q| q.run == r.run) {
+                Some(q) if q.scenario_hash != r.scenario_hash => {
+                    return Err(SweepError::Plan(format!(
+                        "run {} differs between the folders (scenario hash {} against {}): not shards of one sweep",
+                        r.run, q.scenario_hash, r.scenario_hash
+                    )))
+                }
+                Some(_) => {}
+                None => rows.push(r),
+            }
+        }
+    }
+    let rows_dir = out.join("rows");
+    std::fs::create_dir_all(&rows_dir).map_err(|e| file_error(&rows_dir, e))?;
+    for r in &rows {
+        row::write_row(out, r).map_err(|e| file_error(&row::row_path(out, r.run), e))?;
+    }
+    let failed = rows.iter().filter(|r| r.status != "ok").count();
+    let files = write_tables(out, &rows)?;
+    Ok(Outcome {
+        runs: rows.len(),
+        reused: rows.len(),
+        failed,
+        files,
+    })
+}

@@ -1,0 +1,178 @@
+//! One row of a sweep: the run index, the varied values, the status, and every number of
+//! the run's summary (`summary.json`'s `summary`), flattened to dotted column names.
+//!
+//! Flattening: an object's fields are `parent.field`; an array of per-link or per-mode
+//! objects is named by them (`link_first_modes.coupler.first_mode_hz`,
+//! `numerical_damping.coupler_1.amplitude_retained`); the quantile triples are `.p50`,
+//! `.p90`, `.p99`; other short numeric arrays (≤ 8) are indexed from 0. Strings, booleans,
+//! nulls and longer arrays (the steps of each revolution) are not columns. Each row is
+//! kept as `rows/<run>.json` in the sweep's folder, written atomically, so that a sweep
+//! that stops can resume and shards can be merged.
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value as Json;
+use std::path::Path;
+
+/// A finished run (or its failure) as stored in `rows/<run>.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Index of the run in the plan.
+    pub run: usize,
+    /// Hash of the run's resolved scenario ([`scenario_hash`]).
+    pub scenario_hash: String,
+    /// The varied keys and their values, in `--vary` order.
+    pub varied: Vec<(String, Json)>,
+    /// `ok` or `error`.
+    pub status: String,
+    /// The error message of a failed run.
+    pub error: Option<String>,
+    /// Every number of the summary, flattened, in the summary's order.
+    pub numbers: Vec<(String, f64)>,
+}
+
+/// Longest numeric array flattened into columns.
+const MAX_ARRAY: usize = 8;
+
+/// Every number of a summary, as `(dotted name, value)` in the summary's order.
+pub fn flatten_summary(summary: &Json) -> Vec<(String, f64)> {
+    let mut out = Vec::new();
+    flatten("", summary, &mut out);
+    out
+}
+
+fn join(prefix: &str, name: &str) -> String {
+    if prefix.is_empty() {
+        name.to_string()
+    } else {
+        format!("{prefix}.{name}")
+    }
+}
+
+fn flatten(prefix: &str, value: &Json, out: &mut Vec<(String, f64)>) {
+    match value {
+        Json::Number(n) => {
+            if let Some(x) = n.as_f64() {
+                out.push((prefix.to_string(), x));
+            }
+        }
+        Json::Object(fields) => {
+            for (k, v) in fields {
+                flatten(&join(prefix, k), v, out);
+            }
+        }
+        Json::Array(items) if items.iter().all(Json::is_object) => {
+            for (k, item) in items.iter().enumerate() {
+                let name = element_name(item).unwrap_or_else(|| k.to_string());
+                let mut rest = item.clone();
+                if let Json::Object(fields) = &mut rest {
+                    fields.remove("link");
+                    fields.remove("mode");
+                }
+                flatten(&join(prefix, &name), &rest, out);
+            }
+        }
+        Json::Array(items) if items.len() <= MAX_ARRAY => {
+            let quantiles = prefix.ends_with("_quantiles") && items.len() == 3;
+            for (k, item) in items.iter().enumerate() {
+                let name = if quantiles {
+                    ["p50", "p90", "p99"][k].to_string()
+                } else {
+                    k.to_string()
+                };
+                flatten(&join(prefix, &name), item, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// `coupler` or `coupler_1` for an object with a `link` (and a `mode`) field.
+fn element_name(item: &Json) -> Option<String> {
+    let link = item.get("link")?.as_str()?;
+    Some(match item.get("mode").and_then(Json::as_u64) {
+        Some(m) => format!("{link}_{m}"),
+        None => link.to_string(),
+    })
+}
+
+/// A stable 64-bit FNV-1a hash of the scenario's JSON, as 16 hex digits: a stored row is
+/// reused only for the same resolved scenario.
+pub fn scenario_hash(scenario: &linkdyn::scenario::Scenario) -> String {
+    let text = serde_json::to_string(scenario).unwrap_or_default();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The file of row `run` under the sweep folder `dir`.
+pub fn row_path(dir: &Path, run: usize) -> std::path::PathBuf {
+    dir.join("rows").join(format!("{run}.json"))
+}
+
+/// Write a row atomically (a temporary file renamed into place).
+pub fn write_row(dir: &Path, row: &Row) -> std::io::Result<()> {
+    let path = row_path(dir, row.run);
+    let tmp = path.with_extension("json.tmp");
+    let text = serde_json::to_string(row).map_err(std::io::Error::other)?;
+    std::fs::write(&tmp, text)?;
+    std::fs::rename(&tmp, &path)
+}
+
+/// The stored row `run`, if it exists, parses and belongs to the scenario `hash`.
+pub fn read_row(dir: &Path, run: usize, hash: &str) -> Option<Row> {
+    let text = std::fs::read_to_string(row_path(dir, run)).ok()?;
+    let row: Row = serde_json::from_str(&text).ok()?;
+    (row.run == run && row.scenario_hash == hash).then_some(row)
+}
+
+/// Every row stored under `dir` (any that parse), for merges.
+pub fn read_rows(dir: &Path) -> std::io::Result<Vec<Row>> {
+    let mut rows = Vec::new();
+    for entry in std::fs::read_dir(dir.join("rows"))? {
+        let path = entry?.path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path)?;
+        let row: Row = serde_json::from_str(&text).map_err(|e| {
+            std::io::Error::other(format!("{}: not a sweep row ({e})", path.display()))
+        })?;
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summaries_flatten_to_named_numbers() {
+        let s: Json = serde_json::json!({
+            "current": {"max": 1.5, "min": -2.0},
+            "ripple_dominant_frequency_hz": null,
+            "link_first_modes": [{"link": "coupler", "first_mode_hz": 906.8}],
+            "numerical_damping": [{"link": "rocker", "mode": 2, "frequency_hz": 9.0, "treatment": "exact"}],
+            "solver": {"method": "radau", "steps": 7, "steps_per_revolution": [1, 2, 3, 4, 5, 6, 7, 8, 9]},
+            "contact": {"current_abs_quantiles": [1.0, 2.0, 3.0]},
+            "warnings": []
+        });
+        let names: Vec<String> = flatten_summary(&s).into_iter().map(|(n, _)| n).collect();
+        assert_eq!(
+            names,
+            [
+                "current.max",
+                "current.min",
+                "link_first_modes.coupler.first_mode_hz",
+                "numerical_damping.rocker_2.frequency_hz",
+                "solver.steps",
+                "contact.current_abs_quantiles.p50",
+                "contact.current_abs_quantiles.p90",
+                "contact.current_abs_quantiles.p99",
+            ]
+        );
+    }
+}

@@ -1,0 +1,174 @@
+//! Sweeps: rows equal single runs, shards merge into the unsharded table, a resumed sweep
+//! reuses its rows and recomputes a corrupted one, a failed run is an error row.
+use linkdyn::model::Model;
+use linkdyn::simulation::simulate;
+use linkdyn_io::{read_table_parquet, Cells, Table};
+use linkdyn_sweep::{merge, parse_vary, plan, row, run_sweep, Outcome, Sampling, Sweep};
+use std::path::PathBuf;
+
+const RIGID: [&str; 4] = [
+    "links.crank.modes=0",
+    "links.coupler.modes=0",
+    "links.rocker.modes=0",
+    "simulation.cycles=0.25",
+];
+
+fn folder(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("linkdyn-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn sweep(out: PathBuf, varies: &[&str], shard: Option<(usize, usize)>) -> Sweep {
+    let varies: Vec<_> = varies.iter().map(|v| parse_vary(v).unwrap()).collect();
+    let mut sets: Vec<String> = RIGID.iter().map(|s| s.to_string()).collect();
+    sets.push("joint.model=\"clearance-link\"".into());
+    Sweep {
+        scenario_text: String::new(),
+        scenario_origin: String::new(),
+        sets,
+        plan: plan(&varies, Sampling::Grid, 0).unwrap(),
+        out,
+        shard,
+        keep_series: false,
+    }
+}
+
+fn go(s: &Sweep) -> Outcome {
+    run_sweep(s, &|_, _| {}).unwrap()
+}
+
+/// The table without the wall-time column (the only number that differs between two
+/// computations of the same run).
+fn without_wall_time(mut t: Table) -> Table {
+    t.columns.retain(|c| c.name != "wall_time_s");
+    t
+}
+
+fn numbers<'a>(t: &'a Table, name: &str) -> &'a [Option<f64>] {
+    match &t
+        .column(name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+        .cells
+    {
+        Cells::Number(v) => v,
+        Cells::Text(_) => panic!("{name} is text"),
+    }
+}
+
+/// Every number of a row is bit for bit the summary of the same run made alone.
+#[test]
+fn rows_equal_single_runs() {
+    let out = folder("single");
+    let s = sweep(
+        out.clone(),
+        &["joint.clearance=[1e-4, 3e-4]", "drive.speed=6:12:2"],
+        None,
+    );
+    let o = go(&s);
+    assert_eq!((o.runs, o.reused, o.failed), (4, 0, 0));
+    let table = read_table_parquet(&out.join("sweep.parquet")).unwrap();
+    assert_eq!(table.rows(), 4);
+    assert_eq!(
+        numbers(&table, "joint.clearance"),
+        [Some(1e-4), Some(1e-4), Some(3e-4), Some(3e-4)]
+    );
+    assert_eq!(
+        numbers(&table, "drive.speed"),
+        [Some(6.0), Some(12.0), Some(6.0), Some(12.0)]
+    );
+    for (k, (c, w)) in [(1e-4, 6.0), (1e-4, 12.0), (3e-4, 6.0), (3e-4, 12.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let mut sets = s.sets.clone();
+        sets.push(format!("joint.clearance={c:e}"));
+        sets.push(format!("drive.speed={w}"));
+        let scenario = linkdyn_io::load_scenario(None, &sets).unwrap();
+        assert_eq!(scenario.joint.clearance, c);
+        let stored: linkdyn_sweep::row::Row =
+            serde_json::from_str(&std::fs::read_to_string(row::row_path(&out, k)).unwrap())
+                .unwrap();
+        assert_eq!(
+            stored.scenario_hash,
+            row::scenario_hash(&scenario),
+            "run {k}: the same scenario"
+        );
+        let run = simulate(&Model::new(&scenario).unwrap(), &mut |_| {}).unwrap();
+        let alone = row::flatten_summary(&serde_json::to_value(&run.summary).unwrap());
+        assert!(alone.len() > 30, "{} numbers", alone.len());
+        for (name, value) in alone.iter().filter(|(n, _)| n != "wall_time_s") {
+            assert_eq!(
+                numbers(&table, name)[k].map(f64::to_bits),
+                Some(value.to_bits()),
+                "run {k}, {name}"
+            );
+        }
+    }
+    std::fs::remove_dir_all(&out).ok();
+}
+
+/// The shards 1/3, 2/3 and 3/3 merged give the unsharded table (order and values), and a
+/// resumed sweep reuses every stored row but a corrupted one, which it recomputes.
+#[test]
+fn shards_merge_into_the_full_table_and_a_sweep_resumes() {
+    let varies = ["joint.clearance=1e-4:5e-4:5"];
+    let full = folder("full");
+    go(&sweep(full.clone(), &varies, None));
+    let shards: Vec<PathBuf> = (1..=3)
+        .map(|k| {
+            let dir = folder(&format!("shard{k}"));
+            let o = go(&sweep(dir.clone(), &varies, Some((k, 3))));
+            assert_eq!(o.runs, [2, 2, 1][k - 1]);
+            dir
+        })
+        .collect();
+    let merged = folder("merged");
+    merge(&shards, &merged).unwrap();
+    let read =
+        |dir: &PathBuf| without_wall_time(read_table_parquet(&dir.join("sweep.parquet")).unwrap());
+    assert_eq!(read(&merged), read(&full));
+
+    // Resume: everything is reused; a corrupted row is recomputed to the same numbers.
+    let again = go(&sweep(full.clone(), &varies, None));
+    assert_eq!((again.runs, again.reused), (5, 5));
+    std::fs::write(row::row_path(&full, 3), "{\"run\": 3, \"scen").unwrap();
+    let before = read(&full);
+    let again = go(&sweep(full.clone(), &varies, None));
+    assert_eq!((again.runs, again.reused), (5, 4));
+    assert_eq!(read(&full), before);
+    // A changed scenario is not reused.
+    let mut changed = sweep(full.clone(), &varies, None);
+    changed.sets.push("motor.resistance=0.5".into());
+    assert_eq!(go(&changed).reused, 0);
+    for dir in shards.iter().chain([&full, &merged]) {
+        std::fs::remove_dir_all(dir).ok();
+    }
+}
+
+/// A run that fails (here an invalid coupler length) is a row with status `error` and the
+/// message naming the key; the other runs are unaffected.
+#[test]
+fn a_failed_run_is_an_error_row() {
+    let out = folder("failed");
+    let o = go(&sweep(
+        out.clone(),
+        &["links.coupler.length=[0.295, -1.0]"],
+        None,
+    ));
+    assert_eq!((o.runs, o.failed), (2, 1));
+    let table = read_table_parquet(&out.join("sweep.parquet")).unwrap();
+    let text = |name: &str| match &table.column(name).unwrap().cells {
+        Cells::Text(v) => v.clone(),
+        Cells::Number(_) => unreachable!(),
+    };
+    assert_eq!(text("status"), [Some("ok".into()), Some("error".into())]);
+    let error = text("error")[1].clone().unwrap();
+    assert!(error.contains("links.coupler.length = -1"), "{error}");
+    assert!(
+        numbers(&table, "current.max")[0].is_some() && numbers(&table, "current.max")[1].is_none()
+    );
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert!(csv.lines().count() == 3 && csv.contains("error"), "{csv}");
+    std::fs::remove_dir_all(&out).ok();
+}
