@@ -72,9 +72,18 @@ pub fn prepare_output_dir(dir: &Path) -> Result<(), IoError> {
     std::fs::remove_file(&probe).map_err(fail)
 }
 
-/// Write `timeseries.csv` and `summary.json` into `dir` (created if needed).
+/// Write `timeseries.csv`, `summary.json` and, when the run crossed its section, the
+/// Poincaré section as `poincare.csv` and `poincare.parquet` into `dir` (created if
+/// needed).
 pub fn write_run(dir: &Path, run: &Run, scenario: &Scenario) -> Result<(), IoError> {
     std::fs::create_dir_all(dir).map_err(|e| file_error(dir, e))?;
     write_timeseries_csv(&dir.join("timeseries.csv"), &run.series)?;
+    if !run.poincare.is_empty() {
+        write_timeseries_csv(&dir.join("poincare.csv"), &run.poincare)?;
+        crate::write_table_parquet(
+            &dir.join("poincare.parquet"),
+            &crate::Table::of_series(&run.poincare),
+        )?;
+    }
     write_summary_json(&dir.join("summary.json"), &run.summary, scenario)
 }

@@ -43,6 +43,7 @@ pub mod kinematics;
 pub mod link;
 pub mod model;
 pub mod output;
+pub mod poincare;
 pub mod scenario;
 pub mod simulation;
 pub mod structural;

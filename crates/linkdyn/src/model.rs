@@ -127,6 +127,10 @@ pub struct SimulationSettings {
     pub max_steps: usize,
     /// Which integrator the run uses.
     pub integrator: IntegratorChoice,
+    /// Crank angle of the Poincaré section (rad).
+    pub poincare_angle: f64,
+    /// Section crossings before this index are transient (revolutions).
+    pub discard_cycles: f64,
 }
 
 /// The drive of the crank.
@@ -652,6 +656,20 @@ impl Model {
             return Err(invalid("simulation.max_steps", 0, "must be ≥ 1"));
         }
 
+        let analysis = &scenario.analysis;
+        let poincare_angle = match analysis.poincare_angle {
+            Some(a) => check(
+                "analysis.poincare_angle",
+                a,
+                a.abs() <= MAX_ANGLE,
+                "must be within ±1e6 rad (the angle is 2π-periodic; beyond, f64 loses the fraction of a turn)",
+            )?,
+            None => drive.initial_angle,
+        };
+        let discard_cycles = match analysis.discard_cycles {
+            Some(d) => non_negative("analysis.discard_cycles", d)?,
+            None => (0.5 * duration * drive.speed.abs() / (2.0 * PI)).floor(),
+        };
         if let JointModel::Contact(c) = &mut joint {
             // The journal's natural speed: the clearance turned at the crank speed (at
             // least 1 rad/s for a crank at rest).
@@ -682,6 +700,8 @@ impl Model {
                 mode_cutoff,
                 max_steps: sim.max_steps,
                 integrator: sim.integrator,
+                poincare_angle,
+                discard_cycles,
             },
         };
         model.check_assembly()?;

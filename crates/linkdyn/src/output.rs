@@ -109,6 +109,56 @@ impl TimeSeries {
         self.t.is_empty()
     }
 
+    /// Every column, mutably (the modal ones last).
+    fn all_columns_mut(&mut self) -> Vec<&mut Vec<f64>> {
+        let mut v = vec![
+            &mut self.t,
+            &mut self.theta2,
+            &mut self.omega2,
+            &mut self.theta3,
+            &mut self.theta4,
+            &mut self.omega3,
+            &mut self.omega4,
+            &mut self.torque,
+            &mut self.current,
+            &mut self.voltage,
+            &mut self.electrical_power,
+            &mut self.copper_loss,
+            &mut self.controller_integral,
+            &mut self.current_rigid,
+            &mut self.joint_force_x,
+            &mut self.joint_force_y,
+            &mut self.alpha2,
+            &mut self.ex,
+            &mut self.ey,
+            &mut self.penetration,
+            &mut self.contact_force,
+            &mut self.friction_force,
+            &mut self.in_contact,
+            &mut self.impacts,
+            &mut self.w_crank_mid,
+            &mut self.w_coupler_mid,
+            &mut self.w_rocker_mid,
+            &mut self.kinetic_energy,
+            &mut self.elastic_energy,
+            &mut self.gravitational_energy,
+            &mut self.input_work,
+            &mut self.dissipated_energy,
+            &mut self.energy_residual,
+        ];
+        v.extend(self.modal.iter_mut().map(|(_, c)| c));
+        v
+    }
+
+    /// The rows from `start` on (every column, the optional empty ones left empty).
+    pub fn rows_from(mut self, start: usize) -> TimeSeries {
+        for column in self.all_columns_mut() {
+            let k = start.min(column.len());
+            column.drain(..k);
+        }
+        self
+    }
+
     /// Reserve room for `n` more samples in every column.
     pub fn reserve(&mut self, n: usize) {
         for v in [
@@ -433,6 +483,8 @@ pub struct Summary {
     pub contact: Option<ContactSummary>,
     /// Free crank (closed-loop or voltage drive): speed ripple, saturation, settling.
     pub drive: Option<FreeDriveSummary>,
+    /// The response read from the Poincaré section (none without section points).
+    pub response: Option<crate::poincare::Response>,
     /// Wall time of the run (s).
     pub wall_time_s: f64,
 }

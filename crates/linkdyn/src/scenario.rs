@@ -24,6 +24,20 @@ pub struct Scenario {
     pub drive: DriveSpec,
     pub initial: InitialSpec,
     pub simulation: SimulationSpec,
+    #[serde(default)]
+    pub analysis: AnalysisSpec,
+}
+
+/// What a run derives from its solution: the Poincaré section.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnalysisSpec {
+    /// Crank angle of the stroboscopic section (rad); the initial angle when not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poincare_angle: Option<f64>,
+    /// Revolutions left out of the section as transient; half the run when not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub discard_cycles: Option<f64>,
 }
 
 /// Ground link and assembly branch.
@@ -388,6 +402,7 @@ impl Default for Scenario {
                 max_steps: default_max_steps(),
                 integrator: IntegratorChoice::Auto,
             },
+            analysis: AnalysisSpec::default(),
         }
     }
 }
@@ -656,6 +671,24 @@ pub fn fields() -> Vec<FieldDoc> {
             "-",
             "largest number of integrator steps, rejected ones included (≥ 1)",
         ),
+        FieldDoc {
+            optional: true,
+            ..f(
+                "analysis.poincare_angle",
+                "rad",
+                "θ_P",
+                "crank angle of the Poincaré section, taken once per revolution when θ2 reaches it (mod 2π); by default drive.initial_angle (within ±1e6 rad)",
+            )
+        },
+        FieldDoc {
+            optional: true,
+            ..f(
+                "analysis.discard_cycles",
+                "-",
+                "-",
+                "revolutions left out of the Poincaré section as transient (≥ 0); by default half the run",
+            )
+        },
     ]);
     out
 }

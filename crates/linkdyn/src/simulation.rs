@@ -134,6 +134,9 @@ pub struct Run {
     pub series: TimeSeries,
     /// Summary statistics.
     pub summary: Summary,
+    /// The Poincaré section after the transient: every output column at each crossing
+    /// of `analysis.poincare_angle` (see [`crate::poincare`]).
+    pub poincare: TimeSeries,
 }
 
 /// The mechanism with its crank prescribed at constant speed, as a first-order system in
@@ -435,6 +438,18 @@ struct Recorder<'m> {
     impacts: usize,
     /// Armature resistance, for the copper loss (Ω).
     resistance: f64,
+    /// What each pushed sample is, in push order (outputs only when empty).
+    roles: Vec<Role>,
+    pushed: usize,
+    /// The Poincaré section: the outputs at each crossing of the section angle.
+    section: TimeSeries,
+}
+
+/// What a sample of the schedule is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Role {
+    output: bool,
+    section: bool,
 }
 
 impl<'m> Recorder<'m> {
@@ -447,7 +462,11 @@ impl<'m> Recorder<'m> {
                     .push((format!("q_{}_{}", LINK_NAMES[j], i + 1), Vec::new()));
             }
         }
+        let section = series.clone();
         Recorder {
+            section,
+            roles: Vec::new(),
+            pushed: 0,
             series,
             rigid: (!model.is_ideal_rigid() || model.drive.is_free())
                 .then(|| ConstantSpeed::new(rigid_model)),
@@ -584,12 +603,39 @@ impl<'m> Recorder<'m> {
     }
 
     /// Append a measured sample with the quadratures up to its time.
+    /// Record a sample of the schedule: an output, a section point, or both.
     fn push(&mut self, sample: &Sample, work: Work) {
+        let role = self.roles.get(self.pushed).copied().unwrap_or(Role {
+            output: true,
+            section: false,
+        });
+        self.pushed += 1;
         let energy = sample.energies.mechanical() + sample.drive_energy;
         let e0 = *self.initial_energy.get_or_insert(energy);
+        if role.output {
+            self.throughput = work[2];
+            let mut series = std::mem::take(&mut self.series);
+            self.fill(&mut series, sample, work, energy - e0);
+            self.series = series;
+        }
+        if role.section {
+            self.push_section(sample, work);
+        }
+    }
+
+    /// Record a crossing of the section angle found between samples (a free crank).
+    fn push_section(&mut self, sample: &Sample, work: Work) {
+        let energy = sample.energies.mechanical() + sample.drive_energy;
+        let e0 = *self.initial_energy.get_or_insert(energy);
+        let mut section = std::mem::take(&mut self.section);
+        self.fill(&mut section, sample, work, energy - e0);
+        self.section = section;
+    }
+
+    /// Append a sample's outputs to `s` (`gained`: the energy change since t = 0).
+    fn fill(&self, s: &mut TimeSeries, sample: &Sample, work: Work, gained: f64) {
         let kin = &sample.kinematics;
         let angles = kin.angles();
-        let s = &mut self.series;
         s.t.push(sample.t);
         s.theta2.push(angles[0]);
         s.omega2.push(kin.rates[0]);
@@ -629,8 +675,7 @@ impl<'m> Recorder<'m> {
         s.gravitational_energy.push(sample.energies.gravitational);
         s.input_work.push(work[0]);
         s.dissipated_energy.push(work[1]);
-        s.energy_residual.push(work[0] - work[1] - (energy - e0));
-        self.throughput = work[2];
+        s.energy_residual.push(work[0] - work[1] - gained);
         for ((_, col), q) in s.modal.iter_mut().zip(&self.modal_values) {
             col.push(*q);
         }
@@ -687,6 +732,76 @@ fn output_times(duration: f64, step: f64) -> Vec<f64> {
         times.push(duration);
     }
     times
+}
+
+/// The instants a prescribed crank passes the section angle θ_P (mod 2π) in `[0, T]`:
+/// `θ2(0) + ω t = θ_P + 2π k`, every period `2π/|ω|` from the first (none at rest).
+fn section_times(model: &Model) -> Vec<f64> {
+    let omega = model.drive.speed;
+    if omega == 0.0 {
+        return Vec::new();
+    }
+    let period = 2.0 * PI / omega.abs();
+    let offset = (model.simulation.poincare_angle - model.drive.initial_angle) / omega;
+    let mut first = offset.rem_euclid(period);
+    if period - first < 1e-12 * period {
+        first = 0.0;
+    }
+    let end = model.simulation.duration * (1.0 + 1e-12);
+    (0..)
+        .map(|k| first + k as f64 * period)
+        .take_while(|t| *t <= end)
+        .collect()
+}
+
+/// The merged, sorted instants of the outputs and the section, with the role of each (an
+/// instant within 1e-12 of the span of both is one sample with both roles).
+fn schedule(outputs: &[f64], sections: &[f64]) -> (Vec<f64>, Vec<Role>) {
+    let span = outputs.last().copied().unwrap_or(0.0).max(1.0);
+    let (mut i, mut j) = (0, 0);
+    let mut times = Vec::with_capacity(outputs.len() + sections.len());
+    let mut roles = Vec::with_capacity(times.capacity());
+    while i < outputs.len() || j < sections.len() {
+        let (o, p) = (outputs.get(i).copied(), sections.get(j).copied());
+        let role = match (o, p) {
+            (Some(a), Some(b)) if (a - b).abs() <= 1e-12 * span => {
+                i += 1;
+                j += 1;
+                times.push(a);
+                Role {
+                    output: true,
+                    section: true,
+                }
+            }
+            (Some(a), Some(b)) if a < b => {
+                i += 1;
+                times.push(a);
+                Role {
+                    output: true,
+                    section: false,
+                }
+            }
+            (Some(a), None) => {
+                i += 1;
+                times.push(a);
+                Role {
+                    output: true,
+                    section: false,
+                }
+            }
+            (_, Some(b)) => {
+                j += 1;
+                times.push(b);
+                Role {
+                    output: false,
+                    section: true,
+                }
+            }
+            (None, None) => unreachable!("the loop runs while one is left"),
+        };
+        roles.push(role);
+    }
+    (times, roles)
 }
 
 /// Balanced free coordinates at time `t` for given rates: solve `Q_k(t, y, ẏ) = 0` (the
@@ -886,8 +1001,15 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
     let sys = ConstantSpeed::new(model);
     let mut recorder = Recorder::new(model, &rigid_model, &sys);
     let settings = &model.simulation;
-    let times = output_times(settings.duration, settings.output_step);
-    recorder.series.reserve(times.len());
+    let outputs = output_times(settings.duration, settings.output_step);
+    recorder.series.reserve(outputs.len());
+    let times = if model.drive.is_free() {
+        outputs
+    } else {
+        let (times, roles) = schedule(&outputs, &section_times(model));
+        recorder.roles = roles;
+        times
+    };
 
     let (solver_summary, monitor) = match method {
         Method::Algebraic => {
@@ -918,10 +1040,48 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
         recorder.impacts,
         clock.elapsed().as_secs_f64(),
     );
+    let mut summary = summary;
+    let poincare = after_transient(model, recorder.section);
+    check_finite(&poincare)?;
+    summary.response = response(&recorder.series, &poincare);
     Ok(Run {
         series: recorder.series,
         summary,
+        poincare,
     })
+}
+
+/// The section without its first `analysis.discard_cycles` crossings.
+fn after_transient(model: &Model, section: TimeSeries) -> TimeSeries {
+    let skip = (model.simulation.discard_cycles.ceil() as usize).min(section.len());
+    section.rows_from(skip)
+}
+
+/// The section's state coordinates (crank rate, current, joint coordinates, modal
+/// coordinates), each scaled by its range over the run, classified.
+fn response(series: &TimeSeries, section: &TimeSeries) -> Option<crate::poincare::Response> {
+    if section.is_empty() {
+        return None;
+    }
+    let mut names = vec!["omega2", "current", "alpha2", "ex", "ey"];
+    names.extend(series.modal.iter().map(|(n, _)| n.as_str()));
+    let coordinates: Vec<(&[f64], f64)> = names
+        .iter()
+        .filter_map(|name| {
+            let values = section.column(name)?;
+            let all = series.column(name)?;
+            let (lo, hi) = all
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                    (l.min(*v), h.max(*v))
+                });
+            (!values.is_empty() && hi > lo).then_some((values, hi - lo))
+        })
+        .collect();
+    let points: Vec<Vec<f64>> = (0..section.len())
+        .map(|i| coordinates.iter().map(|(v, range)| v[i] / range).collect())
+        .collect();
+    Some(crate::poincare::classify(&points))
 }
 
 /// Largest mid-span deflection, as a share of the link's length, that the run accepts
@@ -1686,10 +1846,15 @@ fn integrate_dynamic<S: RunSystem>(
     let mut monitor = ModeMonitor::new(&plan);
     let mut revolutions = RevolutionCounter::new(model.drive.speed);
     let model_gear_km = model.motor.gear_ratio * model.motor.torque_constant;
+    let free = model.drive.is_free();
+    let starts_on_section = free && section_level(model, x0[0]).fract() == 0.0;
     let mut solver = Radau5::new(sys, 0.0, x0.clone(), options)?;
     let mut work: Work = [0.0; 3];
     let sample = solver.system_mut().sample(recorder, 0.0, &x0)?;
     recorder.push(&sample, work);
+    if starts_on_section {
+        recorder.push_section(&sample, work);
+    }
     let b = radau_b();
     let mut next = 1;
     let mut dense = x0.clone();
@@ -1748,6 +1913,17 @@ fn integrate_dynamic<S: RunSystem>(
             recorder.push(&sample, sample_work);
             next += 1;
         }
+        if free {
+            section_crossings(
+                &mut solver,
+                recorder,
+                t_old,
+                t_cut,
+                start[0],
+                work,
+                &mut dense,
+            )?;
+        }
         let w = if event.is_some() {
             collocation_weights((t_cut - t_old) / h)
         } else {
@@ -1770,6 +1946,67 @@ fn integrate_dynamic<S: RunSystem>(
     let mut summary = SolverSummary::from(solver.stats());
     summary.steps_per_revolution = revolutions.counts;
     Ok((summary, Some(monitor)))
+}
+
+/// `(θ2 − θ_P)/2π`: whole at the section, its floor counts the crossings.
+fn section_level(model: &Model, theta: f64) -> f64 {
+    let level = (theta - model.simulation.poincare_angle) / (2.0 * PI);
+    if (level - level.round()).abs() < 1e-12 {
+        level.round()
+    } else {
+        level
+    }
+}
+
+/// A free crank's crossings of the section angle in `(t_old, t_new]`: each level the
+/// crank angle passes (either way) is bisected on the step's collocation polynomial to
+/// round-off, and the outputs there go to the section (the work at the step start: the
+/// section's energy columns are approximate, its state exact).
+fn section_crossings<S: RunSystem>(
+    solver: &mut Radau5<S>,
+    recorder: &mut Recorder,
+    t_old: f64,
+    t_new: f64,
+    theta_old: f64,
+    work: Work,
+    dense: &mut DVector<f64>,
+) -> Result<(), SimulationError> {
+    let section_angle = solver.system().run_model().simulation.poincare_angle;
+    let level_of = |theta: f64| {
+        let level = (theta - section_angle) / (2.0 * PI);
+        if (level - level.round()).abs() < 1e-12 {
+            level.round()
+        } else {
+            level
+        }
+    };
+    let theta_new = solver.interpolate_component(t_new, 0);
+    let (a, b) = (level_of(theta_old), level_of(theta_new));
+    let (lo, hi) = (a.min(b), a.max(b));
+    // Levels in (lo, hi], whole numbers: a crossing at the step's start was recorded by
+    // the previous step.
+    let mut level = lo.floor() + 1.0;
+    while level <= hi {
+        let target = section_angle + 2.0 * PI * level;
+        let rising = theta_new >= theta_old;
+        let (mut l, mut r) = (t_old, t_new);
+        for _ in 0..100 {
+            let m = 0.5 * (l + r);
+            if m <= l || m >= r {
+                break;
+            }
+            if (solver.interpolate_component(m, 0) >= target) == rising {
+                r = m;
+            } else {
+                l = m;
+            }
+        }
+        solver.interpolate(r, dense);
+        let sample = solver.system_mut().sample(recorder, r, dense)?;
+        recorder.push_section(&sample, work);
+        level += 1.0;
+    }
+    Ok(())
 }
 
 /// The runs' Jacobian reuse threshold: a finite-difference Jacobian costs one right-hand
@@ -2014,6 +2251,7 @@ fn summarize(
         clearance_link: clearance_link_summary(s),
         contact: contact_summary(model, s, impacts),
         drive: drive_summary(model, s),
+        response: None,
         wall_time_s: wall,
     }
 }

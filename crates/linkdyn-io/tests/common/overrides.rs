@@ -65,7 +65,8 @@ pub fn explains(message: &str) -> bool {
 }
 
 /// The summary entries that may be absent (`null`).
-const OPTIONAL: [&str; 6] = [
+const OPTIONAL: [&str; 7] = [
+    "response",
     "clearance_link",
     "contact",
     "drive",
