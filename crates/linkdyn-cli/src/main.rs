@@ -42,6 +42,9 @@ enum Command {
         /// Output folder for timeseries.csv and summary.json.
         #[arg(long, default_value = "out/run")]
         out: PathBuf,
+        /// Also draw the Poincaré section as poincare.png and .svg.
+        #[arg(long)]
+        poincare: bool,
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
@@ -65,6 +68,9 @@ enum Command {
     /// Run a parameter sweep: a grid or a sample of scenario keys, in parallel, into
     /// sweep.csv and sweep.parquet (one row per run); rerunning resumes.
     Sweep(sweep::SweepArgs),
+    /// A sweep of one key whose figure is the bifurcation diagram: the Poincaré section's
+    /// values of an observed quantity against the key (long runs: --cycles, 150 by default).
+    Bifurcation(sweep::BifurcationArgs),
     /// Print the built-in baseline scenario as commented TOML.
     Scenario {
         /// Print the scenario reference as a Markdown table instead.
@@ -230,6 +236,7 @@ fn run(
     scenario: Option<PathBuf>,
     sets: Vec<String>,
     out: PathBuf,
+    poincare: bool,
     quiet: bool,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let scenario = linkdyn_io::load_scenario(scenario.as_deref(), &sets)?;
@@ -245,6 +252,9 @@ fn run(
         eprintln!("warning: {w}");
     }
     linkdyn_io::write_run(&out, &run, &scenario)?;
+    if poincare {
+        linkdyn_sweep::figures::poincare(&run.poincare, &scenario, &out.join("poincare"))?;
+    }
     if !quiet {
         print_summary(&run.summary, &out);
     }
@@ -320,8 +330,9 @@ fn main() -> ExitCode {
             scenario,
             sets,
             out,
+            poincare,
             quiet,
-        } => run(scenario, sets, out, quiet),
+        } => run(scenario, sets, out, poincare, quiet),
         Command::Paper {
             out,
             quick,
@@ -329,6 +340,7 @@ fn main() -> ExitCode {
             quiet,
         } => paper(out, quick, jobs, quiet),
         Command::Sweep(args) => sweep::sweep(args),
+        Command::Bifurcation(args) => sweep::bifurcation(args),
         Command::Scenario { markdown } => {
             if markdown {
                 say(linkdyn_io::reference_markdown().trim_end_matches('\n'));

@@ -39,6 +39,39 @@ pub struct SweepArgs {
     /// Also write each run's time series as runs/<run>.parquet.
     #[arg(long)]
     pub keep_series: bool,
+    /// Draw a heat map of STAT over the grid of the keys X and Y (e.g.
+    /// joint.clearance,drive.speed,current.max), as map_<STAT>.png and .svg.
+    #[arg(long, value_name = "X,Y,STAT")]
+    pub plot: Option<String>,
+    /// Print nothing but errors.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `linkdyn bifurcation`: a sweep of one key whose figure is the bifurcation diagram.
+#[derive(Args)]
+pub struct BifurcationArgs {
+    /// Scenario file (TOML); its keys override the baseline.
+    pub scenario: Option<PathBuf>,
+    /// Override one key for every run: KEY=VALUE with a TOML value.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// The varied key: KEY=START:STOP:COUNT (or COUNTlog, or a TOML array).
+    #[arg(long = "vary", value_name = "KEY=VALUES", required = true)]
+    pub vary: String,
+    /// The section quantity on the diagram: an output column or eccentricity (|e|/c);
+    /// by default eccentricity with the contact joint, the current otherwise.
+    #[arg(long)]
+    pub observe: Option<String>,
+    /// Revolutions of each run (the first half is the transient, analysis.discard_cycles).
+    #[arg(long, default_value_t = 150.0)]
+    pub cycles: f64,
+    /// Output folder: bifurcation.png/.svg, bifurcation.csv and the sweep's tables.
+    #[arg(long, default_value = "out/bifurcation")]
+    pub out: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,
@@ -56,6 +89,61 @@ pub enum SweepCommand {
         #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
     },
+}
+
+fn read_scenario(path: &Option<PathBuf>) -> Result<(String, String), Box<dyn std::error::Error>> {
+    Ok(match path {
+        Some(path) => (
+            std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?,
+            path.display().to_string(),
+        ),
+        None => (String::new(), String::new()),
+    })
+}
+
+/// Run `sweep` on `jobs` threads with a progress bar; print the outcome unless quiet.
+fn execute(
+    sweep: &Sweep,
+    jobs: Option<u16>,
+    quiet: bool,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.map_or(0, usize::from))
+        .build()?;
+    let target = if quiet {
+        ProgressDrawTarget::hidden()
+    } else {
+        ProgressDrawTarget::stderr()
+    };
+    let bar = ProgressBar::with_draw_target(Some(0), target);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs, eta {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    let start = std::time::Instant::now();
+    let outcome = pool.install(|| {
+        linkdyn_sweep::run_sweep(sweep, &|done, total| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        })
+    });
+    bar.finish_and_clear();
+    let o = outcome?;
+    if !quiet {
+        println!(
+            "{} runs ({} reused, {} failed) in {:.2} s on {} threads",
+            o.runs,
+            o.reused,
+            o.failed,
+            start.elapsed().as_secs_f64(),
+            pool.current_num_threads()
+        );
+        for f in &o.files {
+            println!("  wrote {}", f.display());
+        }
+    }
+    Ok(())
 }
 
 pub fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
@@ -80,13 +168,19 @@ pub fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
         None => Sampling::Grid,
     };
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    let (scenario_text, scenario_origin) = match &args.scenario {
-        Some(path) => (
-            std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?,
-            path.display().to_string(),
-        ),
-        None => (String::new(), String::new()),
-    };
+    let plot = args
+        .plot
+        .as_deref()
+        .map(
+            |p| match p.split(',').map(str::trim).collect::<Vec<_>>().as_slice() {
+                [x, y, stat] => Ok((x.to_string(), y.to_string(), stat.to_string())),
+                _ => Err(format!(
+                    "--plot {p}: expected X,Y,STAT (two varied keys and a column)"
+                )),
+            },
+        )
+        .transpose()?;
+    let (scenario_text, scenario_origin) = read_scenario(&args.scenario)?;
     // The shared part of every run must be valid before anything runs.
     linkdyn_io::parse_scenario(&scenario_text, &scenario_origin, &args.sets)?;
     let sweep = Sweep {
@@ -97,40 +191,64 @@ pub fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
         out: args.out,
         shard,
         keep_series: args.keep_series,
+        observe: None,
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.map_or(0, usize::from))
-        .build()?;
-    let target = if args.quiet {
-        ProgressDrawTarget::hidden()
-    } else {
-        ProgressDrawTarget::stderr()
+    execute(&sweep, args.jobs, args.quiet)?;
+    if let Some((x, y, stat)) = plot {
+        let table = linkdyn_io::read_table_parquet(&sweep.out.join("sweep.parquet"))?;
+        let safe: String = stat
+            .chars()
+            .map(|c| if c.is_alphanumeric() { c } else { '_' })
+            .collect();
+        let files = linkdyn_sweep::figures::response_map(
+            &table,
+            &x,
+            &y,
+            &stat,
+            &sweep.out.join(format!("map_{safe}")),
+        )?;
+        if !args.quiet {
+            for f in files {
+                println!("  wrote {}", f.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+pub fn bifurcation(args: BifurcationArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let vary = parse_vary(&args.vary)?;
+    let (scenario_text, scenario_origin) = read_scenario(&args.scenario)?;
+    let mut sets = args.sets;
+    sets.push(format!("simulation.cycles={}", args.cycles));
+    let base = linkdyn_io::parse_scenario(&scenario_text, &scenario_origin, &sets)?;
+    let observe = args
+        .observe
+        .unwrap_or_else(|| linkdyn_sweep::default_observable(&base).to_string());
+    linkdyn_sweep::check_observable(&observe, &base)?;
+    let key = vary.key.clone();
+    let sweep = Sweep {
+        scenario_text,
+        scenario_origin,
+        sets,
+        plan: plan(&[vary], Sampling::Grid, 0)?,
+        out: args.out,
+        shard: None,
+        keep_series: false,
+        observe: Some(observe.clone()),
     };
-    let bar = ProgressBar::with_draw_target(Some(0), target);
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs, eta {eta}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    let start = std::time::Instant::now();
-    let outcome = pool.install(|| {
-        linkdyn_sweep::run_sweep(&sweep, &|done, total| {
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
-        })
-    });
-    bar.finish_and_clear();
-    let o = outcome?;
+    execute(&sweep, args.jobs, args.quiet)?;
+    let mut rows = Vec::new();
+    for i in 0..sweep.plan.points.len() {
+        let text = std::fs::read_to_string(linkdyn_sweep::row::row_path(&sweep.out, i))?;
+        rows.push(serde_json::from_str::<linkdyn_sweep::row::Row>(&text)?);
+    }
+    let files =
+        linkdyn_sweep::figures::bifurcation(&rows, &key, &observe, &sweep.out.join("bifurcation"))?;
+    let csv = sweep.out.join("bifurcation.csv");
+    linkdyn_sweep::write_section_table(&csv, &rows, &key, &observe)?;
     if !args.quiet {
-        println!(
-            "{} runs ({} reused, {} failed) in {:.2} s on {} threads",
-            o.runs,
-            o.reused,
-            o.failed,
-            start.elapsed().as_secs_f64(),
-            pool.current_num_threads()
-        );
-        for f in &o.files {
+        for f in files.iter().chain([&csv]) {
             println!("  wrote {}", f.display());
         }
     }

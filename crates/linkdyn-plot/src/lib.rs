@@ -130,6 +130,18 @@ impl Series {
         }
     }
 
+    /// Dots only, no line (a scatter, e.g. a bifurcation diagram): width 0.
+    pub fn dots(label: &str, points: Vec<(f64, f64)>, color: usize) -> Self {
+        Series {
+            label: Some(label.to_string()),
+            points,
+            color,
+            dashed: false,
+            width: 0,
+            markers: true,
+        }
+    }
+
     /// With a dot at every point.
     pub fn with_markers(mut self) -> Self {
         self.markers = true;
@@ -184,6 +196,18 @@ pub struct Panel {
     pub series: Vec<Series>,
     pub markers: Vec<Marker>,
     pub legend: Legend,
+    /// Filled rectangles coloured by value (a heat map), drawn under the series, with a
+    /// colour bar at the right labelled by `color_bar`.
+    pub cells: Vec<Cell>,
+    pub color_bar: String,
+}
+
+/// A rectangle `[x0, x1] × [y0, y1]` of a heat map and its value (NaN: left blank).
+#[derive(Clone, Copy, Debug)]
+pub struct Cell {
+    pub x: (f64, f64),
+    pub y: (f64, f64),
+    pub value: f64,
 }
 
 impl Panel {
@@ -196,6 +220,30 @@ impl Panel {
             series: Vec::new(),
             markers: Vec::new(),
             legend: Legend::UpperRight,
+            cells: Vec::new(),
+            color_bar: String::new(),
+        }
+    }
+
+    /// With heat-map cells and the label of their colour bar.
+    pub fn with_cells(mut self, cells: Vec<Cell>, color_bar: &str) -> Self {
+        self.cells = cells;
+        self.color_bar = color_bar.to_string();
+        self
+    }
+
+    /// The finite range of the cells' values.
+    fn value_range(&self) -> (f64, f64) {
+        let finite = self.cells.iter().map(|c| c.value).filter(|v| v.is_finite());
+        let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(v), h.max(v))
+        });
+        if lo < hi {
+            (lo, hi)
+        } else if lo.is_finite() {
+            (lo - 0.5, lo + 0.5)
+        } else {
+            (0.0, 1.0)
         }
     }
 
@@ -350,7 +398,84 @@ fn write_png(path: &Path, w: u32, h: u32, pixels: &[u8]) -> Result<(), String> {
     writer.finish().map_err(|e| e.to_string())
 }
 
+/// The colour of `f` ∈ [0, 1] on the viridis map (perceptually uniform, colour-blind
+/// safe), linear between five of its anchors.
+fn color_of(f: f64) -> RGBColor {
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let x = f.clamp(0.0, 1.0) * 4.0;
+    let k = (x.floor() as usize).min(3);
+    let u = x - k as f64;
+    let (a, b) = (STOPS[k], STOPS[k + 1]);
+    let mix = |p: f64, q: f64| (p + u * (q - p)).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
 fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+) -> Result<(), String> {
+    if panel.cells.is_empty() {
+        return draw_chart(area, panel);
+    }
+    let (w, _) = area.dim_in_pixel();
+    let (main, bar) = area.split_horizontally(w.saturating_sub(110));
+    draw_chart(&main, panel)?;
+    // The colour bar: 64 strips over the value range.
+    let (lo, hi) = panel.value_range();
+    let mut builder = ChartBuilder::on(&bar);
+    builder
+        .margin_top(40)
+        .margin_bottom(56)
+        .margin_right(50)
+        .y_label_area_size(0)
+        .right_y_label_area_size(0);
+    let mut chart = builder
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(|e| e.to_string())?;
+    let strips = 64;
+    chart
+        .draw_series((0..strips).map(|k| {
+            let (a, b) = (k as f64 / strips as f64, (k + 1) as f64 / strips as f64);
+            Rectangle::new(
+                [(0.0, lo + a * (hi - lo)), (1.0, lo + b * (hi - lo))],
+                color_of(0.5 * (a + b)).filled(),
+            )
+        }))
+        .map_err(|e| e.to_string())?;
+    let font = TextStyle::from((FAMILY, 13).into_font());
+    for k in 0..=4 {
+        let v = lo + k as f64 / 4.0 * (hi - lo);
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!(" {}", tick_label(v)),
+                (1.0, v),
+                font.clone().pos(text_anchor::Pos::new(
+                    text_anchor::HPos::Left,
+                    text_anchor::VPos::Center,
+                )),
+            )))
+            .map_err(|e| e.to_string())?;
+    }
+    chart
+        .draw_series(std::iter::once(Text::new(
+            panel.color_bar.clone(),
+            (0.0, hi),
+            font.pos(text_anchor::Pos::new(
+                text_anchor::HPos::Left,
+                text_anchor::VPos::Bottom,
+            )),
+        )))
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+fn draw_chart<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
 ) -> Result<(), String> {
@@ -477,12 +602,27 @@ where
             .draw_series(std::iter::once(Text::new(text, (m.x, top), font)))
             .map_err(e)?;
     }
+    if !panel.cells.is_empty() {
+        let (lo, hi) = panel.value_range();
+        chart
+            .draw_series(panel.cells.iter().filter(|c| c.value.is_finite()).map(|c| {
+                Rectangle::new(
+                    [(c.x.0, c.y.0), (c.x.1, c.y.1)],
+                    color_of((c.value - lo) / (hi - lo)).filled(),
+                )
+            }))
+            .map_err(e)?;
+    }
     let mut labelled = false;
     for s in &panel.series {
         let color = PALETTE[s.color % PALETTE.len()];
         let style = ShapeStyle::from(color).stroke_width(s.width);
         let points = s.points.iter().copied();
-        let anno = if s.dashed {
+        let anno = if s.width == 0 {
+            chart
+                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                .map_err(e)?
+        } else if s.dashed {
             chart
                 .draw_series(DashedLineSeries::new(points, 7, 5, style))
                 .map_err(e)?
@@ -511,11 +651,13 @@ where
         }
         if s.markers {
             chart
-                .draw_series(
-                    s.points
-                        .iter()
-                        .map(|p| Circle::new(*p, 2 + s.width, style.filled())),
-                )
+                .draw_series(s.points.iter().map(|p| {
+                    Circle::new(
+                        *p,
+                        if s.width == 0 { 1 } else { 2 + s.width },
+                        style.filled(),
+                    )
+                }))
                 .map_err(e)?;
         }
     }

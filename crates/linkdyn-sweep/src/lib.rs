@@ -13,6 +13,7 @@
 //! A row's numbers are the same f64 values as the `summary.json` of the same run made by
 //! `linkdyn run` (the wall time aside): both serialise the same summary.
 
+pub mod figures;
 pub mod plan;
 pub mod row;
 
@@ -106,6 +107,70 @@ pub struct Sweep {
     pub shard: Option<(usize, usize)>,
     /// Write each run's time series as `runs/<run>.parquet`.
     pub keep_series: bool,
+    /// Keep this quantity at every Poincaré point in the rows ([`observe`]).
+    pub observe: Option<String>,
+}
+
+/// The quantity `name` at each point of a Poincaré section: an output column, or
+/// `eccentricity`, the journal's |e|/c.
+pub fn observe(section: &linkdyn::output::TimeSeries, name: &str, scenario: &Scenario) -> Vec<f64> {
+    if name == "eccentricity" {
+        let c = scenario.joint.clearance;
+        return section
+            .ex
+            .iter()
+            .zip(&section.ey)
+            .map(|(x, y)| x.hypot(*y) / c)
+            .collect();
+    }
+    section
+        .column(name)
+        .map(<[f64]>::to_vec)
+        .unwrap_or_default()
+}
+
+/// What a bifurcation diagram shows by default: the journal's |e|/c with the contact
+/// joint, the current otherwise.
+pub fn default_observable(scenario: &Scenario) -> &'static str {
+    if scenario.joint.model == JointKind::Contact {
+        "eccentricity"
+    } else {
+        "current"
+    }
+}
+
+/// Whether `name` can be observed on the section of `scenario`'s runs.
+pub fn check_observable(name: &str, scenario: &Scenario) -> Result<(), SweepError> {
+    if name == "eccentricity" {
+        return if scenario.joint.model == JointKind::Contact {
+            Ok(())
+        } else {
+            Err(SweepError::Plan(
+                "--observe eccentricity needs joint.model = \"contact\"".into(),
+            ))
+        };
+    }
+    let model = Model::new(scenario).map_err(|e| SweepError::Plan(e.to_string()))?;
+    let mut probe = model.clone();
+    probe.simulation.duration = probe.simulation.output_step;
+    let names: Vec<String> = simulate(&probe, &mut |_| {})
+        .map(|r| {
+            r.series
+                .columns()
+                .iter()
+                .filter(|c| !c.values.is_empty())
+                .map(|c| c.name.to_string())
+                .collect()
+        })
+        .unwrap_or_default();
+    if names.iter().any(|n| n == name) {
+        Ok(())
+    } else {
+        Err(SweepError::Plan(format!(
+            "--observe {name}: not an output of these runs; one of eccentricity (contact), {}",
+            names.join(", ")
+        )))
+    }
 }
 
 /// How a sweep went.
@@ -171,6 +236,8 @@ fn run_one(sweep: &Sweep, index: usize, scenario: Result<Scenario, String>) -> R
         status: "error".into(),
         error: None,
         numbers: Vec::new(),
+        texts: Vec::new(),
+        section: None,
     };
     let scenario = match scenario {
         Ok(s) => s,
@@ -189,7 +256,11 @@ fn run_one(sweep: &Sweep, index: usize, scenario: Result<Scenario, String>) -> R
         Ok(run) => {
             let summary = serde_json::to_value(&run.summary).unwrap_or(Json::Null);
             row.numbers = row::flatten_summary(&summary);
+            row.texts = row::summary_texts(&summary);
             row.status = "ok".into();
+            if let Some(name) = &sweep.observe {
+                row.section = Some(observe(&run.poincare, name, &scenario));
+            }
             if sweep.keep_series {
                 let path = sweep.out.join("runs").join(format!("{index}.parquet"));
                 if let Err(e) =
@@ -364,6 +435,19 @@ pub fn assemble(rows: &[Row]) -> Table {
         name: "scenario_hash".into(),
         cells: text(&|r| (!r.scenario_hash.is_empty()).then(|| r.scenario_hash.clone())),
     });
+    for field in row::TEXT_FIELDS {
+        if rows.iter().any(|r| r.texts.iter().any(|(k, _)| k == field)) {
+            columns.push(Column {
+                name: field.to_string(),
+                cells: text(&|r| {
+                    r.texts
+                        .iter()
+                        .find(|(k, _)| k == field)
+                        .map(|(_, v)| v.clone())
+                }),
+            });
+        }
+    }
     let mut names: Vec<String> = Vec::new();
     let mut seen = std::collections::HashSet::new();
     for r in &rows {
@@ -413,4 +497,49 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Outcome, SweepError> {
         failed,
         files,
     })
+}
+
+/// The long table of a bifurcation sweep: one line per section point, `run`, the varied
+/// `key`, the point's index after the transient, and the observed value.
+pub fn write_section_table(
+    path: &Path,
+    rows: &[Row],
+    key: &str,
+    observable: &str,
+) -> Result<(), SweepError> {
+    let (mut run, mut x, mut point, mut value) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for r in rows {
+        let v = r
+            .varied
+            .iter()
+            .find(|(k, _)| k == key)
+            .and_then(|(_, v)| v.as_f64());
+        for (k, y) in r.section.iter().flatten().enumerate() {
+            run.push(Some(r.run as f64));
+            x.push(v);
+            point.push(Some(k as f64));
+            value.push(Some(*y));
+        }
+    }
+    let table = Table {
+        columns: vec![
+            Column {
+                name: "run".into(),
+                cells: Cells::Number(run),
+            },
+            Column {
+                name: key.to_string(),
+                cells: Cells::Number(x),
+            },
+            Column {
+                name: "point".into(),
+                cells: Cells::Number(point),
+            },
+            Column {
+                name: observable.to_string(),
+                cells: Cells::Number(value),
+            },
+        ],
+    };
+    linkdyn_io::write_table_csv(path, &table).map_err(SweepError::Scenario)
 }

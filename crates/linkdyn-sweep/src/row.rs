@@ -28,6 +28,26 @@ pub struct Row {
     pub error: Option<String>,
     /// Every number of the summary, flattened, in the summary's order.
     pub numbers: Vec<(String, f64)>,
+    /// The summary's words that classify a run: [`TEXT_FIELDS`].
+    #[serde(default)]
+    pub texts: Vec<(String, String)>,
+    /// The observed quantity at each Poincaré section point (bifurcation diagrams).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub section: Option<Vec<f64>>,
+}
+
+/// The summary's text fields kept as columns: the integrator and the response class.
+pub const TEXT_FIELDS: [&str; 2] = ["solver.method", "response.class"];
+
+/// The [`TEXT_FIELDS`] of a summary that it has.
+pub fn summary_texts(summary: &Json) -> Vec<(String, String)> {
+    TEXT_FIELDS
+        .iter()
+        .filter_map(|path| {
+            let v = path.split('.').try_fold(summary, |v, k| v.get(k))?;
+            Some((path.to_string(), v.as_str()?.to_string()))
+        })
+        .collect()
 }
 
 /// Longest numeric array flattened into columns.

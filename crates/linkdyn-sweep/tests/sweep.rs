@@ -31,6 +31,7 @@ fn sweep(out: PathBuf, varies: &[&str], shard: Option<(usize, usize)>) -> Sweep 
         out,
         shard,
         keep_series: false,
+        observe: None,
     }
 }
 
