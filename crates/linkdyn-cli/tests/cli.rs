@@ -310,3 +310,104 @@ fn sweep_rows_are_the_summaries_of_linkdyn_run() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `linkdyn bifurcation` writes the diagram (PNG, SVG), the long table of section values
+/// and the sweep's tables; `linkdyn run --poincare` the section figure; `sweep --plot`
+/// the response map.
+#[test]
+fn bifurcation_and_figures_are_written() {
+    let dir = temp_dir("bifurcation");
+    let out = dir.join("bif").to_str().unwrap().to_string();
+    let rigid = [
+        "--set",
+        "links.crank.modes=0",
+        "--set",
+        "links.coupler.modes=0",
+        "--set",
+        "links.rocker.modes=0",
+        "--set",
+        "joint.model=\"contact\"",
+    ];
+    let mut args = vec![
+        "bifurcation",
+        "--quiet",
+        "--vary",
+        "joint.clearance=1e-4:3e-4:3",
+        "--cycles",
+        "6",
+        "--out",
+        &out,
+    ];
+    args.extend(rigid);
+    let o = linkdyn(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "bifurcation.png",
+        "bifurcation.svg",
+        "bifurcation.csv",
+        "sweep.csv",
+        "sweep.parquet",
+    ] {
+        assert!(
+            PathBuf::from(&out).join(f).metadata().unwrap().len() > 0,
+            "{f}"
+        );
+    }
+    let text = std::fs::read_to_string(PathBuf::from(&out).join("bifurcation.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("run,joint.clearance,point,eccentricity"));
+    // 6 revolutions: crossings at 0 … 6 s, 3 discarded: 4 points per run.
+    assert_eq!(lines.count(), 3 * 4);
+    let bad = linkdyn(&[
+        "bifurcation",
+        "--vary",
+        "joint.clearance=1e-4:3e-4:2",
+        "--observe",
+        "eccentricity",
+        "--out",
+        &out,
+    ]);
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("needs joint.model = \"contact\""));
+
+    let run_dir = dir.join("run").to_str().unwrap().to_string();
+    let mut args = vec![
+        "run",
+        "--quiet",
+        "--poincare",
+        "--set",
+        "simulation.cycles=6",
+        "--out",
+        &run_dir,
+    ];
+    args.extend(rigid);
+    assert!(linkdyn(&args).status.success());
+    for f in [
+        "poincare.png",
+        "poincare.svg",
+        "poincare.csv",
+        "poincare.parquet",
+    ] {
+        assert!(PathBuf::from(&run_dir).join(f).exists(), "{f}");
+    }
+
+    let map = dir.join("map").to_str().unwrap().to_string();
+    let o = linkdyn(&[
+        "sweep",
+        "--quiet",
+        "--set",
+        "simulation.cycles=0.2",
+        "--vary",
+        "joint.clearance=[1e-4, 2e-4]",
+        "--vary",
+        "drive.speed=[5, 7]",
+        "--set",
+        "joint.model=\"clearance-link\"",
+        "--plot",
+        "joint.clearance,drive.speed,current.max",
+        "--out",
+        &map,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(PathBuf::from(&map).join("map_current_max.png").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -228,7 +228,7 @@ impl Case {
         }
         if let Some(cutoff) = self.mode_cutoff_hz() {
             s.simulation.mode_cutoff = Some(cutoff);
-            s.simulation.max_steps = RESOLVED_MAX_STEPS;
+            s.simulation.max_steps = Some(RESOLVED_MAX_STEPS);
         }
         s
     }

@@ -173,3 +173,20 @@ fn a_failed_run_is_an_error_row() {
     assert!(csv.lines().count() == 3 && csv.contains("error"), "{csv}");
     std::fs::remove_dir_all(&out).ok();
 }
+
+/// `--keep-series` writes each run's time series as `runs/<run>.parquet`, the columns of
+/// `timeseries.csv`.
+#[test]
+fn kept_series_are_the_runs_time_series() {
+    let out = folder("series");
+    let mut s = sweep(out.clone(), &["joint.clearance=[1e-4, 2e-4]"], None);
+    s.keep_series = true;
+    go(&s);
+    for run in 0..2 {
+        let t = read_table_parquet(&out.join("runs").join(format!("{run}.parquet"))).unwrap();
+        assert_eq!(t.columns[0].name, "t");
+        assert!(t.column("current").is_some() && t.column("alpha2").is_some());
+        assert!(t.rows() > 100, "{}", t.rows());
+    }
+    std::fs::remove_dir_all(&out).ok();
+}

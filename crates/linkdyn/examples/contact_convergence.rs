@@ -17,7 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut base = Scenario::default();
     base.joint.model = JointKind::Contact;
     base.simulation.cycles = revolutions;
-    base.simulation.max_steps = 20_000_000;
+    base.simulation.max_steps = Some(20_000_000);
     let mut runs = Vec::new();
     for rtol in [base.simulation.rtol, tight] {
         let mut s = base.clone();

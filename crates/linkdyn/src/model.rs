@@ -504,6 +504,15 @@ fn check_contact_rate(
 /// under its weight and reaches 26 % in motion; at 1e-3 the integrator failed at once).
 pub const MAX_WEIGHT_SAG: f64 = 0.1;
 
+/// The step limit of a run that does not set `simulation.max_steps`, for runs of up to
+/// 50 revolutions.
+pub const DEFAULT_MAX_STEPS: usize = 1_000_000;
+
+/// The step limit per simulated revolution of a longer run: 2.3 times what the contact
+/// model takes (8 300 a revolution with rigid links, 8 700 with the flexible baseline,
+/// over 100 revolutions), so that long runs work at the defaults.
+pub const STEPS_PER_REVOLUTION: f64 = 20_000.0;
+
 /// The ratio of a link's first natural frequency to the crank's rate (at least 1 rad/s)
 /// above which the flexible model is refused: the modes' response to the crank, of
 /// relative size `(ω/ω₁)²`, is then below 1e-24 of the loads, and the fourth-order
@@ -652,9 +661,16 @@ impl Model {
             .mode_cutoff
             .map(|f| non_negative("simulation.mode_cutoff", f))
             .transpose()?;
-        if sim.max_steps == 0 {
-            return Err(invalid("simulation.max_steps", 0, "must be ≥ 1"));
-        }
+        let max_steps = match sim.max_steps {
+            Some(0) => return Err(invalid("simulation.max_steps", 0, "must be ≥ 1")),
+            Some(n) => n,
+            None => {
+                let revolutions = duration * drive.speed.abs() / (2.0 * PI);
+                (STEPS_PER_REVOLUTION * revolutions)
+                    .max(DEFAULT_MAX_STEPS as f64)
+                    .min(usize::MAX as f64) as usize
+            }
+        };
 
         let analysis = &scenario.analysis;
         let poincare_angle = match analysis.poincare_angle {
@@ -698,7 +714,7 @@ impl Model {
                 atol,
                 max_step,
                 mode_cutoff,
-                max_steps: sim.max_steps,
+                max_steps,
                 integrator: sim.integrator,
                 poincare_angle,
                 discard_cycles,

@@ -317,15 +317,12 @@ pub struct SimulationSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mode_cutoff: Option<f64>,
     /// Largest number of integrator steps (rejected ones included).
-    #[serde(default = "default_max_steps")]
-    pub max_steps: usize,
+    /// By default 1e6, or 20 000 per simulated revolution for longer runs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_steps: Option<usize>,
     /// Which integrator the run uses.
     #[serde(default)]
     pub integrator: IntegratorChoice,
-}
-
-fn default_max_steps() -> usize {
-    1_000_000
 }
 
 impl Default for Scenario {
@@ -399,7 +396,7 @@ impl Default for Scenario {
                 atol: None,
                 max_step: None,
                 mode_cutoff: None,
-                max_steps: default_max_steps(),
+                max_steps: None,
                 integrator: IntegratorChoice::Auto,
             },
             analysis: AnalysisSpec::default(),
@@ -665,12 +662,15 @@ pub fn fields() -> Vec<FieldDoc> {
             "-",
             "auto: the exponential integrator, exact for every mode, with flexible links, an ideal joint and a prescribed crank; Radau IIA otherwise. radau: Radau IIA always",
         ),
-        f(
-            "simulation.max_steps",
-            "-",
-            "-",
-            "largest number of integrator steps, rejected ones included (≥ 1)",
-        ),
+        FieldDoc {
+            optional: true,
+            ..f(
+                "simulation.max_steps",
+                "-",
+                "-",
+                "largest number of integrator steps, rejected ones included (≥ 1); by default 1e6, or 20 000 per simulated revolution for runs longer than 50 revolutions (a contact run takes about 8 500 a revolution)",
+            )
+        },
         FieldDoc {
             optional: true,
             ..f(

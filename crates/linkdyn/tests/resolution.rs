@@ -160,7 +160,7 @@ fn a_run_out_of_steps_names_the_step_bound_and_the_keys() {
         ),
     ] {
         let mut s = case(47.4e3, joint);
-        s.simulation.max_steps = 2000;
+        s.simulation.max_steps = Some(2000);
         let e = run_err(&s);
         assert!(
             e.contains("simulation.max_steps = 2000") && e.contains(bound) && e.contains(key),

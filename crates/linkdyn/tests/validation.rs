@@ -522,3 +522,23 @@ fn a_link_bent_by_its_own_weight_is_refused() {
     s.links.coupler.flexural_rigidity = 1e-3;
     assert!(Model::new(&s).is_ok(), "a rigid link's EI is not used");
 }
+
+/// The default step limit grows with the run: 1e6 up to 50 revolutions, 20 000 per
+/// revolution beyond (150 revolutions of the contact model take 1.2e6 steps and used to
+/// stop on 1e6 at t = 110 s); a given limit is kept.
+#[test]
+fn the_default_step_limit_grows_with_long_runs() {
+    let limit = |cycles: f64, given: Option<usize>| {
+        let mut s = Scenario::default();
+        s.simulation.cycles = cycles;
+        s.simulation.max_steps = given;
+        Model::new(&s).unwrap().simulation.max_steps
+    };
+    assert_eq!(limit(2.0, None), 1_000_000);
+    assert_eq!(limit(150.0, None), 3_000_000);
+    assert_eq!(limit(150.0, Some(5000)), 5000);
+    assert_message(
+        &error(|s| s.simulation.max_steps = Some(0)),
+        &["simulation.max_steps = 0", "≥ 1"],
+    );
+}
