@@ -96,6 +96,9 @@ pub struct TimeSeries {
     pub energy_residual: Vec<f64>,
     /// Modal coordinates, `q_<link>_<i>` (m), in link order.
     pub modal: Vec<(String, Vec<f64>)>,
+    /// Rates of the joint's and the modal coordinates, `<coordinate>_rate` (Poincaré
+    /// sections only: with them a section point is the whole state).
+    pub rates: Vec<(String, Vec<f64>)>,
 }
 
 impl TimeSeries {
@@ -147,6 +150,7 @@ impl TimeSeries {
             &mut self.energy_residual,
         ];
         v.extend(self.modal.iter_mut().map(|(_, c)| c));
+        v.extend(self.rates.iter_mut().map(|(_, c)| c));
         v
     }
 
@@ -244,6 +248,17 @@ impl TimeSeries {
             cols.push(Column {
                 name,
                 unit: "m",
+                values,
+            });
+        }
+        for (name, values) in self.rates.iter().filter(|(_, v)| !v.is_empty()) {
+            cols.push(Column {
+                name,
+                unit: if name.starts_with("alpha2") {
+                    "rad/s"
+                } else {
+                    "m/s"
+                },
                 values,
             });
         }

@@ -433,6 +433,8 @@ struct Recorder<'m> {
     initial_energy: Option<f64>,
     throughput: f64,
     modal_values: Vec<f64>,
+    /// Rates of the joint's and the modal coordinates of the last sample.
+    rate_values: Vec<f64>,
     full_accel: Vec<f64>,
     /// Contact onsets after t = 0.
     impacts: usize,
@@ -462,7 +464,18 @@ impl<'m> Recorder<'m> {
                     .push((format!("q_{}_{}", LINK_NAMES[j], i + 1), Vec::new()));
             }
         }
-        let section = series.clone();
+        let mut section = series.clone();
+        let joint: &[&str] = match model.joint {
+            JointModel::Ideal => &[],
+            JointModel::ClearanceLink(_) => &["alpha2"],
+            JointModel::Contact(_) => &["ex", "ey"],
+        };
+        section.rates = joint
+            .iter()
+            .map(|n| n.to_string())
+            .chain(series.modal.iter().map(|(n, _)| n.clone()))
+            .map(|n| (format!("{n}_rate"), Vec::new()))
+            .collect();
         Recorder {
             section,
             roles: Vec::new(),
@@ -474,6 +487,7 @@ impl<'m> Recorder<'m> {
             initial_energy: None,
             throughput: 0.0,
             modal_values: Vec::new(),
+            rate_values: Vec::new(),
             full_accel: Vec::new(),
             impacts: 0,
             resistance: model.motor.resistance,
@@ -487,6 +501,8 @@ impl<'m> Recorder<'m> {
         self.modal_values.clear();
         self.modal_values
             .extend_from_slice(&x[1 + eom.layout().joint..]);
+        self.rate_values.clear();
+        self.rate_values.extend_from_slice(&v[1..]);
         Sample {
             t,
             kinematics: eom.kinematics,
@@ -678,6 +694,11 @@ impl<'m> Recorder<'m> {
         s.energy_residual.push(work[0] - work[1] - gained);
         for ((_, col), q) in s.modal.iter_mut().zip(&self.modal_values) {
             col.push(*q);
+        }
+        if s.rates.len() == self.rate_values.len() {
+            for ((_, col), r) in s.rates.iter_mut().zip(&self.rate_values) {
+                col.push(*r);
+            }
         }
     }
 }

@@ -69,3 +69,53 @@ fn periodic_responses_repeat_on_the_section() {
         );
     }
 }
+
+/// A section point is the whole state: with the contact joint and flexible links, the
+/// journal's and every mode's coordinate and rate (the rate the integrator carries, so
+/// that ex_rate is the derivative of ex: checked against a difference of the time
+/// series sampled around the section instants).
+#[test]
+fn section_points_hold_the_whole_state() {
+    let mut s = Scenario::default();
+    s.joint.model = JointKind::Contact;
+    s.simulation.cycles = 1.5;
+    s.simulation.output_step = 1e-5;
+    s.analysis.discard_cycles = Some(0.0);
+    let r = run(&s);
+    let p = &r.poincare;
+    let names: Vec<&str> = p.columns().iter().map(|c| c.name).collect();
+    for n in [
+        "ex",
+        "ey",
+        "ex_rate",
+        "ey_rate",
+        "q_coupler_1",
+        "q_coupler_1_rate",
+        "q_rocker_3_rate",
+        "omega2",
+        "current",
+    ] {
+        assert!(names.contains(&n), "no {n} in {names:?}");
+    }
+    // The section instants (0 and 1 s) are output instants at this step: the rate is the
+    // central difference of the series there (h = 10 µs, inside the contact's 1 ms
+    // vibration: a truncation of about (hω)²/6 = 6e-4).
+    for (k, t) in p.t.iter().enumerate() {
+        let i = r
+            .series
+            .t
+            .iter()
+            .position(|x| (x - t).abs() < 1e-9)
+            .unwrap();
+        if i == 0 || i + 1 >= r.series.len() {
+            continue;
+        }
+        let rate =
+            (r.series.ex[i + 1] - r.series.ex[i - 1]) / (r.series.t[i + 1] - r.series.t[i - 1]);
+        let given = p.column("ex_rate").unwrap()[k];
+        assert!(
+            (rate - given).abs() <= 1e-2 * given.abs().max(1e-6),
+            "t = {t}: {given} against {rate}"
+        );
+    }
+}
