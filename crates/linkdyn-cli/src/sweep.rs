@@ -146,6 +146,18 @@ fn execute(
     Ok(())
 }
 
+/// A varied key that is not a scenario key, or a value of the wrong type, fails every
+/// run the same way: refuse the sweep before it starts (a value that fails the model's
+/// validation is a run's error row instead).
+fn check_first_run(sweep: &Sweep) -> Result<(), Box<dyn std::error::Error>> {
+    let mut sets = sweep.sets.clone();
+    for (key, value) in sweep.plan.keys.iter().zip(&sweep.plan.points[0]) {
+        sets.push(format!("{key}={value}"));
+    }
+    linkdyn_io::parse_scenario(&sweep.scenario_text, &sweep.scenario_origin, &sets)?;
+    Ok(())
+}
+
 pub fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
     if let Some(SweepCommand::Merge { dirs, out }) = args.merge {
         let o = linkdyn_sweep::merge(&dirs, &out)?;
@@ -193,6 +205,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
         keep_series: args.keep_series,
         observe: None,
     };
+    check_first_run(&sweep)?;
     execute(&sweep, args.jobs, args.quiet)?;
     if let Some((x, y, stat)) = plot {
         let table = linkdyn_io::read_table_parquet(&sweep.out.join("sweep.parquet"))?;
@@ -237,6 +250,7 @@ pub fn bifurcation(args: BifurcationArgs) -> Result<(), Box<dyn std::error::Erro
         keep_series: false,
         observe: Some(observe.clone()),
     };
+    check_first_run(&sweep)?;
     execute(&sweep, args.jobs, args.quiet)?;
     let mut rows = Vec::new();
     for i in 0..sweep.plan.points.len() {
