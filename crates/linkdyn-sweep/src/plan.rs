@@ -289,25 +289,23 @@ impl SplitMix {
 mod tests {
     use super::*;
 
+    fn floats(v: &Vary) -> Vec<f64> {
+        v.values
+            .all()
+            .iter()
+            .map(|x| x.as_float().unwrap())
+            .collect()
+    }
+
     #[test]
     fn ranges_and_arrays_parse() {
         let v = parse_vary("joint.clearance=1e-4:5e-4:3").unwrap();
         assert_eq!(v.key, "joint.clearance");
-        let values: Vec<f64> = v
-            .values
-            .all()
-            .iter()
-            .map(|x| x.as_float().unwrap())
-            .collect();
+        let values = floats(&v);
         assert_eq!((values[0], values[2]), (1e-4, 5e-4), "the ends are exact");
         assert!((values[1] - 3e-4).abs() < 1e-19, "{values:?}");
         let v = parse_vary("drive.speed=1:100:3log").unwrap();
-        let values: Vec<f64> = v
-            .values
-            .all()
-            .iter()
-            .map(|x| x.as_float().unwrap())
-            .collect();
+        let values = floats(&v);
         assert_eq!(values[0], 1.0);
         assert!(
             (values[1] - 10.0).abs() < 1e-12 && values[2] == 100.0,

@@ -108,17 +108,12 @@ impl VoltageProfile {
 mod tests {
     use super::*;
 
+    /// The baseline motor with a 2:1 gear (so that n enters the bound).
     fn baseline_motor() -> Motor {
-        Motor {
-            resistance: 0.4,
-            inductance: 0.05,
-            torque_constant: 0.678,
-            emf_constant: 0.678,
-            inertia: 0.056,
-            load_torque: 0.0,
-            damping: 0.226,
-            gear_ratio: 2.0,
-        }
+        let scenario = crate::scenario::Scenario::default();
+        let mut m = crate::model::Model::new(&scenario).unwrap().motor;
+        m.gear_ratio = 2.0;
+        m
     }
 
     /// Largest |state| after 20 s of the linear loop (i, ω, ∫e) under the PI controller

@@ -165,33 +165,7 @@ impl TimeSeries {
 
     /// Reserve room for `n` more samples in every column.
     pub fn reserve(&mut self, n: usize) {
-        for v in [
-            &mut self.t,
-            &mut self.theta2,
-            &mut self.omega2,
-            &mut self.theta3,
-            &mut self.theta4,
-            &mut self.omega3,
-            &mut self.omega4,
-            &mut self.torque,
-            &mut self.current,
-            &mut self.voltage,
-            &mut self.current_rigid,
-            &mut self.joint_force_x,
-            &mut self.joint_force_y,
-            &mut self.w_crank_mid,
-            &mut self.w_coupler_mid,
-            &mut self.w_rocker_mid,
-            &mut self.kinetic_energy,
-            &mut self.elastic_energy,
-            &mut self.gravitational_energy,
-            &mut self.input_work,
-            &mut self.dissipated_energy,
-            &mut self.energy_residual,
-        ] {
-            v.reserve(n);
-        }
-        for (_, v) in &mut self.modal {
+        for v in self.all_columns_mut() {
             v.reserve(n);
         }
     }
