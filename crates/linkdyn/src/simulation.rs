@@ -20,9 +20,10 @@
 //! `di/dt = τ̇/(n Km)`, and `τ̇` is the derivative of τ along the flow: a central difference
 //! of the torque function over the states `X + s Ẋ` at `t + s`. With stiff modes it is the
 //! fourth-order rule, `s ∈ {±h, ±2h}`, `h = 10⁻³/ω_max` (`ω_max` the largest rate: crank,
-//! joint or highest mode): truncation `≈ (h ω)⁴/30 < 10⁻¹²` of the fastest component,
-//! round-off `≈ 10⁻¹³`. With rigid links the second-order rule at its optimal step is as
-//! accurate (≈ 2e-10) for half the evaluations (see `DerivativeRule`).
+//! joint or highest mode) with a floor of a 10⁻⁶ rad crank shift: the modes enter the
+//! differenced path polynomially, so only the crank's and the joint's rates bound the step
+//! (see `DerivativeRule`). With rigid links the second-order rule at its optimal step is
+//! as accurate (≈ 2e-10) for half the evaluations.
 //!
 //! # Initial state
 //!
