@@ -231,6 +231,18 @@ pub fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
 
 pub fn bifurcation(args: BifurcationArgs) -> Result<(), Box<dyn std::error::Error>> {
     let vary = parse_vary(&args.vary)?;
+    if vary
+        .values
+        .all()
+        .iter()
+        .any(|v| v.as_float().or(v.as_integer().map(|i| i as f64)).is_none())
+    {
+        return Err(format!(
+            "--vary {}: a bifurcation diagram needs numbers (a range START:STOP:COUNT or an array of numbers)",
+            args.vary.chars().take(200).collect::<String>()
+        )
+        .into());
+    }
     let (scenario_text, scenario_origin) = read_scenario(&args.scenario)?;
     let mut sets = args.sets;
     sets.push(format!("simulation.cycles={}", args.cycles));

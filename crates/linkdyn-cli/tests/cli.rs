@@ -368,6 +368,15 @@ fn bifurcation_and_figures_are_written() {
         &out,
     ]);
     assert!(String::from_utf8_lossy(&bad.stderr).contains("needs joint.model = \"contact\""));
+    let words = linkdyn(&[
+        "bifurcation",
+        "--vary",
+        "joint.model=[\"ideal\", \"contact\"]",
+        "--out",
+        &out,
+    ]);
+    assert!(!words.status.success());
+    assert!(String::from_utf8_lossy(&words.stderr).contains("needs numbers"));
 
     let run_dir = dir.join("run").to_str().unwrap().to_string();
     let mut args = vec![
