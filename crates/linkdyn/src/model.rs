@@ -102,6 +102,10 @@ fn finite(key: &str, value: f64) -> Result<f64, ModelError> {
 /// Largest number of output samples of a run (each holds about 50 columns).
 pub const MAX_SAMPLES: f64 = 1e7;
 
+/// The most revolutions a run may make: each is a point of the Poincaré section (all the
+/// outputs, about 300 bytes), so 1e6 of them hold 300 MB. A free crank records no more.
+pub const MAX_REVOLUTIONS: f64 = 1e6;
+
 /// Smallest non-zero |crank speed| (rad/s).
 pub const MIN_SPEED: f64 = 1e-6;
 
@@ -633,6 +637,17 @@ impl Model {
                 show(output_step),
                 format!(
                     "a span of {duration:.4e} s (simulation.duration, or simulation.cycles at drive.speed) at this step makes {samples:.4e} samples: at most {MAX_SAMPLES:e} (about 4 GB of outputs); raise simulation.output_step or shorten the run"
+                ),
+            ));
+        }
+        let revolutions = duration * drive.speed.abs() / (2.0 * PI);
+        if revolutions > MAX_REVOLUTIONS {
+            return Err(invalid(
+                "drive.speed",
+                show(drive.speed),
+                format!(
+                    "turns the crank {revolutions:.4e} times in the {} s span: at most {MAX_REVOLUTIONS:e} revolutions (each is a Poincaré section point); lower drive.speed or shorten the run (simulation.duration)",
+                    show(duration)
                 ),
             ));
         }

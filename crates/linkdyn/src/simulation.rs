@@ -2005,6 +2005,13 @@ fn section_crossings<S: RunSystem>(
     let theta_new = solver.interpolate_component(t_new, 0);
     let (a, b) = (level_of(theta_old), level_of(theta_new));
     let (lo, hi) = (a.min(b), a.max(b));
+    // A crank that passes more levels in one step than a run may hold is not resolved
+    // by the step: nothing is recorded (the section stays bounded).
+    if hi - lo > crate::model::MAX_REVOLUTIONS
+        || recorder.section.len() as f64 >= crate::model::MAX_REVOLUTIONS
+    {
+        return Ok(());
+    }
     // Levels in (lo, hi], whole numbers: a crossing at the step's start was recorded by
     // the previous step.
     let mut level = lo.floor() + 1.0;

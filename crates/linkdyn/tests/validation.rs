@@ -542,3 +542,20 @@ fn the_default_step_limit_grows_with_long_runs() {
         &["simulation.max_steps = 0", "≥ 1"],
     );
 }
+
+/// The revolutions of a run are bounded (each is a Poincaré point): 1e12 rad/s over
+/// 0.01 s used to build 1.6e9 section instants and run out of memory.
+#[test]
+fn the_number_of_revolutions_is_bounded() {
+    assert_message(
+        &error(|s| {
+            s.simulation.duration = Some(0.01);
+            s.drive.speed = 1e12;
+        }),
+        &[
+            "drive.speed = 1e12",
+            "1.5915e9 times",
+            "at most 1e6 revolutions",
+        ],
+    );
+}
