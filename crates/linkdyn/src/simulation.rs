@@ -1869,7 +1869,8 @@ fn integrate_dynamic<S: RunSystem>(
     let mut revolutions = RevolutionCounter::new(model.drive.speed);
     let model_gear_km = model.motor.gear_ratio * model.motor.torque_constant;
     let free = model.drive.is_free();
-    let starts_on_section = free && section_level(model, x0[0]).fract() == 0.0;
+    let starts_on_section =
+        free && section_level(model.simulation.poincare_angle, x0[0]).fract() == 0.0;
     let mut solver = Radau5::new(sys, 0.0, x0.clone(), options)?;
     let mut work: Work = [0.0; 3];
     let sample = solver.system_mut().sample(recorder, 0.0, &x0)?;
@@ -1970,9 +1971,10 @@ fn integrate_dynamic<S: RunSystem>(
     Ok((summary, Some(monitor)))
 }
 
-/// `(θ2 − θ_P)/2π`: whole at the section, its floor counts the crossings.
-fn section_level(model: &Model, theta: f64) -> f64 {
-    let level = (theta - model.simulation.poincare_angle) / (2.0 * PI);
+/// `(θ2 − θ_P)/2π` for the section angle `section_angle`: whole at the section, its floor
+/// counts the crossings.
+fn section_level(section_angle: f64, theta: f64) -> f64 {
+    let level = (theta - section_angle) / (2.0 * PI);
     if (level - level.round()).abs() < 1e-12 {
         level.round()
     } else {
@@ -1994,16 +1996,11 @@ fn section_crossings<S: RunSystem>(
     dense: &mut DVector<f64>,
 ) -> Result<(), SimulationError> {
     let section_angle = solver.system().run_model().simulation.poincare_angle;
-    let level_of = |theta: f64| {
-        let level = (theta - section_angle) / (2.0 * PI);
-        if (level - level.round()).abs() < 1e-12 {
-            level.round()
-        } else {
-            level
-        }
-    };
     let theta_new = solver.interpolate_component(t_new, 0);
-    let (a, b) = (level_of(theta_old), level_of(theta_new));
+    let (a, b) = (
+        section_level(section_angle, theta_old),
+        section_level(section_angle, theta_new),
+    );
     let (lo, hi) = (a.min(b), a.max(b));
     // A crank that passes more levels in one step than a run may hold is not resolved
     // by the step: nothing is recorded (the section stays bounded).
