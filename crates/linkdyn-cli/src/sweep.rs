@@ -3,7 +3,7 @@
 
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use linkdyn_sweep::{parse_sampling, parse_shard, parse_vary, plan, Sampling, Sweep};
+use linkdyn_sweep::{parse_shard, parse_vary, plan, Sampling, Sweep};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -150,11 +150,7 @@ fn execute(
 /// run the same way: refuse the sweep before it starts (a value that fails the model's
 /// validation is a run's error row instead).
 fn check_first_run(sweep: &Sweep) -> Result<(), Box<dyn std::error::Error>> {
-    let mut sets = sweep.sets.clone();
-    for (key, value) in sweep.plan.keys.iter().zip(&sweep.plan.points[0]) {
-        sets.push(format!("{key}={value}"));
-    }
-    linkdyn_io::parse_scenario(&sweep.scenario_text, &sweep.scenario_origin, &sets)?;
+    linkdyn_sweep::resolve(sweep, 0)?;
     Ok(())
 }
 
@@ -170,15 +166,6 @@ pub fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
         );
         return Ok(());
     }
-    let varies = args
-        .varies
-        .iter()
-        .map(|v| parse_vary(v))
-        .collect::<Result<Vec<_>, _>>()?;
-    let sampling = match &args.sample {
-        Some(s) => parse_sampling(s)?,
-        None => Sampling::Grid,
-    };
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     let plot = args
         .plot
@@ -193,19 +180,19 @@ pub fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
         )
         .transpose()?;
     let (scenario_text, scenario_origin) = read_scenario(&args.scenario)?;
-    // The shared part of every run must be valid before anything runs.
-    linkdyn_io::parse_scenario(&scenario_text, &scenario_origin, &args.sets)?;
     let sweep = Sweep {
-        scenario_text,
-        scenario_origin,
-        sets: args.sets,
-        plan: plan(&varies, sampling, args.seed)?,
         out: args.out,
         shard,
         keep_series: args.keep_series,
-        observe: None,
+        ..Sweep::build(
+            scenario_text,
+            scenario_origin,
+            args.sets,
+            &args.varies,
+            args.sample.as_deref(),
+            args.seed,
+        )?
     };
-    check_first_run(&sweep)?;
     execute(&sweep, args.jobs, args.quiet)?;
     if let Some((x, y, stat)) = plot {
         let table = linkdyn_io::read_table_parquet(&sweep.out.join("sweep.parquet"))?;

@@ -17,6 +17,6 @@ pub use results::{
 };
 pub use scenario_file::{
     commented_baseline, explain_failure, extreme_values, load_scenario, parse_scenario, parse_set,
-    reference_markdown, IoError, EXTREME_LARGE, EXTREME_SMALL,
+    reference_markdown, scenario_keys, toml_literal, IoError, KeyDoc, EXTREME_LARGE, EXTREME_SMALL,
 };
 pub use table::{read_table_parquet, write_table_csv, write_table_parquet, Cells, Column, Table};

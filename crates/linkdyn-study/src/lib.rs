@@ -17,12 +17,13 @@ pub mod stats;
 use cases::{study_cases, Case};
 use linkdyn::model::Model;
 use linkdyn::scenario::Scenario;
-use linkdyn::simulation::{simulate, Run};
+use linkdyn::simulation::{simulate_cancellable, Run};
 use rayon::prelude::*;
 use stats::CaseStats;
 use std::fmt;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -35,6 +36,8 @@ pub enum StudyError {
     Io(linkdyn_io::IoError),
     /// A figure could not be drawn or written.
     Plot(linkdyn_plot::PlotError),
+    /// The caller cancelled the study ([`Study::run_cancellable`]).
+    Cancelled,
 }
 
 impl fmt::Display for StudyError {
@@ -43,6 +46,7 @@ impl fmt::Display for StudyError {
             StudyError::Case { id, message } => write!(f, "case {id}: {message}"),
             StudyError::Io(e) => write!(f, "{e}"),
             StudyError::Plot(e) => write!(f, "{e}"),
+            StudyError::Cancelled => write!(f, "the study was cancelled"),
         }
     }
 }
@@ -75,6 +79,16 @@ impl Study {
     /// ([`Case::expected_cost`]: longest-processing-time scheduling keeps the threads
     /// busy to the end); `on_case_done` is called (from worker threads) as each finishes.
     pub fn run(quick: bool, on_case_done: &(dyn Fn(&Case) + Sync)) -> Result<Study, StudyError> {
+        Study::run_cancellable(quick, on_case_done, &AtomicBool::new(false))
+    }
+
+    /// [`Study::run`], stopped with [`StudyError::Cancelled`] once `cancel` is set: the
+    /// cases under way stop within a step, the others do not start.
+    pub fn run_cancellable(
+        quick: bool,
+        on_case_done: &(dyn Fn(&Case) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<Study, StudyError> {
         let start = Instant::now();
         let cases = study_cases();
         let mut order: Vec<usize> = (0..cases.len()).collect();
@@ -87,13 +101,19 @@ impl Study {
             for _ in 0..threads {
                 scope.spawn(|_| {
                     while let Some(&k) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
-                        let result = run_case(cases[k], quick);
+                        if cancel.load(Ordering::Relaxed) {
+                            break;
+                        }
+                        let result = run_case(cases[k], quick, cancel);
                         on_case_done(&cases[k]);
                         *slots[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
                     }
                 });
             }
         });
+        if cancel.load(Ordering::Relaxed) {
+            return Err(StudyError::Cancelled);
+        }
         let results = slots
             .into_iter()
             .map(|slot| {
@@ -171,14 +191,21 @@ pub fn create_output_dir(dir: &Path) -> Result<(), StudyError> {
     })
 }
 
-fn run_case(case: Case, quick: bool) -> Result<CaseResult, StudyError> {
+fn run_case(case: Case, quick: bool, cancel: &AtomicBool) -> Result<CaseResult, StudyError> {
     let failed = |message: String| StudyError::Case {
         id: case.id(),
         message,
     };
     let scenario = case.scenario(quick);
     let model = Model::new(&scenario).map_err(|e| failed(e.to_string()))?;
-    let run = simulate(&model, &mut |_| {}).map_err(|e| failed(e.to_string()))?;
+    let mut stop = |_| {
+        if cancel.load(Ordering::Relaxed) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    let run = simulate_cancellable(&model, &mut stop).map_err(|e| failed(e.to_string()))?;
     let stats = CaseStats::new(&model, &run.series);
     Ok(CaseResult {
         case,

@@ -19,13 +19,15 @@ pub mod row;
 
 use linkdyn::model::Model;
 use linkdyn::scenario::{JointKind, Scenario};
-use linkdyn::simulation::simulate;
+use linkdyn::simulation::{simulate, simulate_cancellable};
 use linkdyn_io::{Cells, Column, Table};
 use rayon::prelude::*;
 use row::Row;
 use serde_json::Value as Json;
 use std::fmt;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 pub use plan::{parse_sampling, parse_vary, plan, Plan, Sampling, Vary};
 
@@ -109,6 +111,51 @@ pub struct Sweep {
     pub keep_series: bool,
     /// Keep this quantity at every Poincaré point in the rows ([`observe`]).
     pub observe: Option<String>,
+}
+
+impl Sweep {
+    /// A checked sweep of the scenario `scenario_text` (named `scenario_origin` in
+    /// messages) with the overrides `sets`: `varies` are `--vary KEY=VALUES` arguments and
+    /// `sample` a `--sample` argument (a grid without it). The shared scenario and the
+    /// first run's must be valid (an unknown varied key or a value of the wrong type
+    /// would fail every run the same way); a value that fails the model's validation is
+    /// a run's error row instead. Writes nothing; `out` is `out/sweep`.
+    pub fn build(
+        scenario_text: String,
+        scenario_origin: String,
+        sets: Vec<String>,
+        varies: &[String],
+        sample: Option<&str>,
+        seed: u64,
+    ) -> Result<Sweep, SweepError> {
+        let varies = varies
+            .iter()
+            .map(|v| parse_vary(v))
+            .collect::<Result<Vec<_>, _>>()?;
+        let sampling = sample
+            .map(parse_sampling)
+            .transpose()?
+            .unwrap_or(Sampling::Grid);
+        linkdyn_io::parse_scenario(&scenario_text, &scenario_origin, &sets)
+            .map_err(SweepError::Scenario)?;
+        let sweep = Sweep {
+            scenario_text,
+            scenario_origin,
+            sets,
+            plan: plan(&varies, sampling, seed)?,
+            out: PathBuf::from("out/sweep"),
+            shard: None,
+            keep_series: false,
+            observe: None,
+        };
+        linkdyn_io::parse_scenario(
+            &sweep.scenario_text,
+            &sweep.scenario_origin,
+            &run_sets(&sweep, 0),
+        )
+        .map_err(SweepError::Scenario)?;
+        Ok(sweep)
+    }
 }
 
 /// The quantity `name` at each point of a Poincaré section: an output column, or
@@ -220,8 +267,43 @@ pub fn expected_cost(s: &Scenario) -> f64 {
         * if free { 2.0 } else { 1.0 }
 }
 
+/// The scenario of run `index`: the sweep's file and overrides, then the varied keys.
+pub fn resolve(sweep: &Sweep, index: usize) -> Result<Scenario, String> {
+    linkdyn_io::parse_scenario(
+        &sweep.scenario_text,
+        &sweep.scenario_origin,
+        &run_sets(sweep, index),
+    )
+    .map_err(|e| e.to_string())
+}
+
+/// The rows of the runs `indices` in the current rayon pool, in the order of `indices`,
+/// without writing rows or tables (the series are written when `keep_series`). Setting
+/// `cancel` stops the runs under way within a step, and the others at their start:
+/// their rows hold the error `cancelled at t = …`. `on_done` is called as each run ends.
+pub fn run_rows(
+    sweep: &Sweep,
+    indices: &[usize],
+    cancel: &AtomicBool,
+    on_done: &(dyn Fn() + Sync),
+) -> Vec<Row> {
+    indices
+        .par_iter()
+        .map(|&i| {
+            let row = run_one(sweep, i, resolve(sweep, i), cancel);
+            on_done();
+            row
+        })
+        .collect()
+}
+
 /// One run: its row, and its series when kept.
-fn run_one(sweep: &Sweep, index: usize, scenario: Result<Scenario, String>) -> Row {
+fn run_one(
+    sweep: &Sweep,
+    index: usize,
+    scenario: Result<Scenario, String>,
+    cancel: &AtomicBool,
+) -> Row {
     let varied = sweep
         .plan
         .keys
@@ -250,7 +332,15 @@ fn run_one(sweep: &Sweep, index: usize, scenario: Result<Scenario, String>) -> R
     let result = Model::new(&scenario)
         .map_err(|e| e.to_string())
         .and_then(|m| {
-            simulate(&m, &mut |_| {}).map_err(|e| linkdyn_io::explain_failure(&e, &scenario))
+            let mut stop = |_| {
+                if cancel.load(Ordering::Relaxed) {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            };
+            simulate_cancellable(&m, &mut stop)
+                .map_err(|e| linkdyn_io::explain_failure(&e, &scenario))
         });
     match result {
         Ok(run) => {
@@ -305,18 +395,8 @@ pub fn run_sweep(
         .filter(|i| sweep.shard.is_none_or(|(k, n)| i % n == k - 1))
         .collect();
     // Resolve every scenario first (fast), then reuse or run.
-    let scenarios: Vec<(usize, Result<Scenario, String>)> = mine
-        .iter()
-        .map(|&i| {
-            let s = linkdyn_io::parse_scenario(
-                &sweep.scenario_text,
-                &sweep.scenario_origin,
-                &run_sets(sweep, i),
-            )
-            .map_err(|e| e.to_string());
-            (i, s)
-        })
-        .collect();
+    let scenarios: Vec<(usize, Result<Scenario, String>)> =
+        mine.iter().map(|&i| (i, resolve(sweep, i))).collect();
     let mut todo = Vec::new();
     let mut reused = 0;
     for (i, s) in scenarios {
@@ -341,13 +421,14 @@ pub fn run_sweep(
     let total = mine.len();
     let done = std::sync::atomic::AtomicUsize::new(reused);
     progress(reused, total);
+    let never = AtomicBool::new(false);
     let written: Result<Vec<()>, SweepError> = todo
         .into_par_iter()
         .map(|(i, s)| {
-            let row = run_one(sweep, i, s);
+            let row = run_one(sweep, i, s, &never);
             let path = row::row_path(&sweep.out, i);
             row::write_row(&sweep.out, &row).map_err(|e| file_error(&path, e))?;
-            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress(n, total);
             Ok(())
         })

@@ -190,3 +190,71 @@ fn kept_series_are_the_runs_time_series() {
     }
     std::fs::remove_dir_all(&out).ok();
 }
+
+/// `run_rows` (the bindings' runner) gives the rows `run_sweep` stores, in the order asked,
+/// and a set cancel flag makes every run a `cancelled` error row at once.
+#[test]
+fn run_rows_are_the_stored_rows_and_stop_when_cancelled() {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    let out = folder("run-rows");
+    let s = sweep(out.clone(), &["joint.clearance=[1e-4, 2e-4, 3e-4]"], None);
+    go(&s);
+    let done = AtomicUsize::new(0);
+    let count = || {
+        done.fetch_add(1, Ordering::Relaxed);
+    };
+    let rows = linkdyn_sweep::run_rows(&s, &[2, 0], &AtomicBool::new(false), &count);
+    assert_eq!(done.load(Ordering::Relaxed), 2);
+    let stored = row::read_rows(&out).unwrap();
+    for r in &rows {
+        let same = stored.iter().find(|q| q.run == r.run).unwrap();
+        let strip = |r: &row::Row| {
+            let mut r = r.clone();
+            r.numbers.retain(|(n, _)| n != "wall_time_s");
+            r
+        };
+        assert_eq!(strip(r), strip(same));
+    }
+    assert_eq!(rows.iter().map(|r| r.run).collect::<Vec<_>>(), [2, 0]);
+    let cancelled = linkdyn_sweep::run_rows(&s, &[0, 1], &AtomicBool::new(true), &|| {});
+    for r in cancelled {
+        assert_eq!(r.status, "error");
+        assert!(
+            r.error.as_deref().unwrap().starts_with("cancelled at t = "),
+            "{:?}",
+            r.error
+        );
+    }
+    std::fs::remove_dir_all(&out).ok();
+}
+
+/// `Sweep::build` refuses what would fail every run, before any runs.
+#[test]
+fn build_checks_the_shared_scenario_and_the_first_run() {
+    let build = |sets: &[&str], varies: &[&str], sample: Option<&str>| {
+        Sweep::build(
+            String::new(),
+            String::new(),
+            sets.iter().map(|s| s.to_string()).collect(),
+            &varies.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
+            sample,
+            1,
+        )
+        .map(|s| s.plan.points.len())
+        .map_err(|e| e.to_string())
+    };
+    assert_eq!(build(&[], &["joint.clearance=[1e-4, 2e-4]"], None), Ok(2));
+    assert_eq!(
+        build(&[], &["joint.clearance=1e-4:2e-4:5"], Some("lhs:3")),
+        Ok(3)
+    );
+    let e = build(&[], &["joint.clearence=[1e-4]"], None).unwrap_err();
+    assert!(e.contains("unknown key `joint.clearence`"), "{e}");
+    let e = build(&["drive.sped=1"], &["joint.clearance=[1e-4]"], None).unwrap_err();
+    assert!(e.contains("unknown key `drive.sped`"), "{e}");
+    let e = build(&[], &["joint.clearance=[\"wide\"]"], None).unwrap_err();
+    assert!(e.starts_with("joint.clearance:"), "{e}");
+    assert!(build(&[], &[], None)
+        .unwrap_err()
+        .contains("at least one --vary"));
+}

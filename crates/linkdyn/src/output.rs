@@ -25,6 +25,17 @@ pub struct Column<'a> {
     pub values: &'a [f64],
 }
 
+/// A column moved out of a [`TimeSeries`] ([`TimeSeries::into_columns`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OwnedColumn {
+    /// Column name (CSV header).
+    pub name: String,
+    /// SI unit.
+    pub unit: &'static str,
+    /// Values, one per sample.
+    pub values: Vec<f64>,
+}
+
 /// Sampled results of a run, one entry per output time.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TimeSeries {
@@ -237,6 +248,42 @@ impl TimeSeries {
             });
         }
         cols
+    }
+
+    /// The columns of [`columns`](Self::columns), in the same order, with their values
+    /// moved out rather than copied (for bindings that hand the arrays on).
+    pub fn into_columns(mut self) -> Vec<OwnedColumn> {
+        // Each listed column is identified by the address of its values: a column's
+        // storage is one of `all_columns_mut`'s vectors, and a non-empty vector owns a
+        // distinct allocation.
+        let listed: Vec<(String, &'static str, usize, usize)> = self
+            .columns()
+            .iter()
+            .map(|c| {
+                (
+                    c.name.to_string(),
+                    c.unit,
+                    c.values.as_ptr() as usize,
+                    c.values.len(),
+                )
+            })
+            .collect();
+        let mut storage = self.all_columns_mut();
+        listed
+            .into_iter()
+            .map(|(name, unit, address, len)| {
+                let values = if len == 0 {
+                    Vec::new()
+                } else {
+                    storage
+                        .iter_mut()
+                        .find(|v| !v.is_empty() && v.as_ptr() as usize == address)
+                        .map(|v| std::mem::take(*v))
+                        .unwrap_or_default()
+                };
+                OwnedColumn { name, unit, values }
+            })
+            .collect()
     }
 
     /// `current − current_rigid` at every sample (A): what flexibility, clearance or a
@@ -476,4 +523,51 @@ pub struct Summary {
     pub response: Option<crate::poincare::Response>,
     /// Wall time of the run (s).
     pub wall_time_s: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::TimeSeries;
+
+    /// `into_columns` gives the columns of `columns()`, in order, with the same values and
+    /// the same allocations (moved, not copied); optional empty columns stay absent.
+    #[test]
+    fn into_columns_moves_every_listed_column() {
+        let n = 5;
+        let ramp = |k: f64| (0..n).map(|i| k + i as f64).collect::<Vec<f64>>();
+        let mut s = TimeSeries::default();
+        for (k, column) in s.all_columns_mut().into_iter().enumerate() {
+            // Leave the optional joint columns empty, as a run with the ideal joint does.
+            if !(16..=23).contains(&k) {
+                *column = ramp(k as f64);
+            }
+        }
+        s.modal = vec![("q_coupler_1".into(), ramp(100.0))];
+        s.rates = vec![
+            ("q_coupler_1_rate".into(), ramp(200.0)),
+            ("alpha2_rate".into(), vec![]),
+        ];
+        let expected: Vec<(String, Vec<f64>, usize)> = s
+            .columns()
+            .iter()
+            .map(|c| {
+                (
+                    c.name.to_string(),
+                    c.values.to_vec(),
+                    c.values.as_ptr() as usize,
+                )
+            })
+            .collect();
+        let moved = s.into_columns();
+        assert_eq!(moved.len(), expected.len());
+        for (m, (name, values, address)) in moved.iter().zip(&expected) {
+            assert_eq!(&m.name, name);
+            assert_eq!(&m.values, values, "{name}");
+            assert_eq!(m.values.as_ptr() as usize, *address, "{name} was copied");
+        }
+        assert!(expected
+            .iter()
+            .all(|(n, _, _)| n != "ex" && n != "alpha2_rate"));
+        assert!(expected.iter().any(|(n, _, _)| n == "controller_integral"));
+    }
 }

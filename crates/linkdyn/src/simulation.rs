@@ -58,6 +58,7 @@ use crate::structural::{ModeMonitor, StructuralPlan};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 use std::fmt;
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 /// Why a run failed.
@@ -80,6 +81,22 @@ pub enum SimulationError {
         reason: String,
         impacts: usize,
     },
+    /// The caller cancelled the run at time `t` ([`simulate_cancellable`]).
+    Cancelled { t: f64 },
+}
+
+impl SimulationError {
+    /// The simulated time at which the run failed, where one is known.
+    pub fn time(&self) -> Option<f64> {
+        match self {
+            SimulationError::Kinematics { t, .. }
+            | SimulationError::QuasiStatic { t, .. }
+            | SimulationError::NonFinite { t, .. }
+            | SimulationError::StepLimit { t, .. }
+            | SimulationError::Cancelled { t } => Some(*t),
+            SimulationError::Solver(e) => e.time(),
+        }
+    }
 }
 
 impl fmt::Display for SimulationError {
@@ -111,6 +128,7 @@ impl fmt::Display for SimulationError {
                 }
                 write!(f, "; {reason}")
             }
+            SimulationError::Cancelled { t } => write!(f, "cancelled at t = {}", Time(*t)),
             SimulationError::QuasiStatic { t, reason } => write!(
                 f,
                 "quasi-static start failed at t = {}: {reason}; try initial.deflection = \"undeformed\"",
@@ -121,6 +139,18 @@ impl fmt::Display for SimulationError {
 }
 
 impl std::error::Error for SimulationError {}
+
+/// Tell `progress` that the run is at `t` of `end`; its [`ControlFlow::Break`] cancels.
+fn report(
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    t: f64,
+    end: f64,
+) -> Result<(), SimulationError> {
+    match progress(t / end) {
+        ControlFlow::Continue(()) => Ok(()),
+        ControlFlow::Break(()) => Err(SimulationError::Cancelled { t }),
+    }
+}
 
 impl From<SolverError> for SimulationError {
     fn from(e: SolverError) -> Self {
@@ -1009,6 +1039,19 @@ fn initial_state(sys: &mut ConstantSpeed) -> Result<(Vec<f64>, Vec<f64>), Simula
 
 /// Run a model from t = 0 to its end time. `progress` receives the fraction done.
 pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, SimulationError> {
+    simulate_cancellable(model, &mut |fraction| {
+        progress(fraction);
+        ControlFlow::Continue(())
+    })
+}
+
+/// [`simulate`], stopped with [`SimulationError::Cancelled`] as soon as `progress`
+/// answers [`ControlFlow::Break`]. It is asked at every step of the implicit integrator
+/// and every 256 samples of the others (a few milliseconds at most).
+pub fn simulate_cancellable(
+    model: &Model,
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<Run, SimulationError> {
     let clock = Instant::now();
     let method = Method::of(model);
     // Only the Radau IIA runs condense their quasi-static modes.
@@ -1048,7 +1091,7 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
         }
         Method::Radau => integrate_dynamic(sys, &mut recorder, &times, progress)?,
     };
-    progress(1.0);
+    let _ = progress(1.0);
     check_finite(&recorder.series)?;
     let mut solver_summary = solver_summary;
     solver_summary.method = method.name().to_string();
@@ -1066,6 +1109,8 @@ pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, Sim
     let poincare = after_transient(model, recorder.section);
     check_finite(&poincare)?;
     summary.response = response(&recorder.series, &poincare);
+    // The whole run: the summary's statistics and the section's class included.
+    summary.wall_time_s = clock.elapsed().as_secs_f64();
     Ok(Run {
         series: recorder.series,
         summary,
@@ -1218,7 +1263,7 @@ fn integrate_algebraic(
     sys: &mut ConstantSpeed,
     recorder: &mut Recorder,
     times: &[f64],
-    progress: &mut dyn FnMut(f64),
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<SolverSummary, SimulationError> {
     let mut work = HermiteWork::default();
     let end = *times.last().unwrap_or(&0.0);
@@ -1227,7 +1272,7 @@ fn integrate_algebraic(
         work.add(t, &sample);
         recorder.push(&sample, work.total);
         if k % 256 == 0 && end > 0.0 {
-            progress(t / end);
+            report(progress, t, end)?;
         }
     }
     Ok(SolverSummary::default())
@@ -1351,7 +1396,7 @@ fn integrate_oscillators(
     sys: ConstantSpeed,
     recorder: &mut Recorder,
     times: &[f64],
-    progress: &mut dyn FnMut(f64),
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<SolverSummary, SimulationError> {
     let mut sys = sys;
     let (y, ydot) = initial_state(&mut sys)?;
@@ -1405,7 +1450,7 @@ fn integrate_oscillators(
         work.add(ts, &sample);
         recorder.push(&sample, work.total);
         if k % 256 == 0 && end > 0.0 {
-            progress(ts / end);
+            report(progress, ts, end)?;
         }
     }
     let mut summary = SolverSummary::from(solver.stats());
@@ -1842,7 +1887,7 @@ fn integrate_dynamic<S: RunSystem>(
     mut sys: S,
     recorder: &mut Recorder,
     times: &[f64],
-    progress: &mut dyn FnMut(f64),
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<(SolverSummary, Option<ModeMonitor>), SimulationError> {
     let x0 = sys.initial()?;
     let model = sys.run_model();
@@ -1964,7 +2009,7 @@ fn integrate_dynamic<S: RunSystem>(
         }
         start.copy_from(solver.state());
         start_rate.copy_from(solver.derivative());
-        progress(t_cut / end);
+        report(progress, t_cut, end)?;
     }
     let mut summary = SolverSummary::from(solver.stats());
     summary.steps_per_revolution = revolutions.counts;

@@ -257,6 +257,19 @@ pub enum SolverError {
     InvalidOptions(String),
 }
 
+impl SolverError {
+    /// The time of the failure (none for invalid options).
+    pub fn time(&self) -> Option<f64> {
+        match self {
+            SolverError::StepSizeTooSmall { t, .. }
+            | SolverError::TooManySteps { t, .. }
+            | SolverError::RhsFailure { t, .. }
+            | SolverError::NonFiniteState { t } => Some(*t),
+            SolverError::InvalidOptions(_) => None,
+        }
+    }
+}
+
 impl std::fmt::Display for SolverError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {

@@ -1,0 +1,37 @@
+"""linkdyn: motor-driven planar mechanisms with flexible links and joint clearance.
+
+The Python face of the linkdyn simulator (Rust): the same scenarios, runs, sweeps and
+study as the ``linkdyn`` command, with the results as numpy arrays and pandas frames.
+
+>>> import linkdyn
+>>> run = linkdyn.run(set={"links.coupler.flexural_rigidity": 2.37e3})
+>>> run.summary["current"]["max"]          # as in summary.json
+>>> df = run.to_pandas()                    # the columns of timeseries.csv
+>>> table = linkdyn.sweep(vary={"joint.clearance": [1e-4, 2e-4, 5e-4]})
+
+- :func:`run`: one run (:class:`Run`).
+- :func:`scenario`, :func:`scenario_keys`: the resolved scenario; the documented keys.
+- :func:`sweep`: a parameter sweep, locally or on a Dask cluster.
+- :func:`paper`: the source study with its figures and report.
+- :class:`ScenarioError`, :class:`SolverError`: what can go wrong.
+"""
+
+from . import _native
+from ._run import Run, run, scenario, scenario_keys
+from ._sweep import paper, sweep
+from .errors import LinkdynError, ScenarioError, SolverError
+
+__version__: str = _native.__version__
+
+__all__ = [
+    "Run",
+    "run",
+    "scenario",
+    "scenario_keys",
+    "sweep",
+    "paper",
+    "LinkdynError",
+    "ScenarioError",
+    "SolverError",
+    "__version__",
+]

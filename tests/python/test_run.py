@@ -1,0 +1,181 @@
+"""`linkdyn.run` against `linkdyn run`: the same numbers, bit for bit."""
+
+import json
+import math
+import pathlib
+import re
+import sys
+
+import numpy as np
+import pytest
+
+import linkdyn
+from conftest import ROOT, read_csv
+
+RIGID = ["links.crank.modes=0", "links.coupler.modes=0", "links.rocker.modes=0"]
+
+# One case per integrator path: algebraic (rigid, ideal), exponential (flexible links,
+# ideal joint), Radau IIA (contact with a flexible coupler), Radau with a free crank
+# (closed loop) and the clearance link.
+CASES = {
+    "rigid": RIGID + ["simulation.cycles=1"],
+    "flexible": ["simulation.cycles=0.5"],
+    "contact": [
+        'joint.model="contact"',
+        "links.coupler.flexural_rigidity=2.37e3",
+        "simulation.cycles=1",
+    ],
+    "closed-loop": RIGID + ['drive.mode="closed-loop"', "simulation.cycles=1"],
+    "clearance-link": ['joint.model="clearance-link"', "simulation.cycles=0.5"],
+}
+
+
+def as_set(pairs):
+    """`KEY=VALUE` strings (TOML values) as the `set=` dict of Python values."""
+    import tomllib  # Python ≥ 3.11 in the test environment
+
+    return {k: tomllib.loads(f"v = {v}")["v"] for k, v in (p.split("=", 1) for p in pairs)}
+
+
+def without_wall_time(summary):
+    """The summary without its wall times, the one thing two runs do not share."""
+    summary = json.loads(json.dumps(summary))
+    summary.pop("wall_time_s", None)
+    summary.get("solver", {}).pop("wall_time_s", None)
+    return summary
+
+
+def assert_same_columns(ours, theirs):
+    assert list(ours) == list(theirs), "column names or order differ"
+    for name, values in theirs.items():
+        a = np.asarray(values, dtype=np.float64)
+        b = ours[name]
+        assert b.dtype == np.float64 and b.shape == a.shape, name
+        # Bit for bit: NaN-aware exact comparison of the f64 patterns.
+        assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), (
+            f"{name}: largest difference {np.nanmax(np.abs(a - b))}"
+        )
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_run_equals_the_cli_bit_for_bit(case, cli, tmp_path):
+    sets = CASES[case]
+    series, summary_file = cli.run(tmp_path, *sets)
+    run = linkdyn.run(set=as_set(sets))
+    assert_same_columns(run.timeseries, series)
+    assert without_wall_time(run.summary) == without_wall_time(summary_file["summary"])
+    assert run.scenario == summary_file["scenario"]
+    section = tmp_path / "poincare.csv"
+    if section.exists():
+        assert run.poincare is not None
+        assert_same_columns(run.poincare, read_csv(section))
+    else:
+        assert run.poincare is None
+
+
+def test_dict_text_and_file_inputs_give_the_same_run(tmp_path):
+    text = (
+        "[links.coupler]\nflexural_rigidity = 2370.0\nmodes = 2\n"
+        "[simulation]\ncycles = 0.25\n"
+    )
+    path = tmp_path / "case.toml"
+    path.write_text(text)
+    nested = {"links": {"coupler": {"flexural_rigidity": 2.37e3, "modes": 2}},
+              "simulation": {"cycles": 0.25}}
+    dotted = {"links.coupler.flexural_rigidity": 2.37e3, "links.coupler.modes": 2,
+              "simulation.cycles": 0.25}
+    mixed = {"links.coupler": {"flexural_rigidity": 2.37e3, "modes": 2},
+             "simulation": {"cycles": 0.25}}
+    runs = [
+        linkdyn.run(text),
+        linkdyn.run(str(path)),
+        linkdyn.run(path),
+        linkdyn.run(nested),
+        linkdyn.run(dotted),
+        linkdyn.run(mixed),
+        linkdyn.run(set=dotted),
+        linkdyn.run({"simulation.cycles": 1.0}, set=dotted),  # set= wins
+    ]
+    first = runs[0]
+    assert first.scenario["links"]["coupler"]["modes"] == 2
+    for other in runs[1:]:
+        assert other.scenario == first.scenario
+        assert without_wall_time(other.summary) == without_wall_time(first.summary)
+        assert_same_columns(other.timeseries, {k: v.tolist() for k, v in first.timeseries.items()})
+
+
+def test_numpy_values_are_accepted_as_python_numbers():
+    a = linkdyn.scenario(set={"drive.speed": np.float64(12.5), "links.coupler.modes": np.int64(2),
+                              "drive.voltage": np.array([[0.0, 24.0], [1.0, 12.0]])})
+    assert a["drive"]["speed"] == 12.5 and a["links"]["coupler"]["modes"] == 2
+    assert a["drive"]["voltage"] == [[0.0, 24.0], [1.0, 12.0]]
+
+
+def test_arrays_are_float64_views_of_the_simulators_memory():
+    run = linkdyn.run(set={"simulation.cycles": 0.1})
+    current = run.timeseries["current"]
+    assert current.dtype == np.float64 and current.ndim == 1
+    assert not current.flags.writeable, "the arrays are read-only views"
+    assert isinstance(current.base, linkdyn._native.Float64Buffer)
+    frame = run.to_pandas()
+    assert list(frame.columns) == list(run.timeseries)
+    assert np.shares_memory(frame["current"].to_numpy(), current), "to_pandas copied"
+    table = run.to_arrow()
+    assert table.column_names == list(run.timeseries)
+    assert table.column("current").to_numpy().tolist() == current.tolist()
+    assert run.to_polars()["current"].to_list() == current.tolist()  # .ci/run installs polars
+    assert len(run) == len(current) and "samples" in repr(run)
+    assert run.units["current"] == "A" and run.units["t"] == "s"
+
+
+def test_resolved_scenario_and_keys_match_the_cli(cli):
+    resolved = linkdyn.scenario()
+    # `linkdyn scenario` prints the baseline; every key of the reference is in the dict.
+    keys = linkdyn.scenario_keys()
+    table = cli("scenario", "--markdown").stdout
+    rows = [line for line in table.splitlines() if line.startswith("| `")]
+    assert [k["key"] for k in keys] == [re.match(r"\| `([^`]+)`", r).group(1) for r in rows]
+    for k in keys:
+        assert set(k) == {"key", "unit", "symbol", "doc", "optional", "default"}
+        node = resolved
+        for part in k["key"].split("."):
+            node = node.get(part) if isinstance(node, dict) else None
+        if k["default"] is not None:
+            assert node == k["default"], k["key"]
+    assert resolved["drive"]["speed"] == pytest.approx(2 * math.pi)
+
+
+def test_the_version_is_the_workspaces():
+    import importlib.metadata
+    import tomllib
+
+    cargo = tomllib.loads((ROOT / "Cargo.toml").read_text())
+    version = cargo["workspace"]["package"]["version"]
+    assert linkdyn.__version__ == version
+    assert importlib.metadata.version("linkdyn") == version
+
+
+def test_every_public_name_is_documented_and_in_the_stubs():
+    import ast
+
+    stub = ast.parse((pathlib.Path(linkdyn.__file__).with_suffix(".pyi")).read_text())
+    stubbed = {n.name for n in stub.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    for name in linkdyn.__all__:
+        if name == "__version__":
+            continue
+        obj = getattr(linkdyn, name)
+        assert obj.__doc__ and len(obj.__doc__) > 40, f"{name} has no useful docstring"
+        assert name in stubbed, f"{name} is missing from __init__.pyi"
+    # The stub's signatures are the implementation's.
+    import inspect
+
+    for node in stub.body:
+        if isinstance(node, ast.FunctionDef) and node.name in linkdyn.__all__:
+            real = inspect.signature(getattr(linkdyn, node.name))
+            assert [a.arg for a in node.args.args + node.args.kwonlyargs] == list(
+                real.parameters
+            ), node.name
+    doc = linkdyn.run.__doc__
+    for word in ("scenario", "set", "progress", "ScenarioError", "SolverError", "KeyboardInterrupt"):
+        assert word in doc, word
+    assert sys.modules["linkdyn"].__doc__
