@@ -5,6 +5,8 @@
 //!   figures and `report.md`.
 //! - `linkdyn sweep [SCENARIO.toml] --vary KEY=VALUES... [--out DIR]` runs a parameter
 //!   sweep into one table; `linkdyn sweep merge DIR...` joins its shards.
+//! - `linkdyn view RUN_DIR [--out FILE] [--gif FILE --frames N]` writes the run's viewer,
+//!   one self-contained HTML page (or an animated GIF).
 //! - `linkdyn scenario` prints the built-in paper baseline as commented TOML.
 
 mod sweep;
@@ -45,6 +47,9 @@ enum Command {
         /// Also draw the Poincaré section as poincare.png and .svg.
         #[arg(long)]
         poincare: bool,
+        /// Also write the viewer, view.html (see `linkdyn view`).
+        #[arg(long)]
+        view: bool,
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
@@ -71,6 +76,22 @@ enum Command {
     /// A sweep of one key whose figure is the bifurcation diagram: the Poincaré section's
     /// values of an observed quantity against the key (long runs: --cycles, 150 by default).
     Bifurcation(sweep::BifurcationArgs),
+    /// Write a run's viewer: one self-contained HTML page (no network) that animates the
+    /// mechanism to scale, with the links' deflection magnified, the clearance joint's
+    /// bearing inset, and plots of current, torque and contact force linked to it.
+    View {
+        /// The run's folder (timeseries.csv and summary.json of `linkdyn run`).
+        run_dir: PathBuf,
+        /// The page to write (default RUN_DIR/view.html).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write an animated GIF here instead of the page (720×420, 20 frames per second).
+        #[arg(long, value_name = "FILE")]
+        gif: Option<PathBuf>,
+        /// Frames of the GIF, evenly spaced over the run.
+        #[arg(long, default_value_t = 120, value_parser = clap::value_parser!(u32).range(1..=5000))]
+        frames: u32,
+    },
     /// Print the built-in baseline scenario as commented TOML.
     Scenario {
         /// Print the scenario reference as a Markdown table instead.
@@ -237,6 +258,7 @@ fn run(
     sets: Vec<String>,
     out: PathBuf,
     poincare: bool,
+    view: bool,
     quiet: bool,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let scenario = linkdyn_io::load_scenario(scenario.as_deref(), &sets)?;
@@ -254,6 +276,12 @@ fn run(
     linkdyn_io::write_run(&out, &run, &scenario)?;
     if poincare {
         linkdyn_sweep::figures::poincare(&run.poincare, &scenario, &out.join("poincare"))?;
+    }
+    if view {
+        let page = linkdyn_view::write_view(&out, None)?;
+        if !quiet {
+            say(&format!("  wrote {}", page.display()));
+        }
     }
     if !quiet {
         print_summary(&run.summary, &out);
@@ -323,6 +351,31 @@ fn paper(
     Ok(())
 }
 
+fn view(
+    run_dir: &std::path::Path,
+    out: Option<&std::path::Path>,
+    gif: Option<&std::path::Path>,
+    frames: u32,
+) -> Result<(), Box<dyn std::error::Error>> {
+    match gif {
+        Some(path) => {
+            let scene = linkdyn_view::load_run(run_dir, linkdyn_view::MAX_FRAMES)?;
+            linkdyn_view::gif::write_gif(&scene, path, frames as usize)?;
+            say(&format!("wrote {} ({frames} frames)", path.display()));
+        }
+        None => {
+            let page = linkdyn_view::write_view(run_dir, out)?;
+            let bytes = std::fs::metadata(&page).map(|m| m.len()).unwrap_or(0);
+            say(&format!(
+                "wrote {} ({:.2} MB)",
+                page.display(),
+                bytes as f64 / 1e6
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -331,8 +384,9 @@ fn main() -> ExitCode {
             sets,
             out,
             poincare,
+            view,
             quiet,
-        } => run(scenario, sets, out, poincare, quiet),
+        } => run(scenario, sets, out, poincare, view, quiet),
         Command::Paper {
             out,
             quick,
@@ -341,6 +395,12 @@ fn main() -> ExitCode {
         } => paper(out, quick, jobs, quiet),
         Command::Sweep(args) => sweep::sweep(args),
         Command::Bifurcation(args) => sweep::bifurcation(args),
+        Command::View {
+            run_dir,
+            out,
+            gif,
+            frames,
+        } => view(&run_dir, out.as_deref(), gif.as_deref(), frames),
         Command::Scenario { markdown } => {
             if markdown {
                 say(linkdyn_io::reference_markdown().trim_end_matches('\n'));

@@ -210,6 +210,19 @@ fn quick_study_writes_every_file_and_a_report_that_matches_the_csvs() {
     }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("## Assumptions the paper does not state"));
+    // report.html: the same report, self-contained: each figure inline once as SVG (no
+    // image file referred to), the tables as tables, the viewer of the Fig. 10 contact case.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("<h2>Assumptions the paper does not state</h2>"));
+    assert_eq!(
+        html.matches("<figure class=\"figure\"><svg").count(),
+        FIGURES.len()
+    );
+    assert!(html.contains("<table>") && html.contains("<iframe class=\"viewer\""));
+    assert!(html.contains(&linkdyn_study::report_html::viewer_case().id()));
+    for banned in ["<img", "src=\"http", "href=\"http", "<link", "<script src"] {
+        assert!(!html.contains(banned), "report.html has `{banned}`");
+    }
     let rows = report_rows(&report);
     let cases = study_cases();
     assert_eq!(rows.len(), cases.len(), "one report row per case");

@@ -13,7 +13,8 @@ mod scenario_file;
 mod table;
 
 pub use results::{
-    prepare_output_dir, write_run, write_summary_json, write_timeseries_csv, SummaryFile,
+    prepare_output_dir, read_columns_csv, read_summary_scenario, write_run, write_summary_json,
+    write_timeseries_csv, SummaryFile,
 };
 pub use scenario_file::{
     commented_baseline, explain_failure, extreme_values, load_scenario, parse_scenario, parse_set,

@@ -44,6 +44,46 @@ pub fn write_timeseries_csv(path: &Path, series: &TimeSeries) -> Result<(), IoEr
     w.flush().map_err(|e| file_error(path, e))
 }
 
+/// Read a CSV of numbers with a header row (`timeseries.csv`, `poincare.csv`) as named
+/// columns, in file order. A field that is not a number is an error naming the file, the
+/// line and the column.
+pub fn read_columns_csv(path: &Path) -> Result<Vec<(String, Vec<f64>)>, IoError> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| file_error(path, e))?;
+    let names: Vec<String> = r
+        .headers()
+        .map_err(|e| file_error(path, e))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for (line, record) in r.records().enumerate() {
+        let record = record.map_err(|e| file_error(path, e))?;
+        for ((name, column), field) in names.iter().zip(&mut columns).zip(record.iter()) {
+            let value = field.trim().parse::<f64>().map_err(|_| {
+                file_error(
+                    path,
+                    format!(
+                        "line {}, column `{name}`: `{field}` is not a number",
+                        line + 2
+                    ),
+                )
+            })?;
+            column.push(value);
+        }
+    }
+    Ok(names.into_iter().zip(columns).collect())
+}
+
+/// Read the `summary.json` of a run: the scenario that produced it.
+pub fn read_summary_scenario(path: &Path) -> Result<Scenario, IoError> {
+    let text = std::fs::read_to_string(path).map_err(|e| file_error(path, e))?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| file_error(path, e))?;
+    let scenario = value
+        .get("scenario")
+        .ok_or_else(|| file_error(path, "no `scenario` in this summary"))?;
+    serde_json::from_value(scenario.clone()).map_err(|e| file_error(path, e))
+}
+
 /// Write the summary (with the scenario) as pretty JSON.
 pub fn write_summary_json(
     path: &Path,

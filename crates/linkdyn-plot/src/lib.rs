@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 /// Font family name the figures use (registered from the shipped TTF).
-const FAMILY: &str = "sans-serif";
+pub const FAMILY: &str = "sans-serif";
 static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 
 /// PNG resolution (dots per inch), written into the file's pHYs chunk.
@@ -373,7 +373,9 @@ fn error(path: &Path, message: String) -> PlotError {
     }
 }
 
-fn register_font() {
+/// Register the shipped font under [`FAMILY`] for plotters' bitmap text (once; for
+/// drawings of other crates that use plotters directly, such as the viewer's GIF).
+pub fn register_font() {
     static REGISTER: Once = Once::new();
     REGISTER.call_once(|| {
         // The font is compiled in and known to parse (tested).

@@ -12,6 +12,7 @@
 pub mod cases;
 pub mod figures;
 pub mod report;
+pub mod report_html;
 pub mod stats;
 
 use cases::{study_cases, Case};
@@ -141,8 +142,9 @@ impl Study {
             .unwrap_or_else(|| panic!("case {} is not in the study", case.id()))
     }
 
-    /// Write `cases/<id>.csv` and `cases/<id>.json` per case, the figures (PNG and SVG)
-    /// and `report.md` into `dir`; returns the files written.
+    /// Write `cases/<id>.csv` and `cases/<id>.json` per case, the figures (PNG and SVG),
+    /// `report.md` and `report.html` (the report with its figures inline and a viewer of
+    /// the Fig. 10 contact case) into `dir`; returns the files written.
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
         let cases_dir = dir.join("cases");
         create_output_dir(&cases_dir)?;
@@ -163,20 +165,26 @@ impl Study {
             .collect::<Result<Vec<_>, _>>()
             .map_err(StudyError::Io)?
             .concat();
-        let figures = figures::all(self)
+        let all = figures::all(self);
+        let stems: Vec<&str> = all.iter().map(|(name, _)| *name).collect();
+        let figures = all
             .into_par_iter()
             .map(|(name, figure)| Ok(figure.save(dir.join(name))?.to_vec()))
             .collect::<Result<Vec<_>, _>>()
             .map_err(StudyError::Plot)?;
         files.extend(figures.concat());
-        let report = dir.join("report.md");
-        std::fs::write(&report, report::markdown(self)).map_err(|e| {
-            StudyError::Io(linkdyn_io::IoError::File {
-                path: report.display().to_string(),
-                message: e.to_string(),
-            })
-        })?;
-        files.push(report);
+        let markdown = report::markdown(self);
+        let html = report_html::page(self, &markdown, dir, &stems);
+        for (name, text) in [("report.md", markdown), ("report.html", html)] {
+            let path = dir.join(name);
+            std::fs::write(&path, text).map_err(|e| {
+                StudyError::Io(linkdyn_io::IoError::File {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                })
+            })?;
+            files.push(path);
+        }
         Ok(files)
     }
 }
