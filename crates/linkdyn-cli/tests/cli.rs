@@ -420,3 +420,62 @@ fn bifurcation_and_figures_are_written() {
     assert!(PathBuf::from(&map).join("map_current_max.png").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `run --view` writes the page; `view` rewrites it and draws a GIF of the asked frames;
+/// a folder that is not a run is an error naming what is missing.
+#[test]
+fn view_writes_the_page_and_the_gif() {
+    let dir = temp_dir("view");
+    let out = dir.to_str().unwrap();
+    let run = linkdyn(&[
+        "run",
+        "--quiet",
+        "--view",
+        "--out",
+        out,
+        "--set",
+        "joint.model=clearance-link",
+        "--set",
+        "simulation.cycles=0.25",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let page = std::fs::read_to_string(dir.join("view.html")).unwrap();
+    assert!(page.contains("linkdynViewer") && page.contains("clearance-link joint"));
+    let other = dir.join("other.html");
+    let view = linkdyn(&["view", out, "--out", other.to_str().unwrap()]);
+    assert!(view.status.success());
+    assert_eq!(
+        std::fs::read_to_string(&other).unwrap(),
+        page,
+        "the same run, the same page"
+    );
+    let gif = dir.join("anim.gif");
+    let made = linkdyn(&["view", out, "--gif", gif.to_str().unwrap(), "--frames", "4"]);
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let mut decoder = gif::DecodeOptions::new()
+        .read_info(std::fs::File::open(&gif).unwrap())
+        .unwrap();
+    assert_eq!((decoder.width(), decoder.height()), (720, 420));
+    let mut frames = 0;
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        assert_eq!(frame.delay, 5, "20 frames per second");
+        frames += 1;
+    }
+    assert_eq!(frames, 4, "frames in the GIF");
+    let missing = linkdyn(&["view", dir.join("nothing").to_str().unwrap()]);
+    assert!(!missing.status.success());
+    let e = String::from_utf8_lossy(&missing.stderr);
+    assert!(
+        e.contains("summary.json") && e.contains("a run folder of `linkdyn run`"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
