@@ -2137,6 +2137,17 @@ fn locate_event<S: RunSystem>(solver: &Radau5<S>, t_old: f64, t_new: f64) -> Opt
             delta > 0.0
         }
     };
+    // Skip the scan where no crossing can be: the step's polynomial stays within `reach`
+    // of the end state, and |ε| ± reach keeps to one side of the wall (exact: the scan
+    // would find nothing there either).
+    let reach = solver
+        .component_reach(ex)
+        .hypot(solver.component_reach(ex + 1));
+    let end = solver.state();
+    let radius = end[ex].hypot(end[ex + 1]);
+    if (active && radius - reach > clearance) || (!active && radius + reach < clearance) {
+        return None;
+    }
     const SCAN: usize = 32;
     let mut lo = t_old;
     for k in 1..=SCAN {

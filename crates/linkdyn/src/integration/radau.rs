@@ -509,6 +509,23 @@ impl<S: OdeSystem> Radau5<S> {
         self.x[i] + s * (self.cont1[i] + (s - C2M1) * (self.cont2[i] + (s - C1M1) * self.cont3[i]))
     }
 
+    /// A bound on how far component `i` of the collocation polynomial strays from its
+    /// value at the end of the last step, over that step: `|p_i(t) − x_i| ≤ reach` for
+    /// every t in [t_previous, t]. With `s = (t − t_new)/h ∈ [−1, 0]`,
+    /// `p_i = x_i + s (k1 + (s − c2 + 1)(k2 + (s − c1 + 1) k3))`, and on that interval
+    /// `|s| ≤ 1`, `|s − c2 + 1| ≤ c2`, `|s − c1 + 1| ≤ 1 − c1`. Zero without a polynomial.
+    pub fn component_reach(&self, i: usize) -> f64 {
+        if !self.has_poly {
+            return 0.0;
+        }
+        let (k1, k2, k3) = (
+            self.cont1[i].abs(),
+            self.cont2[i].abs(),
+            self.cont3[i].abs(),
+        );
+        k1 + (1.0 + C2M1) * (k2 + (-C1M1) * k3)
+    }
+
     /// Time derivative of the collocation polynomial at t (same interval as
     /// [`Radau5::interpolate`]). Where there is no polynomial it returns f(t, x).
     pub fn interpolate_derivative(&self, t: f64, out: &mut DVector<f64>) {
@@ -1860,6 +1877,47 @@ mod tests {
                 reference[i]
             );
         }
+    }
+
+    /// `component_reach` bounds the polynomial's excursion from the step's end over the
+    /// whole step (the contact-event scan skips steps by it), and is not loose by orders
+    /// of magnitude.
+    #[test]
+    fn component_reach_bounds_the_step_polynomial() {
+        let system = sys(2, |_, x, d| {
+            d[0] = x[1];
+            d[1] = -400.0 * x[0] - 0.5 * x[1];
+            Ok(())
+        });
+        let mut x0 = DVector::zeros(2);
+        x0[0] = 1.0;
+        let mut s = Radau5::new(system, 0.0, x0, opts(1e-6, 1e-6)).unwrap();
+        assert_eq!(
+            s.component_reach(0),
+            0.0,
+            "no polynomial before the first step"
+        );
+        let mut tightest: f64 = f64::INFINITY;
+        while s.t() < 2.0 {
+            s.step(2.0).unwrap();
+            let (t0, t1) = (s.t_previous(), s.t());
+            for i in 0..2 {
+                let reach = s.component_reach(i);
+                let mut largest: f64 = 0.0;
+                for k in 0..=200 {
+                    let t = t0 + (t1 - t0) * k as f64 / 200.0;
+                    largest = largest.max((s.interpolate_component(t, i) - s.state()[i]).abs());
+                }
+                assert!(largest <= reach * (1.0 + 1e-12), "{largest} > {reach}");
+                if largest > 0.0 {
+                    tightest = tightest.min(reach / largest);
+                }
+            }
+        }
+        assert!(
+            tightest < 10.0,
+            "the bound is {tightest} × the excursion at best"
+        );
     }
 
     #[test]
