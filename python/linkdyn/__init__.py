@@ -9,7 +9,7 @@ study as the ``linkdyn`` command, with the results as numpy arrays and pandas fr
 >>> df = run.to_pandas()                    # the columns of timeseries.csv
 >>> table = linkdyn.sweep(vary={"joint.clearance": [1e-4, 2e-4, 5e-4]})
 
-- :func:`run`: one run (:class:`Run`).
+- :func:`run`: one run (:class:`Run`); ``run.view()`` its animated viewer.
 - :func:`scenario`, :func:`scenario_keys`: the resolved scenario; the documented keys.
 - :func:`sweep`: a parameter sweep, locally or on a Dask cluster.
 - :func:`paper`: the source study with its figures and report.
@@ -17,7 +17,7 @@ study as the ``linkdyn`` command, with the results as numpy arrays and pandas fr
 """
 
 from . import _native
-from ._run import Run, run, scenario, scenario_keys
+from ._run import Run, View, run, scenario, scenario_keys
 from ._sweep import paper, sweep
 from .errors import LinkdynError, ScenarioError, SolverError
 
@@ -25,6 +25,7 @@ __version__: str = _native.__version__
 
 __all__ = [
     "Run",
+    "View",
     "run",
     "scenario",
     "scenario_keys",

@@ -1,6 +1,8 @@
 """One run: :func:`run`, :func:`scenario`, :func:`scenario_keys` and :class:`Run`."""
 
 import json
+import os
+from html import escape as html_escape
 from typing import Any, Dict, List, Mapping, Optional
 
 import numpy as np
@@ -9,7 +11,7 @@ from . import _native, _progress
 from ._inputs import ScenarioLike, source
 from ._progress import Progress
 
-__all__ = ["Run", "run", "scenario", "scenario_keys"]
+__all__ = ["Run", "View", "run", "scenario", "scenario_keys"]
 
 
 def _arrays(columns: List[Any]) -> Dict[str, np.ndarray]:
@@ -40,6 +42,8 @@ class Run:
         scenario_json: str,
         section: List[Any],
     ) -> None:
+        # The Rust buffers, for the viewer (the arrays are views of them).
+        self._buffers = [(name, buffer) for name, _unit, buffer in columns]
         self.timeseries: Dict[str, np.ndarray] = _arrays(columns)
         self.units: Dict[str, str] = {name: unit for name, unit, _ in columns}
         self.summary: Dict[str, Any] = json.loads(summary_json)
@@ -81,6 +85,25 @@ class Run:
             raise ImportError("Run.to_arrow needs pyarrow: pip install pyarrow") from e
         return pa.table(self.timeseries)
 
+    def view(self, path: "Optional[os.PathLike[str] | str]" = None) -> "View":
+        """The run's viewer, the page of ``linkdyn view``: the mechanism animated to scale,
+        the links' deflection magnified, the clearance joint's bearing inset, and plots
+        of current, torque and contact force linked to the animation. One self-contained
+        HTML page (no network).
+
+        Args:
+            path: also write the page there (``view.html``, opens in any browser).
+
+        Returns:
+            A :class:`View`: its ``html`` is the page; in Jupyter it displays inline.
+        """
+        scenario_json = json.dumps(self.scenario)
+        page = _native.view_page(self._buffers, scenario_json)
+        if path is not None:
+            with open(os.fspath(path), "w", encoding="utf-8") as f:
+                f.write(page)
+        return View(page)
+
     def to_polars(self) -> "Any":
         """The time series as a :class:`polars.DataFrame` (needs polars)."""
         try:
@@ -88,6 +111,29 @@ class Run:
         except ImportError as e:  # pragma: no cover - depends on the environment
             raise ImportError("Run.to_polars needs polars: pip install polars") from e
         return pl.DataFrame(self.timeseries)
+
+
+class View:
+    """A run's viewer page (:meth:`Run.view`): ``html`` is the self-contained page;
+    notebooks display it inline (in an ``iframe``), ``save(path)`` writes it."""
+
+    def __init__(self, html: str) -> None:
+        self.html = html
+
+    def save(self, path: "os.PathLike[str] | str") -> None:
+        """Write the page to ``path``."""
+        with open(os.fspath(path), "w", encoding="utf-8") as f:
+            f.write(self.html)
+
+    def _repr_html_(self) -> str:
+        escaped = html_escape(self.html, quote=True)
+        return (
+            f'<iframe srcdoc="{escaped}" style="width: 100%; height: 1150px; '
+            'border: 1px solid #ccc"></iframe>'
+        )
+
+    def __repr__(self) -> str:
+        return f"<linkdyn.View {len(self.html) / 1e6:.2f} MB page>"
 
 
 def run(

@@ -179,3 +179,18 @@ def test_every_public_name_is_documented_and_in_the_stubs():
     for word in ("scenario", "set", "progress", "ScenarioError", "SolverError", "KeyboardInterrupt"):
         assert word in doc, word
     assert sys.modules["linkdyn"].__doc__
+
+
+def test_the_viewer_of_a_run_is_the_clis_page(cli, tmp_path):
+    sets = ['joint.model="contact"', "simulation.cycles=0.5"]
+    args = ["run", "--quiet", "--view", "--out", str(tmp_path)]
+    for s in sets:
+        args += ["--set", s]
+    cli(*args)
+    run = linkdyn.run(set=as_set(sets))
+    view = run.view(tmp_path / "py.html")
+    assert view.html == (tmp_path / "view.html").read_text()
+    assert (tmp_path / "py.html").read_text() == view.html
+    shown = view._repr_html_()
+    assert shown.startswith("<iframe srcdoc=") and "<script" not in shown  # escaped
+    assert "linkdynViewer" in view.html and "MB page" in repr(view)

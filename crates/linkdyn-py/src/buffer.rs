@@ -15,6 +15,11 @@ impl Float64Buffer {
     pub fn new(values: Vec<f64>) -> Self {
         Float64Buffer { values }
     }
+
+    /// The values.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
 }
 
 #[pymethods]

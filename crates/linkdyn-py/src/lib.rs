@@ -358,6 +358,25 @@ fn paper(
     ))
 }
 
+/// The viewer's page (`linkdyn view`) of a run's columns (the buffers of [`run`], read in
+/// place) and its scenario (JSON).
+#[pyfunction]
+fn view_page(
+    py: Python<'_>,
+    columns: Vec<(String, Bound<'_, Float64Buffer>)>,
+    scenario_json: &str,
+) -> PyResult<String> {
+    let scenario: Scenario = serde_json::from_str(scenario_json)
+        .map_err(|e| scenario_error(py, format!("scenario: not a linkdyn scenario: {e}")))?;
+    let borrowed: Vec<(String, &[f64])> = columns
+        .iter()
+        .map(|(name, buffer)| (name.clone(), buffer.get().values()))
+        .collect();
+    let scene = linkdyn_view::scene::four_bar(&borrowed, &scenario, linkdyn_view::MAX_FRAMES)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok(linkdyn_view::html::page(&scene))
+}
+
 /// The Rust side of the `linkdyn` package.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -372,5 +391,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_rows, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_table, m)?)?;
     m.add_function(wrap_pyfunction!(paper, m)?)?;
+    m.add_function(wrap_pyfunction!(view_page, m)?)?;
     Ok(())
 }

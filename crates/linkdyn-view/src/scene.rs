@@ -115,14 +115,14 @@ pub struct Scene {
 }
 
 /// A run's columns by name.
-struct Columns<'a>(&'a [(String, Vec<f64>)]);
+struct Columns<'a, V>(&'a [(String, V)]);
 
-impl Columns<'_> {
+impl<V: AsRef<[f64]>> Columns<'_, V> {
     fn get(&self, name: &str) -> Result<&[f64], SceneError> {
         self.0
             .iter()
             .find(|(n, _)| n == name)
-            .map(|(_, v)| v.as_slice())
+            .map(|(_, v)| v.as_ref())
             .ok_or_else(|| SceneError(format!("the run has no `{name}` column")))
     }
 
@@ -162,9 +162,9 @@ fn envelope(values: &[f64], frames: &[usize]) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// The scene of a four-bar run (the only mechanism linkdyn builds today) from its columns
-/// and scenario, with at most `max_frames` frames.
-pub fn four_bar(
-    columns: &[(String, Vec<f64>)],
+/// (owned or borrowed) and scenario, with at most `max_frames` frames.
+pub fn four_bar<V: AsRef<[f64]>>(
+    columns: &[(String, V)],
     scenario: &Scenario,
     max_frames: usize,
 ) -> Result<Scene, SceneError> {
