@@ -9,7 +9,7 @@ use pulldown_cmark::{html, Event, Options, Parser, Tag, TagEnd};
 use std::path::Path;
 
 /// The case the report's viewer shows: Fig. 10's contact–impact joint with the softest
-/// coupler (EI = 2.37e3 N m²), where both the impacts and the bending show.
+/// links (EI = 2.37e3 N m²), where both the impacts and the bending show.
 pub fn viewer_case() -> Case {
     Case::paper(Links::all()[1], JointKind::Contact)
 }
