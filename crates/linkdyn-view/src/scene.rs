@@ -12,7 +12,7 @@
 //! the ideal joint; a flexible link bends by `w(ξ) = Σ_i q_i sin(iπξ)` along the normal of
 //! its chord, `ξ ∈ [0, 1]` from its first joint to its second.
 
-use linkdyn::scenario::{JointKind, Scenario, LINK_NAMES};
+use linkdyn::scenario::{JointKind, JointSpec, Scenario, LINK_NAMES};
 use std::fmt;
 
 /// Points along a flexible body at which its deflection is drawn.
@@ -161,6 +161,90 @@ fn envelope(values: &[f64], frames: &[usize]) -> (Vec<f64>, Vec<f64>) {
         .unzip()
 }
 
+/// `ε = B − A` at every sample: 0 for the ideal joint, `c e(α2)` for the clearance link,
+/// `(ex, ey)` for the contact.
+fn eccentricity<V: AsRef<[f64]>>(
+    c: &Columns<'_, V>,
+    joint: &JointSpec,
+    samples: usize,
+) -> Result<(Vec<f64>, Vec<f64>), SceneError> {
+    Ok(match joint.model {
+        JointKind::Ideal => (vec![0.0; samples], vec![0.0; samples]),
+        JointKind::ClearanceLink => c
+            .get("alpha2")?
+            .iter()
+            .map(|a| (joint.clearance * a.cos(), joint.clearance * a.sin()))
+            .unzip(),
+        JointKind::Contact => (c.get("ex")?.to_vec(), c.get("ey")?.to_vec()),
+    })
+}
+
+/// The pinned–pinned shapes `sin(iπξ)` of `modes` modes at the nodes.
+fn pinned_pinned_shapes(modes: usize) -> Vec<Vec<f64>> {
+    (1..=modes)
+        .map(|i| {
+            (0..NODES)
+                .map(|n| {
+                    let xi = n as f64 / (NODES - 1) as f64;
+                    (i as f64 * std::f64::consts::PI * xi).sin()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The body `name` from joint `from` to `to`, with the run's modal coordinates
+/// `q_<name>_<i>` at the frames `keep` (none for a rigid link).
+fn body<V: AsRef<[f64]>>(
+    c: &Columns<'_, V>,
+    name: &str,
+    (from, to): (usize, usize),
+    keep: &[usize],
+) -> Result<Body, SceneError> {
+    let mut modal = Vec::new();
+    for i in 1.. {
+        let column = format!("q_{name}_{i}");
+        if !c.has(&column) {
+            break;
+        }
+        let q = c.get(&column)?;
+        modal.push(keep.iter().map(|&k| q[k]).collect());
+    }
+    Ok(Body {
+        name: name.to_string(),
+        from,
+        to,
+        shapes: pinned_pinned_shapes(modal.len()),
+        modal,
+    })
+}
+
+/// The largest |deflection| of any body at any node and frame (m).
+fn largest_deflection(bodies: &[Body], frames: usize) -> f64 {
+    bodies
+        .iter()
+        .filter(|b| !b.modal.is_empty())
+        .flat_map(|b| (0..frames).flat_map(move |k| b.deflection(k)))
+        .fold(0.0, |m, w| m.max(w.abs()))
+}
+
+/// The plots of current, torque and (where the run has it) contact force.
+fn plots<V: AsRef<[f64]>>(c: &Columns<'_, V>, keep: &[usize]) -> Result<Vec<Plot>, SceneError> {
+    let mut plots = Vec::new();
+    for (name, unit) in [("current", "A"), ("torque", "N m"), ("contact_force", "N")] {
+        if c.has(name) {
+            let (low, high) = envelope(c.get(name)?, keep);
+            plots.push(Plot {
+                name: name.into(),
+                unit: unit.into(),
+                low,
+                high,
+            });
+        }
+    }
+    Ok(plots)
+}
+
 /// The scene of a four-bar run (the only mechanism linkdyn builds today) from its columns
 /// (owned or borrowed) and scenario, with at most `max_frames` frames.
 pub fn four_bar<V: AsRef<[f64]>>(
@@ -171,113 +255,52 @@ pub fn four_bar<V: AsRef<[f64]>>(
     let c = Columns(columns);
     let t = c.get("t")?;
     let keep = frames(t.len(), max_frames.max(2));
-    let pick = |v: &[f64]| keep.iter().map(|&k| v[k]).collect::<Vec<f64>>();
-    let m = &scenario.mechanism;
-    let links = &scenario.links;
+    let (m, links, joint) = (&scenario.mechanism, &scenario.links, &scenario.joint);
     let (l2, l3) = (links.crank.length, links.coupler.length);
     let (theta2, theta3) = (c.get("theta2")?, c.get("theta3")?);
-    let n = keep.len();
-    let constant = |v: f64| vec![v; n];
+    let (ex, ey) = eccentricity(&c, joint, t.len())?;
     let ground = |name: &str, x: f64, y: f64| Joint {
         name: name.into(),
         ground: true,
-        x: constant(x),
-        y: constant(y),
+        x: vec![x; keep.len()],
+        y: vec![y; keep.len()],
     };
-    let o2 = ground("O2", 0.0, 0.0);
-    let o4 = ground(
-        "O4",
-        m.ground_length * m.ground_angle.cos(),
-        m.ground_length * m.ground_angle.sin(),
-    );
-    let a: (Vec<f64>, Vec<f64>) = keep
-        .iter()
-        .map(|&k| (l2 * theta2[k].cos(), l2 * theta2[k].sin()))
-        .unzip();
-    // ε = B − A per sample.
-    let joint = &scenario.joint;
-    let (ex, ey): (Vec<f64>, Vec<f64>) = match joint.model {
-        JointKind::Ideal => (vec![0.0; t.len()], vec![0.0; t.len()]),
-        JointKind::ClearanceLink => {
-            let alpha = c.get("alpha2")?;
-            alpha
-                .iter()
-                .map(|a| (joint.clearance * a.cos(), joint.clearance * a.sin()))
-                .unzip()
+    let moving = |name: &str, at: &dyn Fn(usize) -> (f64, f64)| {
+        let (x, y) = keep.iter().map(|&k| at(k)).unzip();
+        Joint {
+            name: name.into(),
+            ground: false,
+            x,
+            y,
         }
-        JointKind::Contact => (c.get("ex")?.to_vec(), c.get("ey")?.to_vec()),
     };
-    let b: (Vec<f64>, Vec<f64>) = keep
-        .iter()
-        .zip(a.0.iter().zip(&a.1))
-        .map(|(&k, (ax, ay))| (ax + ex[k], ay + ey[k]))
-        .unzip();
-    let cc: (Vec<f64>, Vec<f64>) = keep
-        .iter()
-        .zip(b.0.iter().zip(&b.1))
-        .map(|(&k, (bx, by))| (bx + l3 * theta3[k].cos(), by + l3 * theta3[k].sin()))
-        .unzip();
-    let moving = |name: &str, (x, y): (Vec<f64>, Vec<f64>)| Joint {
-        name: name.into(),
-        ground: false,
-        x,
-        y,
-    };
-    let ideal = joint.model == JointKind::Ideal;
-    let mut joints = vec![o2, o4, moving("A", a)];
-    let b_index = if ideal {
+    let a = |k: usize| (l2 * theta2[k].cos(), l2 * theta2[k].sin());
+    let b = |k: usize| (a(k).0 + ex[k], a(k).1 + ey[k]);
+    let (sin1, cos1) = m.ground_angle.sin_cos();
+    let mut joints = vec![
+        ground("O2", 0.0, 0.0),
+        ground("O4", m.ground_length * cos1, m.ground_length * sin1),
+        moving("A", &a),
+    ];
+    // The ideal joint has no B apart from A.
+    let b_index = if joint.model == JointKind::Ideal {
         2
     } else {
-        joints.push(moving("B", b));
+        joints.push(moving("B", &b));
         3
     };
-    joints.push(moving("C", cc));
+    joints.push(moving("C", &|k| {
+        (b(k).0 + l3 * theta3[k].cos(), b(k).1 + l3 * theta3[k].sin())
+    }));
     let c_index = joints.len() - 1;
     let ends = [(0, 2), (b_index, c_index), (1, c_index)];
-    let mut bodies = Vec::new();
-    let mut largest: f64 = 0.0;
-    for (j, name) in LINK_NAMES.iter().enumerate() {
-        let mut modal = Vec::new();
-        for i in 1.. {
-            let column = format!("q_{name}_{i}");
-            if !c.has(&column) {
-                break;
-            }
-            modal.push(pick(c.get(&column)?));
-        }
-        let shapes: Vec<Vec<f64>> = (1..=modal.len())
-            .map(|i| {
-                (0..NODES)
-                    .map(|n| {
-                        let xi = n as f64 / (NODES - 1) as f64;
-                        (i as f64 * std::f64::consts::PI * xi).sin()
-                    })
-                    .collect()
-            })
-            .collect();
-        let body = Body {
-            name: name.to_string(),
-            from: ends[j].0,
-            to: ends[j].1,
-            shapes,
-            modal,
-        };
-        if !body.modal.is_empty() {
-            for k in 0..n {
-                largest = body
-                    .deflection(k)
-                    .iter()
-                    .fold(largest, |m, w| m.max(w.abs()));
-            }
-        }
-        bodies.push(body);
-    }
+    let bodies = LINK_NAMES
+        .iter()
+        .zip(ends)
+        .map(|(name, ends)| body(&c, name, ends, &keep))
+        .collect::<Result<Vec<_>, _>>()?;
+    let largest = largest_deflection(&bodies, keep.len());
     let size = m.ground_length.max(l2).max(l3).max(links.rocker.length);
-    let magnification = if largest > 0.0 {
-        0.05 * size / largest
-    } else {
-        1.0
-    };
     let clearance = match joint.model {
         JointKind::Ideal => None,
         model => Some(Clearance {
@@ -291,33 +314,26 @@ pub fn four_bar<V: AsRef<[f64]>>(
             x: keep.iter().map(|&k| -ex[k] / joint.clearance).collect(),
             y: keep.iter().map(|&k| -ey[k] / joint.clearance).collect(),
             force: if model == JointKind::Contact {
-                pick(c.get("contact_force")?)
+                let f = c.get("contact_force")?;
+                keep.iter().map(|&k| f[k]).collect()
             } else {
                 Vec::new()
             },
         }),
     };
-    let mut plots = Vec::new();
-    for (name, unit) in [("current", "A"), ("torque", "N m"), ("contact_force", "N")] {
-        if c.has(name) {
-            let (low, high) = envelope(c.get(name)?, &keep);
-            plots.push(Plot {
-                name: name.into(),
-                unit: unit.into(),
-                low,
-                high,
-            });
-        }
-    }
     Ok(Scene {
         title: title(scenario, t.last().copied().unwrap_or(0.0)),
-        t: pick(t),
+        t: keep.iter().map(|&k| t[k]).collect(),
+        plots: plots(&c, &keep)?,
         samples: keep,
         joints,
         bodies,
         clearance,
-        plots,
-        magnification,
+        magnification: if largest > 0.0 {
+            0.05 * size / largest
+        } else {
+            1.0
+        },
     })
 }
 
