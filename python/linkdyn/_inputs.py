@@ -20,7 +20,10 @@ def _kind(scenario: ScenarioLike) -> str:
         return "dict"
     if isinstance(scenario, str):
         # TOML text has a `=` or a `[table]`; a file name has neither (nor a newline).
-        looks_like_toml = "\n" in scenario or "=" in scenario or "[" in scenario
+        # An empty text is the baseline, as an empty file is.
+        looks_like_toml = (
+            not scenario.strip() or "\n" in scenario or "=" in scenario or "[" in scenario
+        )
         return "text" if looks_like_toml else "file"
     raise TypeError(
         "scenario: expected a path, TOML text, a dict of keys or None, not "

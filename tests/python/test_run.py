@@ -95,6 +95,7 @@ def test_dict_text_and_file_inputs_give_the_same_run(tmp_path):
         linkdyn.run(mixed),
         linkdyn.run(set=dotted),
         linkdyn.run({"simulation.cycles": 1.0}, set=dotted),  # set= wins
+        linkdyn.run("", set=dotted),  # empty text: the baseline
     ]
     first = runs[0]
     assert first.scenario["links"]["coupler"]["modes"] == 2
