@@ -1,6 +1,6 @@
 //! Equations of motion of the whole mechanism, `M(x) ẍ = Q(x, ẋ)` (+ drive torque on θ2).
 //!
-//! Generalised coordinates `x = [θ2, joint coordinates, q_crank, q_coupler, q_rocker]`.
+//! Generalised coordinates `x = [θ2, joint coordinates, q of each body in body order]`.
 //! Each link *j* has its own coordinates `p_j = (P_j, θ_j, q_j)` (see [`crate::link`]);
 //! the loop kinematics map the generalised velocities onto them,
 //! `ṗ_j = T_j(x) ẋ`, `p̈_j = T_j ẍ + c_j(x, ẋ)`, where the `(P, θ)` rows of `T_j` are the
@@ -13,42 +13,44 @@
 //! M = Σ_j T_jᵀ M_link,j T_j,        Q = Σ_j T_jᵀ (f_link,j − M_link,j c_j) + Q_joint
 //! ```
 //!
-//! The crank carries no `P` motion (`P2 = O2`), the coupler's `P3 = B` moves with the
-//! loop, the rocker's `P4 = O4` is fixed. Only the kinematic block (θ2 and the joint
-//! coordinates, at most 3) couples links; the modal blocks are the links' own.
+//! For the four-bar the crank carries no `P` motion (`P2 = O2`), the coupler's `P3 = B`
+//! moves with the loop, the rocker's `P4 = O4` is fixed; a slider block moves along its
+//! guide and does not turn. Only the kinematic block (θ2 and the joint coordinates)
+//! couples bodies; the modal blocks are the bodies' own.
 
 use crate::joint::{ContactState, JointLoad, JointModel};
-use crate::kinematics::{ChordKinematics, KinematicsError, MAX_KINEMATIC};
+use crate::kinematics::{BodyFrame, Eccentricity, KinematicsError, Linkage, MAX_KINEMATIC};
 use crate::link::{Link, LinkMotion};
+use crate::mechanism::TreeCoordinate;
 use crate::model::Model;
-use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
+use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 
 /// Where each group of generalised coordinates sits in `x`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct CoordinateLayout {
     /// Joint coordinates (after θ2).
     pub joint: usize,
-    /// Start of each link's modal block (crank, coupler, rocker).
-    pub modal_start: [usize; 3],
-    /// Number of modes of each link.
-    pub modal_count: [usize; 3],
+    /// Start of each body's modal block, in body order.
+    pub modal_start: Vec<usize>,
+    /// Number of modes of each body.
+    pub modal_count: Vec<usize>,
     /// Total number of generalised coordinates.
     pub len: usize,
 }
 
 impl CoordinateLayout {
-    /// Layout for a joint with `joint` coordinates and links with these mode counts.
-    pub fn new(joint: usize, modes: [usize; 3]) -> Self {
+    /// Layout for a joint with `joint` coordinates and bodies with these mode counts.
+    pub fn new(joint: usize, modes: &[usize]) -> Self {
         let mut start = 1 + joint;
-        let mut modal_start = [0; 3];
-        for (j, s) in modes.iter().enumerate() {
-            modal_start[j] = start;
+        let mut modal_start = Vec::with_capacity(modes.len());
+        for s in modes {
+            modal_start.push(start);
             start += s;
         }
         CoordinateLayout {
             joint,
             modal_start,
-            modal_count: modes,
+            modal_count: modes.to_vec(),
             len: start,
         }
     }
@@ -58,7 +60,7 @@ impl CoordinateLayout {
         1 + self.joint
     }
 
-    /// Range of link `j`'s modal coordinates in `x`.
+    /// Range of body `j`'s modal coordinates in `x`.
     pub fn modal(&self, j: usize) -> std::ops::Range<usize> {
         self.modal_start[j]..self.modal_start[j] + self.modal_count[j]
     }
@@ -87,47 +89,6 @@ impl Energies {
     }
 }
 
-/// Rows `(Px, Py, θ)` of a link's velocity map on the kinematic coordinates, and the
-/// link's origin, angle and their rates.
-struct LinkFrame {
-    jacobian: Matrix3<f64>,
-    convective: Vector3<f64>,
-    origin: Vector2<f64>,
-    origin_velocity: Vector2<f64>,
-    axis: Vector2<f64>,
-    rate: f64,
-}
-
-fn link_frame(kin: &ChordKinematics, j: usize, o4: Vector2<f64>) -> LinkFrame {
-    let mut jacobian = Matrix3::zeros();
-    let mut convective = Vector3::zeros();
-    let (origin, origin_velocity) = match j {
-        0 => (Vector2::zeros(), Vector2::zeros()),
-        1 => {
-            for k in 0..MAX_KINEMATIC {
-                jacobian[(0, k)] = kin.b_jacobian[k].x;
-                jacobian[(1, k)] = kin.b_jacobian[k].y;
-            }
-            convective[0] = kin.b_convective.x;
-            convective[1] = kin.b_convective.y;
-            (kin.b, kin.b_velocity)
-        }
-        _ => (o4, Vector2::zeros()),
-    };
-    for k in 0..MAX_KINEMATIC {
-        jacobian[(2, k)] = kin.angle_jacobian[j][k];
-    }
-    convective[2] = kin.angle_convective[j];
-    LinkFrame {
-        jacobian,
-        convective,
-        origin,
-        origin_velocity,
-        axis: kin.axes[j],
-        rate: kin.rates[j],
-    }
-}
-
 /// Assembles `M(x)` and `Q(x, ẋ)`; holds the work buffers, so build one per solver.
 pub struct EquationsOfMotion<'m> {
     model: &'m Model,
@@ -136,29 +97,77 @@ pub struct EquationsOfMotion<'m> {
     pub mass: DMatrix<f64>,
     /// Generalised forces `Q(x, ẋ)` (without the drive torque) of the last assembly.
     pub force: DVector<f64>,
-    /// Chord kinematics of the last assembly.
-    pub kinematics: ChordKinematics,
+    /// The loop-closure solver, with the bodies' frames of the last assembly.
+    pub linkage: Linkage,
     /// Contact state of a contact joint (set by the simulation at events).
     pub contact: ContactState,
     /// What the joint did in the last assembly.
     pub joint_load: JointLoad,
-    link_force: [Vec<f64>; 3],
+    eccentricities: Vec<Eccentricity>,
+    link_force: Vec<Vec<f64>>,
+    /// The joint's journal and bearing bodies, with each mode's slope at their joint
+    /// points (the rotation of the end sections the friction acts on).
+    sections: [Option<(usize, Vec<f64>)>; 2],
+    residuals: Vec<Vector3<f64>>,
+    moments: Vec<f64>,
+}
+
+/// Slope `∂w/∂s` of mode `i` (0-based) of a pinned–pinned beam at chord coordinate `s`,
+/// per unit modal coordinate (exact at the ends, `± iπ/L`).
+fn mode_slope(link: &Link, i: usize, s: f64) -> f64 {
+    let k = (i + 1) as f64 * std::f64::consts::PI / link.length;
+    if s == 0.0 {
+        k
+    } else if s == link.length {
+        if i.is_multiple_of(2) {
+            -k
+        } else {
+            k
+        }
+    } else {
+        k * (k * s).cos()
+    }
 }
 
 impl<'m> EquationsOfMotion<'m> {
     /// Equations for a model.
     pub fn new(model: &'m Model) -> Self {
-        let modes = model.links().map(Link::modes);
-        let layout = CoordinateLayout::new(model.joint.coordinates(), modes);
+        let mech = &model.mechanism;
+        let modes: Vec<usize> = mech.bodies.iter().map(Link::modes).collect();
+        let layout = CoordinateLayout::new(model.joint.coordinates(), &modes);
         let n = layout.len;
+        let joints = mech.topology.joints.len();
+        let mut coordinates = vec![0; joints];
+        coordinates[model.joint_at] = model.joint.coordinates();
+        let (journal, bearing) = mech.joint_bodies(model.joint_at);
+        let (s_journal, s_bearing) = mech.joint_chord_points(model.joint_at);
+        let section = |body: Option<usize>, s: Option<f64>| {
+            let (b, s) = (body?, s?);
+            let link = &mech.bodies[b];
+            Some((
+                b,
+                (0..link.modes()).map(|i| mode_slope(link, i, s)).collect(),
+            ))
+        };
+        let sections = [section(journal, s_journal), section(bearing, s_bearing)];
+        let linkage = Linkage::new(
+            mech.topology.clone(),
+            &coordinates,
+            mech.start.clone(),
+            model.drive.initial_angle,
+        );
         EquationsOfMotion {
             model,
             mass: DMatrix::zeros(n, n),
             force: DVector::zeros(n),
-            kinematics: ChordKinematics::default(),
+            linkage,
             contact: ContactState::default(),
             joint_load: JointLoad::default(),
-            link_force: modes.map(|s| vec![0.0; 3 + s]),
+            eccentricities: vec![Eccentricity::default(); joints],
+            link_force: modes.iter().map(|s| vec![0.0; 3 + s]).collect(),
+            sections,
+            residuals: Vec::new(),
+            moments: Vec::new(),
             layout,
         }
     }
@@ -173,28 +182,23 @@ impl<'m> EquationsOfMotion<'m> {
         self.model
     }
 
-    fn joint(&self) -> &JointModel {
-        &self.model.joint
+    /// The bodies' frames of the last kinematics solve.
+    pub fn frames(&self) -> &[BodyFrame] {
+        self.linkage.frames()
     }
 
     /// Solve the loop kinematics at `(x, ẋ)`.
     pub fn solve_kinematics(&mut self, x: &[f64], v: &[f64]) -> Result<(), KinematicsError> {
         let nz = self.layout.kinematic();
-        let ecc = self.joint().eccentricity(&x[1..nz], &v[1..nz]);
-        self.model
-            .geometry
-            .solve_into(x[0], &ecc, &v[..nz], &mut self.kinematics)?;
-        Ok(())
+        self.eccentricities[self.model.joint_at] =
+            self.model.joint.eccentricity(&x[1..nz], &v[1..nz]);
+        self.linkage
+            .solve_into(x[0], &self.eccentricities, &v[..nz])
     }
 
-    /// Motion of link `j` in its own coordinates (after [`Self::solve_kinematics`]).
-    fn link_motion<'a>(
-        &self,
-        j: usize,
-        frame: &LinkFrame,
-        x: &'a [f64],
-        v: &'a [f64],
-    ) -> LinkMotion<'a> {
+    /// Motion of body `j` in its own coordinates (after [`Self::solve_kinematics`]).
+    fn link_motion<'a>(&self, j: usize, x: &'a [f64], v: &'a [f64]) -> LinkMotion<'a> {
+        let frame = &self.frames()[j];
         let r = self.layout.modal(j);
         LinkMotion {
             origin: frame.origin,
@@ -210,7 +214,7 @@ impl<'m> EquationsOfMotion<'m> {
     pub fn assemble(&mut self, x: &[f64], v: &[f64]) -> Result<(), KinematicsError> {
         self.solve_kinematics(x, v)?;
         let nz = self.layout.kinematic();
-        // Only the kinematic block accumulates over links; every modal entry is set once
+        // Only the kinematic block accumulates over bodies; every modal entry is set once
         // (the modal-modal off-diagonal entries are zero from construction).
         for a in 0..nz {
             self.force[a] = 0.0;
@@ -219,15 +223,14 @@ impl<'m> EquationsOfMotion<'m> {
             }
         }
         let model = self.model;
-        for (j, link) in model.links().into_iter().enumerate() {
-            let frame = link_frame(&self.kinematics, j, model.geometry.o4);
-            let motion = self.link_motion(j, &frame, x, v);
+        for (j, link) in model.links().iter().enumerate() {
+            let motion = self.link_motion(j, x, v);
             link.forces(&motion, model.gravity, &mut self.link_force[j]);
+            let frame = &self.linkage.frames()[j];
             let f = &self.link_force[j];
             let rigid = link.rigid_block(frame.axis, motion.modal);
             let net = Vector3::new(f[0], f[1], f[2]) - rigid * frame.convective;
-            let columns: [Vector3<f64>; MAX_KINEMATIC] =
-                std::array::from_fn(|a| frame.jacobian.column(a).into_owned());
+            let columns = &frame.jacobian;
             for a in 0..nz {
                 let r_ga = rigid * columns[a];
                 self.force[a] += columns[a].dot(&net);
@@ -252,16 +255,53 @@ impl<'m> EquationsOfMotion<'m> {
         Ok(())
     }
 
+    /// Rate of the joint's end section `side` (0 journal, 1 bearing): its body's chord
+    /// rate plus the slope rate of its modes (0 for the ground).
+    fn section_rate(&self, side: usize, v: &[f64]) -> f64 {
+        let Some((b, slopes)) = &self.sections[side] else {
+            return 0.0;
+        };
+        self.frames()[*b].rate
+            + self
+                .layout
+                .modal(*b)
+                .zip(slopes)
+                .map(|(k, slope)| slope * v[k])
+                .sum::<f64>()
+    }
+
+    /// Add `gain` times the partial velocities of the end section `side`'s rate to the
+    /// generalised forces.
+    fn add_section_force(&mut self, side: usize, gain: f64) {
+        let Some((b, slopes)) = &self.sections[side] else {
+            return;
+        };
+        let nz = self.layout.kinematic();
+        for k in 0..nz {
+            self.force[k] += gain * self.linkage.frames()[*b].jacobian[k].z;
+        }
+        for (k, slope) in self.layout.modal(*b).zip(slopes) {
+            self.force[k] += gain * slope;
+        }
+    }
+
     /// Add the joint's generalised forces to [`Self::force`] (after the kinematics).
     fn apply_joint(&mut self, x: &[f64], v: &[f64]) -> JointLoad {
+        let journal = self.model.mechanism.joint_bodies(self.model.joint_at).0;
         match &self.model.joint {
             JointModel::Ideal => JointLoad::default(),
             JointModel::ClearanceLink(link) => {
-                let torque = link.damping * (v[1] - v[0]);
-                self.force[0] += torque;
+                // The link swings relative to the body that carries the pin.
+                let pin_rate = journal.map_or(0.0, |b| self.frames()[b].rate);
+                let torque = link.damping * (v[1] - pin_rate);
                 self.force[1] -= torque;
+                if let Some(b) = journal {
+                    for k in 0..self.layout.kinematic() {
+                        self.force[k] += torque * self.linkage.frames()[b].jacobian[k].z;
+                    }
+                }
                 JointLoad {
-                    dissipation: torque * (v[1] - v[0]),
+                    dissipation: torque * (v[1] - pin_rate),
                     ..JointLoad::default()
                 }
             }
@@ -280,26 +320,22 @@ impl<'m> EquationsOfMotion<'m> {
                 let t = Vector2::new(-u.y, u.x);
                 let rate = u.dot(&eps_rate);
                 let normal = contact.normal_force(penetration, rate, self.contact.approach_speed);
-                // Sliding speed of the coupler's bearing over the crank's pin at the contact
-                // point, and its partial velocities: ω_b = θ̇3 + w3'(0, t).
+                // Sliding speed of the bearing's surface over the journal's at the contact
+                // point: v_t = t·ε̇ − R_b ω_b + R_j ω_j, ω the rates of the end sections.
                 let rb = contact.journal_radius + contact.clearance;
-                let coupler = &self.model.coupler;
-                let modal = self.layout.modal(1);
-                let slope_gain = |i: usize| (i + 1) as f64 * std::f64::consts::PI / coupler.length;
-                let section_rate = self.kinematics.rates[1]
-                    + modal
-                        .clone()
-                        .enumerate()
-                        .map(|(i, k)| slope_gain(i) * v[k])
-                        .sum::<f64>();
-                let sliding = t.dot(&eps_rate) - rb * section_rate + contact.journal_radius * v[0];
-                let friction = contact.friction_force(sliding, normal);
-                let jac = &self.kinematics.angle_jacobian[1];
-                self.force[0] += friction * (contact.journal_radius - rb * jac[0]);
-                self.force[1] += -normal * u.x + friction * (t.x - rb * jac[1]);
-                self.force[2] += -normal * u.y + friction * (t.y - rb * jac[2]);
-                for (i, k) in modal.enumerate() {
-                    self.force[k] -= friction * rb * slope_gain(i);
+                let rj = contact.journal_radius;
+                let (sliding, friction) = if contact.friction == 0.0 {
+                    (0.0, 0.0)
+                } else {
+                    let sliding = t.dot(&eps_rate) - rb * self.section_rate(1, v)
+                        + rj * self.section_rate(0, v);
+                    (sliding, contact.friction_force(sliding, normal))
+                };
+                self.force[1] += -normal * u.x + friction * t.x;
+                self.force[2] += -normal * u.y + friction * t.y;
+                if friction != 0.0 {
+                    self.add_section_force(1, -friction * rb);
+                    self.add_section_force(0, friction * rj);
                 }
                 let elastic = contact.elastic_force(penetration);
                 JointLoad {
@@ -310,6 +346,7 @@ impl<'m> EquationsOfMotion<'m> {
                     dissipation: (normal - elastic) * rate - friction * sliding,
                     potential: contact.contact_energy(penetration),
                     coupler_moment: -rb * friction,
+                    journal_moment: rj * friction,
                 }
             }
         }
@@ -327,9 +364,8 @@ impl<'m> EquationsOfMotion<'m> {
     pub fn energies_of_last(&self, x: &[f64], v: &[f64]) -> Energies {
         let model = self.model;
         let mut e = Energies::default();
-        for (j, link) in model.links().into_iter().enumerate() {
-            let frame = link_frame(&self.kinematics, j, model.geometry.o4);
-            let motion = self.link_motion(j, &frame, x, v);
+        for (j, link) in model.links().iter().enumerate() {
+            let motion = self.link_motion(j, x, v);
             e.kinetic += link.kinetic_energy(&motion);
             e.elastic += link.elastic_energy(motion.modal);
             e.gravitational += link.gravitational_energy(&motion, model.gravity);
@@ -342,20 +378,20 @@ impl<'m> EquationsOfMotion<'m> {
 
     /// Solve `M[r, r] a = b` for the trailing block `r = from..n` of the last assembled mass
     /// matrix (`from = 1` drops θ2 for a prescribed crank). The modal block of `M` is
-    /// diagonal (links' modes are orthogonal and links couple only through the kinematic
-    /// coordinates), so the solve is a Schur complement on the ≤ 3 kinematic rows:
+    /// diagonal (bodies' modes are orthogonal and bodies couple only through the kinematic
+    /// coordinates), so the solve is a Schur complement on the kinematic rows:
     /// `S = M_kk − M_kq D⁻¹ M_qk`, `S a_k = b_k − M_kq D⁻¹ b_q`, `a_q = D⁻¹ (b_q − M_qk a_k)`.
     pub fn solve_partitioned(&self, from: usize, b: &[f64], a: &mut [f64]) {
         let nz = self.layout.kinematic();
         let n = self.layout.len;
         let nk = nz - from;
         let m = &self.mass;
-        let mut schur = Matrix3::identity();
-        let mut rk = Vector3::zeros();
+        let mut schur = [[0.0; MAX_KINEMATIC]; MAX_KINEMATIC];
+        let mut rk = [0.0; MAX_KINEMATIC];
         for r in 0..nk {
             rk[r] = b[r];
             for c in 0..nk {
-                schur[(r, c)] = m[(from + r, from + c)];
+                schur[r][c] = m[(from + r, from + c)];
             }
         }
         for i in nz..n {
@@ -365,23 +401,18 @@ impl<'m> EquationsOfMotion<'m> {
                 let mri = m[(from + r, i)];
                 rk[r] -= mri * bi / d;
                 for c in 0..nk {
-                    schur[(r, c)] -= mri * m[(i, from + c)] / d;
+                    schur[r][c] -= mri * m[(i, from + c)] / d;
                 }
             }
         }
-        let ak = if nk == 0 {
-            Vector3::zeros()
-        } else {
-            schur
-                .cholesky()
-                .map(|ch| ch.solve(&rk))
-                .unwrap_or_else(|| Vector3::from_element(f64::NAN))
-        };
-        a[..nk].copy_from_slice(&ak.as_slice()[..nk]);
+        if !cholesky_solve(&mut schur, &mut rk, nk) {
+            rk.iter_mut().for_each(|v| *v = f64::NAN);
+        }
+        a[..nk].copy_from_slice(&rk[..nk]);
         for i in nz..n {
             let mut bi = b[i - from];
             for r in 0..nk {
-                bi -= m[(i, from + r)] * ak[r];
+                bi -= m[(i, from + r)] * rk[r];
             }
             a[i - from] = bi / m[(i, i)];
         }
@@ -399,49 +430,110 @@ impl<'m> EquationsOfMotion<'m> {
             + self.joint_load.dissipation
     }
 
-    /// Force that the crank applies to the coupler at the joint (N), at the last assembled
-    /// state `x` with generalised accelerations `a`. Each link's equations in its own
-    /// coordinates, `M_link p̈ − f_link`, equal the generalised forces of the joint forces on
-    /// it. For the coupler (joint forces `F_B` at s = 0 and `F_C` at s = L3) the `P` rows give
-    /// `F_B + F_C` and the θ row `L3 n3·F_C`; for the rocker (force `−F_C` at s = L4) the θ row
-    /// gives `−L4 n4·F_C`. The last two fix `F_C`, then `F_B`.
-    pub fn joint_force_on_coupler(&self, x: &[f64], a: &[f64]) -> Vector2<f64> {
+    /// Residual of body `j`'s rigid equations in its own coordinates,
+    /// `M_link p̈ + Σ_i M_pq_i q̈_i − f_link` (the `(Px, Py, θ)` rows): the generalised
+    /// forces of the joint forces on it, at the last assembled state `x` with
+    /// generalised accelerations `a`.
+    fn body_residual(&self, j: usize, x: &[f64], a: &[f64]) -> Vector3<f64> {
         let nz = self.layout.kinematic();
-        let mut z_acc = Vector3::zeros();
+        let link = &self.model.links()[j];
+        let frame = &self.frames()[j];
+        let mut p_acc = frame.convective;
         for k in 0..nz {
-            z_acc[k] = a[k];
+            p_acc += frame.jacobian[k] * a[k];
         }
-        let model = self.model;
-        let residual = |j: usize| -> Vector3<f64> {
-            let link = model.links()[j];
-            let frame = link_frame(&self.kinematics, j, model.geometry.o4);
-            let modal = &x[self.layout.modal(j)];
-            let p_acc = frame.jacobian * z_acc + frame.convective;
-            let mut r = link.rigid_block(frame.axis, modal) * p_acc;
-            for (i, k) in self.layout.modal(j).enumerate() {
-                r += link.modal_coupling(frame.axis, i) * a[k];
-            }
-            let f = &self.link_force[j];
-            r - Vector3::new(f[0], f[1], f[2])
-        };
-        let (r3, r4) = (residual(1), residual(2));
-        let [_, e3, e4] = self.kinematics.axes;
-        let rows = nalgebra::Matrix2::new(
-            -e3.y * self.model.coupler.length,
-            e3.x * self.model.coupler.length,
-            e4.y * self.model.rocker.length,
-            -e4.x * self.model.rocker.length,
-        );
-        let force_c = rows
-            .lu()
-            .solve(&Vector2::new(r3[2] - self.joint_load.coupler_moment, r4[2]))
-            .unwrap_or_else(|| Vector2::from_element(f64::NAN));
-        Vector2::new(r3[0], r3[1]) - force_c
+        let mut r = link.rigid_block(frame.axis, &x[self.layout.modal(j)]) * p_acc;
+        for (i, k) in self.layout.modal(j).enumerate() {
+            r += link.modal_coupling(frame.axis, i) * a[k];
+        }
+        let f = &self.link_force[j];
+        r - Vector3::new(f[0], f[1], f[2])
     }
 
-    /// Mid-span deflection `w_j(L_j/2)` of link `j` (m).
+    /// The force that each joint's journal side applies to its bearing side (N), at the
+    /// last assembled state `x` with generalised accelerations `a` (`a[0]` the crank's).
+    /// Each body's rigid residual is the sum of the joint forces on it. The forces at the
+    /// joints that close loops are the multipliers of the loop equations,
+    /// `g_uᵀ λ = Σ_b J_b,uᵀ r_b − Q_u` (the dependent rows; `Q_u` the friction moments of a
+    /// contact on dependent angles); the tree joints' forces follow body by body from the
+    /// leaves, `F_b = r_b,P − Σ (other joint forces on b)`. For a prismatic joint the force
+    /// is the guide's on the block.
+    pub fn joint_forces(&mut self, x: &[f64], a: &[f64]) -> &[Vector2<f64>] {
+        let nb = self.model.links().len();
+        let mut residuals = std::mem::take(&mut self.residuals);
+        residuals.clear();
+        residuals.extend((0..nb).map(|j| self.body_residual(j, x, a)));
+        self.moments.clear();
+        self.moments.resize(nb, 0.0);
+        let (journal, bearing) = self.model.mechanism.joint_bodies(self.model.joint_at);
+        if let Some(b) = bearing {
+            self.moments[b] += self.joint_load.coupler_moment;
+        }
+        if let Some(b) = journal {
+            self.moments[b] += self.joint_load.journal_moment;
+        }
+        self.residuals = residuals;
+        self.linkage.joint_forces(&self.residuals, &self.moments)
+    }
+
+    /// Force that the journal's body applies to the bearing's body at the model's joint
+    /// (for the four-bar: the crank on the coupler at A) (N).
+    pub fn joint_force_on_coupler(&mut self, x: &[f64], a: &[f64]) -> Vector2<f64> {
+        let at = self.model.joint_at;
+        self.joint_forces(x, a)[at]
+    }
+
+    /// Mid-span deflection `w_j(L_j/2)` of body `j` (m).
     pub fn mid_span_deflection(&self, j: usize, x: &[f64]) -> f64 {
-        let link = self.model.links()[j];
+        let link = &self.model.links()[j];
         link.deflection(0.5 * link.length, &x[self.layout.modal(j)])
     }
+
+    /// Whether body `j` is the crank (its angle the driven coordinate).
+    pub fn is_crank(&self, j: usize) -> bool {
+        self.model.mechanism.topology.tree[0].body == j
+            && self.model.mechanism.topology.tree[0].coordinate == TreeCoordinate::Driven
+    }
+}
+
+/// Solve `S x = r` in place for the leading `n × n` block of a symmetric positive definite
+/// `S` by Cholesky; false when it is not positive definite.
+fn cholesky_solve(
+    s: &mut [[f64; MAX_KINEMATIC]; MAX_KINEMATIC],
+    r: &mut [f64; MAX_KINEMATIC],
+    n: usize,
+) -> bool {
+    for j in 0..n {
+        let mut d = s[j][j];
+        for k in 0..j {
+            d -= s[j][k] * s[j][k];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        s[j][j] = d;
+        for i in j + 1..n {
+            let mut v = s[i][j];
+            for k in 0..j {
+                v -= s[i][k] * s[j][k];
+            }
+            s[i][j] = v / d;
+        }
+    }
+    for i in 0..n {
+        let mut v = r[i];
+        for k in 0..i {
+            v -= s[i][k] * r[k];
+        }
+        r[i] = v / s[i][i];
+    }
+    for i in (0..n).rev() {
+        let mut v = r[i];
+        for k in i + 1..n {
+            v -= s[k][i] * r[k];
+        }
+        r[i] = v / s[i][i];
+    }
+    true
 }

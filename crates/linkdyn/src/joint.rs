@@ -1,4 +1,4 @@
-//! The crank–coupler joint A.
+//! The joint with clearance (the four-bar's crank–coupler joint A by default).
 //!
 //! The joint sets the eccentricity `ε = B − A` between the crank's pin centre A and the
 //! coupler's bearing centre B, the joint coordinates it adds to the generalised
@@ -212,7 +212,10 @@ pub struct JointLoad {
     pub dissipation: f64,
     /// Elastic contact energy (J).
     pub potential: f64,
-    /// Moment of the joint forces on the coupler about B (N m): the friction force acts
-    /// at the contact point, `R_b` from B.
+    /// Moment of the joint forces on the bearing's body (the four-bar's coupler) about the
+    /// bearing centre (N m): the friction force acts at the contact point, `R_b` from it.
     pub coupler_moment: f64,
+    /// Moment of the joint forces on the journal's body about the journal centre (N m):
+    /// the friction force at `R_j`.
+    pub journal_moment: f64,
 }

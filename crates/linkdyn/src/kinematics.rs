@@ -1,38 +1,39 @@
-//! Rigid-chord kinematics of the four-bar loop.
+//! Loop-closure kinematics of a planar mechanism with one degree of freedom.
 //!
-//! Ground pivots `O2 = 0` and `O4 = L1 e(θ1)`. The crank tip is `A = L2 e(θ2)`; the
-//! coupler's joint point is `B = A + ε`, where `ε` is the eccentricity of the crank–coupler
-//! joint (zero for an ideal joint). The chords close the loop
-//!
-//! ```text
-//! B + L3 e(θ3) = O4 + L4 e(θ4) = C
-//! ```
-//!
-//! `C` is the intersection of the circles `(B, L3)` and `(O4, L4)`: with `d = |O4 − B|`,
-//! `u = (O4 − B)/d`, `a = (L3² − L4² + d²)/(2d)` and `h = √(L3² − a²)`,
-//! `C = B + a u ± h u⊥` (`+` for the open assembly: C on the left of B → O4). It exists only
-//! for `|L3 − L4| ≤ d ≤ L3 + L4`.
-//!
-//! Velocities and accelerations come from the derivatives of the loop equation, one 2×2
-//! system for both:
+//! The kinematic coordinates are `z = (θ2, joint coordinates)`: the crank angle and the
+//! coordinates of the joints with clearance, whose eccentricities `ε_j(z)` shift the
+//! bearing from the journal (see [`crate::mechanism`] and [`crate::joint`]). Every body has
+//! one tree coordinate (a bar's absolute angle, a block's slider coordinate); all but the
+//! crank's are the dependent coordinates `u`, fixed by the loop equations of the joints
+//! that close the loops,
 //!
 //! ```text
-//! [L3 n3, −L4 n4] [θ̇3, θ̇4]ᵀ = −Ḃ
-//! [L3 n3, −L4 n4] [θ̈3, θ̈4]ᵀ = −B̈ + L3 θ̇3² e3 − L4 θ̇4² e4
+//! g(z, u) = P_bearing(z, u) − P_journal(z, u) − ε(z) = 0
 //! ```
 //!
-//! whose determinant `L3 L4 sin(θ3 − θ4)` vanishes only at a toggle. The kinematic
-//! coordinates are `z = (θ2, joint coordinates)`; every chord quantity is returned as a
-//! Jacobian with respect to `ż` plus a convective (velocity-product) acceleration, so that
-//! `θ̈3 = Σ_k (∂θ̇3/∂ż_k) z̈_k + θ̈3_conv`.
+//! [`Linkage::solve_into`] solves them by Newton's method from the last solution (the
+//! assembly branch is that of the start, and a solve that would change it is refused),
+//! and differentiates them implicitly: with `G = [g_z g_u]`,
+//!
+//! ```text
+//! u̇ = T ż,   T = −g_u⁻¹ g_z,        ü = T z̈ + c,   c = −g_u⁻¹ γ(z, u, ż),
+//! ```
+//!
+//! `γ` the velocity-product part of `g̈`. Every body's frame (origin, angle) then comes as
+//! a Jacobian with respect to `ż` and a convective acceleration, the inputs of the
+//! equations of motion ([`crate::dynamics`]). For the four-bar the closed-form
+//! two-circle intersection of [`FourBarGeometry`] gives the start and checks the geometry
+//! over a revolution.
 
 use crate::link::{frame, normal};
+use crate::mechanism::{Anchor, BodyKind, Connection, Topology, TreeCoordinate};
 use crate::scenario::Assembly;
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 use std::fmt;
 
-/// Most kinematic coordinates: θ2 plus two joint coordinates.
-pub const MAX_KINEMATIC: usize = 3;
+/// Most kinematic coordinates: θ2 plus two coordinates for each of up to four joints with
+/// clearance.
+pub const MAX_KINEMATIC: usize = 9;
 
 /// Why the loop cannot be solved at a crank angle.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,6 +47,11 @@ pub enum KinematicsError {
     },
     /// Coupler and rocker are aligned: the velocity problem is singular.
     Toggle { crank_angle: f64 },
+    /// The loop equations lose rank (a toggle or dead point) or the solution would change
+    /// the assembly branch.
+    Singular { crank_angle: f64 },
+    /// Newton's method on the loop equations does not converge (the loop cannot close).
+    NoClosure { crank_angle: f64, residual: f64 },
 }
 
 impl fmt::Display for KinematicsError {
@@ -64,6 +70,16 @@ impl fmt::Display for KinematicsError {
             KinematicsError::Toggle { crank_angle } => write!(
                 f,
                 "toggle at crank angle θ2 = {crank_angle:.6} rad ({:.3}°): coupler and rocker are aligned and the crank cannot drive the loop",
+                crank_angle.to_degrees()
+            ),
+            KinematicsError::Singular { crank_angle } => write!(
+                f,
+                "singular position at crank angle θ2 = {crank_angle:.6} rad ({:.3}°): the loop-closure equations lose rank (a toggle, or a change of assembly branch) and the crank cannot drive the mechanism",
+                crank_angle.to_degrees()
+            ),
+            KinematicsError::NoClosure { crank_angle, residual } => write!(
+                f,
+                "the loop cannot close at crank angle θ2 = {crank_angle:.6} rad ({:.3}°): Newton's method on the loop equations stops {residual:.3e} m short",
                 crank_angle.to_degrees()
             ),
         }
@@ -97,45 +113,10 @@ pub struct FourBarGeometry {
 pub struct Eccentricity {
     /// `ε = B − A` (m).
     pub offset: Vector2<f64>,
-    /// `∂ε̇/∂ż_k` for the joint coordinates (k = 1, 2; unused columns zero).
+    /// `∂ε̇/∂ż_k` for the joint's own coordinates (unused columns zero).
     pub jacobian: [Vector2<f64>; 2],
     /// `ε̈ − Σ (∂ε̇/∂ż_k) z̈_k` (m/s²).
     pub convective: Vector2<f64>,
-}
-
-/// Positions, rates, Jacobians and convective accelerations of the chords.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct ChordKinematics {
-    /// Crank angle θ2 as given (rad).
-    pub crank_angle: f64,
-    /// Chord axes e(θ2), e(θ3), e(θ4).
-    pub axes: [Vector2<f64>; 3],
-    /// Chord rates θ̇2, θ̇3, θ̇4 (rad/s).
-    pub rates: [f64; 3],
-    /// `∂θ̇_j/∂ż_k` for j = crank, coupler, rocker.
-    pub angle_jacobian: [[f64; MAX_KINEMATIC]; 3],
-    /// Convective angular accelerations of the chords (rad/s²).
-    pub angle_convective: [f64; 3],
-    /// Crank tip A (m).
-    pub a: Vector2<f64>,
-    /// Coupler joint point B (m).
-    pub b: Vector2<f64>,
-    /// Coupler–rocker joint C (m).
-    pub c: Vector2<f64>,
-    /// Velocity of B (m/s).
-    pub b_velocity: Vector2<f64>,
-    /// `∂Ḃ/∂ż_k`.
-    pub b_jacobian: [Vector2<f64>; MAX_KINEMATIC],
-    /// Convective acceleration of B (m/s²).
-    pub b_convective: Vector2<f64>,
-}
-
-impl ChordKinematics {
-    /// Chord angles θ2, θ3, θ4 (rad); θ3 and θ4 in (−π, π].
-    pub fn angles(&self) -> [f64; 3] {
-        let [_, e3, e4] = self.axes;
-        [self.crank_angle, e3.y.atan2(e3.x), e4.y.atan2(e4.x)]
-    }
 }
 
 impl FourBarGeometry {
@@ -182,7 +163,11 @@ impl FourBarGeometry {
     }
 
     /// Solve the loop for C given B.
-    fn close(&self, crank_angle: f64, b: Vector2<f64>) -> Result<Vector2<f64>, KinematicsError> {
+    pub fn close(
+        &self,
+        crank_angle: f64,
+        b: Vector2<f64>,
+    ) -> Result<Vector2<f64>, KinematicsError> {
         let (l3, l4) = (self.coupler, self.rocker);
         let to_o4 = self.o4 - b;
         let d = to_o4.norm();
@@ -206,80 +191,1159 @@ impl FourBarGeometry {
         self.check_distance(crank_angle, d - slack)?;
         self.check_distance(crank_angle, d + slack)
     }
+}
 
-    /// Full chord kinematics for the kinematic coordinates `z = (θ2, joint…)` with rates
-    /// `ż` (`z_rates[0] = θ̇2`; only the first `n` entries are used, `n ≤ 3`).
-    pub fn solve(
-        &self,
-        crank_angle: f64,
-        joint: &Eccentricity,
-        z_rates: &[f64],
-    ) -> Result<ChordKinematics, KinematicsError> {
-        let mut out = ChordKinematics::default();
-        self.solve_into(crank_angle, joint, z_rates, &mut out)?;
-        Ok(out)
+/// A body's frame at an instant: pose, rates, and their maps on the kinematic rates.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BodyFrame {
+    /// Frame origin (m).
+    pub origin: Vector2<f64>,
+    /// Frame origin velocity (m/s).
+    pub origin_velocity: Vector2<f64>,
+    /// Axis `e(θ)`.
+    pub axis: Vector2<f64>,
+    /// Angular rate (rad/s).
+    pub rate: f64,
+    /// `∂(Ṗx, Ṗy, θ̇)/∂ż_k` for each kinematic coordinate k.
+    pub jacobian: Vec<Vector3<f64>>,
+    /// Convective acceleration `(P̈, θ̈) − Σ_k (∂/∂ż_k) z̈_k` (m/s², rad/s²).
+    pub convective: Vector3<f64>,
+    /// The slider coordinate `s` of a block, its rate and acceleration convective part.
+    pub slide: [f64; 2],
+}
+
+impl BodyFrame {
+    /// Angle of the frame's axis, in (−π, π] (rad).
+    pub fn angle(&self) -> f64 {
+        self.axis.y.atan2(self.axis.x)
     }
 
-    /// [`Self::solve`] into `out`, in place (the hot path: no copy of the result). On an
-    /// error `out` is left unchanged.
-    pub fn solve_into(
-        &self,
-        crank_angle: f64,
-        joint: &Eccentricity,
-        z_rates: &[f64],
-        out: &mut ChordKinematics,
-    ) -> Result<(), KinematicsError> {
-        let (l2, l3, l4) = (self.crank, self.coupler, self.rocker);
-        let (e2, n2) = frame(crank_angle);
-        let a = e2 * l2;
-        let b = a + joint.offset;
-        let c = self.close(crank_angle, b)?;
-        let e3 = (c - b) / l3;
-        let e4 = (c - self.o4) / l4;
-        let (n3, n4) = (normal(e3), normal(e4));
-        // K = [L3 n3, −L4 n4]; solve K x = r by Cramer's rule.
-        let k1 = n3 * l3;
-        let k2 = -n4 * l4;
-        let det = k1.x * k2.y - k2.x * k1.y;
-        if det.abs() <= 1e-12 * l3 * l4 {
-            return Err(KinematicsError::Toggle { crank_angle });
-        }
-        let solve = |r: Vector2<f64>| -> (f64, f64) {
-            (
-                (r.x * k2.y - k2.x * r.y) / det,
-                (k1.x * r.y - r.x * k1.y) / det,
-            )
-        };
+    /// A point of the body given in its frame, in the world (m).
+    pub fn point(&self, local: Vector2<f64>) -> Vector2<f64> {
+        self.origin + rotate(self.axis, local)
+    }
+}
 
-        *out = ChordKinematics {
-            crank_angle,
-            axes: [e2, e3, e4],
-            a,
-            b,
-            c,
-            ..Default::default()
-        };
-        out.b_jacobian[0] = n2 * l2;
-        out.b_jacobian[1] = joint.jacobian[0];
-        out.b_jacobian[2] = joint.jacobian[1];
-        out.angle_jacobian[0][0] = 1.0;
-        let n = z_rates.len();
-        for k in 0..MAX_KINEMATIC {
-            let (d3, d4) = solve(-out.b_jacobian[k]);
-            out.angle_jacobian[1][k] = d3;
-            out.angle_jacobian[2][k] = d4;
+/// `R(θ) s` for the axis `e(θ)`.
+fn rotate(axis: Vector2<f64>, s: Vector2<f64>) -> Vector2<f64> {
+    axis * s.x + normal(axis) * s.y
+}
+
+/// The perpendicular `v⊥` (turned by +90°).
+fn perp(v: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(-v.y, v.x)
+}
+
+/// A small dense LU factorisation with partial pivoting (the loop Jacobian `g_u`, of
+/// size twice the number of loops).
+#[derive(Clone, Debug, Default)]
+struct SmallLu {
+    n: usize,
+    a: Vec<f64>,
+    pivot: Vec<usize>,
+    sign: f64,
+}
+
+impl SmallLu {
+    /// Factor the `n × n` row-major matrix; `None` when a pivot is below `tiny`.
+    fn factor(&mut self, n: usize, m: &[f64], tiny: f64) -> Option<f64> {
+        self.n = n;
+        if n == 2 {
+            // The common case (one loop): the inverse by Cramer's rule.
+            let det = m[0] * m[3] - m[1] * m[2];
+            if det.is_nan() || det.abs() <= tiny || !det.is_finite() {
+                return None;
+            }
+            self.a.clear();
+            self.a
+                .extend_from_slice(&[m[3] / det, -m[1] / det, -m[2] / det, m[0] / det]);
+            return Some(det);
         }
+        self.a.clear();
+        self.a.extend_from_slice(&m[..n * n]);
+        self.pivot.clear();
+        self.sign = 1.0;
+        let a = &mut self.a;
+        let mut det = 1.0;
         for k in 0..n {
-            out.b_velocity += out.b_jacobian[k] * z_rates[k];
-            for j in 0..3 {
-                out.rates[j] += out.angle_jacobian[j][k] * z_rates[k];
+            let p = (k..n)
+                .max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))
+                .unwrap_or(k);
+            self.pivot.push(p);
+            if p != k {
+                for c in 0..n {
+                    a.swap(k * n + c, p * n + c);
+                }
+                self.sign = -self.sign;
+            }
+            let d = a[k * n + k];
+            if d.abs() <= tiny || !d.is_finite() {
+                return None;
+            }
+            det *= d;
+            for i in k + 1..n {
+                let f = a[i * n + k] / d;
+                a[i * n + k] = f;
+                for c in k + 1..n {
+                    a[i * n + c] -= f * a[k * n + c];
+                }
             }
         }
-        let omega2 = z_rates[0];
-        out.b_convective = -e2 * (l2 * omega2 * omega2) + joint.convective;
-        let (w3, w4) = (out.rates[1], out.rates[2]);
-        let (c3, c4) = solve(-out.b_convective + e3 * (l3 * w3 * w3) - e4 * (l4 * w4 * w4));
-        out.angle_convective = [0.0, c3, c4];
+        Some(det * self.sign)
+    }
+
+    /// Solve `Aᵀ x = b` in place.
+    fn solve_transpose(&self, b: &mut [f64]) {
+        let (n, a) = (self.n, &self.a);
+        if n == 2 {
+            let (x, y) = (b[0], b[1]);
+            b[0] = a[0] * x + a[2] * y;
+            b[1] = a[1] * x + a[3] * y;
+            return;
+        }
+        // P A = L U, so Aᵀ = Uᵀ Lᵀ P: Uᵀ y = b, Lᵀ w = y, x = Pᵀ w.
+        for i in 0..n {
+            for c in 0..i {
+                b[i] -= a[c * n + i] * b[c];
+            }
+            b[i] /= a[i * n + i];
+        }
+        for i in (0..n).rev() {
+            for c in i + 1..n {
+                b[i] -= a[c * n + i] * b[c];
+            }
+        }
+        for k in (0..n).rev() {
+            b.swap(k, self.pivot[k]);
+        }
+    }
+
+    /// Solve in place.
+    fn solve(&self, b: &mut [f64]) {
+        let (n, a) = (self.n, &self.a);
+        if n == 2 {
+            let (x, y) = (b[0], b[1]);
+            b[0] = a[0] * x + a[1] * y;
+            b[1] = a[2] * x + a[3] * y;
+            return;
+        }
+        for k in 0..n {
+            b.swap(k, self.pivot[k]);
+        }
+        for i in 0..n {
+            for c in 0..i {
+                b[i] -= a[i * n + c] * b[c];
+            }
+        }
+        for i in (0..n).rev() {
+            for c in i + 1..n {
+                b[i] -= a[i * n + c] * b[c];
+            }
+            b[i] /= a[i * n + i];
+        }
+    }
+}
+
+/// The loop-closure solver of a [`Topology`]: its last solution (the start of the next
+/// Newton solve) and its work buffers. Build one per system.
+#[derive(Clone, Debug)]
+pub struct Linkage {
+    topology: Topology,
+    /// Start of each joint's coordinates in `z` and their number.
+    joint_coordinates: Vec<(usize, usize)>,
+    nz: usize,
+    /// Dependent coordinates of the last solution (Newton's start; a closed-form dyad
+    /// does not keep them).
+    u: Vec<f64>,
+    /// Sign of `det g_u` at the start: the assembly branch.
+    branch: f64,
+    /// Crank angle of the last solution (rad).
+    last_angle: f64,
+    /// The closed form of a single-loop mechanism, when it has one.
+    dyad: Option<Dyad>,
+    /// Length scale of the residuals (m).
+    scale: f64,
+    /// Bodies' frames of the last solution.
+    frames: Vec<BodyFrame>,
+    /// `∂(P_b)/∂ξ` for ξ = (ż, u̇), per body, row-major `[body][ξ]`.
+    d_origin: Vec<Vector2<f64>>,
+    /// Index of each body's angle in ξ (`None` for a block).
+    angle_index: Vec<Option<usize>>,
+    /// `∂g/∂ξ`, row-major `[equation][ξ]`.
+    g_jacobian: Vec<f64>,
+    residual: Vec<f64>,
+    lu: SmallLu,
+    gu: Vec<f64>,
+    /// `T = ∂u̇/∂ż`, row-major `[u][z]`.
+    t_map: Vec<f64>,
+    work: Vec<f64>,
+    xi_rate: Vec<f64>,
+    point: Vec<Vector2<f64>>,
+    other_point: Vec<Vector2<f64>>,
+    saved: Vec<f64>,
+    accel: Vec<Vector2<f64>>,
+    forces: Vec<Vector2<f64>>,
+}
+
+/// The residual tolerance of the loop equations, relative to the largest length: a few
+/// units of round-off of the positions.
+const CLOSURE_TOLERANCE: f64 = 1e-15;
+
+/// A residual Newton's method no longer reduces is accepted below this share of the
+/// largest length (round-off reached).
+const CLOSURE_ACCEPTED: f64 = 1e-13;
+
+/// The largest crank-angle change one Newton solve starts from (rad): a farther jump is
+/// followed in steps of at most this, so that the solution stays on its branch.
+const MAX_CONTINUATION_STEP: f64 = 0.1;
+
+impl Linkage {
+    /// A solver for `topology`, whose joints have the given numbers of coordinates,
+    /// assembled at the dependent coordinates `start` at crank angle `crank_angle` (a point
+    /// of the branch to follow: Newton's method refines it at the first solve).
+    pub fn new(
+        topology: Topology,
+        joint_coordinates: &[usize],
+        start: Vec<f64>,
+        crank_angle: f64,
+    ) -> Linkage {
+        let mut offsets = Vec::with_capacity(joint_coordinates.len());
+        let mut nz = 1;
+        for &n in joint_coordinates {
+            offsets.push((nz, n));
+            nz += n;
+        }
+        let nb = topology.bodies.len();
+        let nu = topology.dependent();
+        let nxi = nz + nu;
+        let mut angle_index = vec![None; nb];
+        for node in &topology.tree {
+            if let BodyKind::Bar { .. } = topology.bodies[node.body].kind {
+                angle_index[node.body] = Some(match node.coordinate {
+                    TreeCoordinate::Driven => 0,
+                    TreeCoordinate::Dependent(k) => nz + k,
+                });
+            }
+        }
+        let scale = topology
+            .bodies
+            .iter()
+            .map(|b| match b.kind {
+                BodyKind::Bar { length } => length,
+                BodyKind::Block => 0.0,
+            })
+            .fold(0.0, f64::max);
+        let ne = 2 * topology.loops.len();
+        let joints = topology.joints.len();
+        let mut linkage = Linkage {
+            joint_coordinates: offsets,
+            nz,
+            u: start,
+            branch: 0.0,
+            scale,
+            frames: vec![
+                BodyFrame {
+                    jacobian: vec![Vector3::zeros(); nz],
+                    ..Default::default()
+                };
+                nb
+            ],
+            d_origin: vec![Vector2::zeros(); nb * nxi],
+            angle_index,
+            g_jacobian: vec![0.0; ne * nxi],
+            residual: vec![0.0; ne],
+            lu: SmallLu::default(),
+            gu: vec![0.0; nu * nu],
+            t_map: vec![0.0; nu * nz],
+            work: vec![0.0; nu],
+            xi_rate: vec![0.0; nxi],
+            point: vec![Vector2::zeros(); nxi],
+            other_point: vec![Vector2::zeros(); nxi],
+            saved: vec![0.0; nu],
+            forces: Vec::new(),
+            accel: vec![Vector2::zeros(); nb],
+            topology,
+            last_angle: crank_angle,
+            dyad: None,
+        };
+        let centred = vec![Eccentricity::default(); joints];
+        let drive_fixed = joint_coordinates.get(linkage.topology.drive) == Some(&0);
+        if let Some(mut dyad) = Dyad::find(&linkage.topology).filter(|_| drive_fixed) {
+            // The branch of the start.
+            linkage.positions(crank_angle, &centred);
+            dyad.side = dyad
+                .solve(&mut linkage, crank_angle, &centred)
+                .unwrap_or(1.0);
+            linkage.dyad = Some(dyad);
+        }
+        // The branch: the sign of det g_u at the start, refined with the joints centred.
+        if linkage.close(crank_angle, &centred).is_err() {
+            linkage.branch = 0.0;
+        }
+        linkage
+    }
+
+    /// The topology.
+    pub fn topology(&self) -> &Topology {
+        &self.topology
+    }
+
+    /// Number of kinematic coordinates `z`.
+    pub fn kinematic(&self) -> usize {
+        self.nz
+    }
+
+    /// The bodies' frames of the last solve.
+    pub fn frames(&self) -> &[BodyFrame] {
+        &self.frames
+    }
+
+    /// The dependent coordinates of the last solve.
+    pub fn dependent(&self) -> &[f64] {
+        &self.u
+    }
+
+    fn nxi(&self) -> usize {
+        self.nz + self.u.len()
+    }
+
+    /// World position of an anchor at the present positions.
+    fn anchor_point(&self, anchor: &Anchor) -> Vector2<f64> {
+        match anchor {
+            Anchor::Ground(p) => *p,
+            Anchor::Body { body, point } => self.frames[*body].point(*point),
+        }
+    }
+
+    /// Positions of every body from `θ2` and `u` (the tree pass).
+    fn positions(&mut self, crank_angle: f64, ecc: &[Eccentricity]) {
+        for i in 0..self.topology.tree.len() {
+            let node = self.topology.tree[i];
+            let b = node.body;
+            if self
+                .dyad
+                .is_some_and(|d| d.side != 0.0 && d.sides.iter().any(|s| s.body == b))
+            {
+                continue;
+            }
+            let coordinate = match node.coordinate {
+                TreeCoordinate::Driven => crank_angle,
+                TreeCoordinate::Dependent(k) => self.u[k],
+            };
+            match self.topology.joints[node.joint].connection {
+                Connection::Prismatic {
+                    origin,
+                    angle,
+                    offset,
+                    ..
+                } => {
+                    let (e, n) = frame(angle);
+                    let f = &mut self.frames[b];
+                    f.axis = e;
+                    f.origin = origin + e * coordinate + n * offset;
+                    f.slide[0] = coordinate;
+                }
+                Connection::Revolute { journal, bearing } => {
+                    let (own, other, sign) = if bearing.body() == Some(b) {
+                        (bearing, journal, 1.0)
+                    } else {
+                        (journal, bearing, -1.0)
+                    };
+                    let p = self.anchor_point(&other) + ecc[node.joint].offset * sign;
+                    let Anchor::Body { point, .. } = own else {
+                        unreachable!("a tree joint places a body")
+                    };
+                    let (e, _) = frame(coordinate);
+                    let f = &mut self.frames[b];
+                    f.axis = e;
+                    f.origin = p - rotate(e, point);
+                }
+            }
+        }
+    }
+
+    /// Loop residuals `g` at the present positions; returns `max |g|`.
+    fn residuals(&mut self, ecc: &[Eccentricity]) -> f64 {
+        let mut worst: f64 = 0.0;
+        for (l, &k) in self.topology.loops.iter().enumerate() {
+            let Connection::Revolute { journal, bearing } = self.topology.joints[k].connection
+            else {
+                unreachable!("loops close at revolute joints")
+            };
+            let g = self.anchor_point(&bearing) - self.anchor_point(&journal) - ecc[k].offset;
+            self.residual[2 * l] = g.x;
+            self.residual[2 * l + 1] = g.y;
+            worst = worst.max(g.x.abs()).max(g.y.abs());
+        }
+        worst
+    }
+
+    /// `∂P/∂ξ` of an anchor into `self.point`.
+    fn anchor_derivative(&mut self, anchor: &Anchor) {
+        let nxi = self.nxi();
+        match anchor {
+            Anchor::Ground(_) => self.point.iter_mut().for_each(|p| *p = Vector2::zeros()),
+            Anchor::Body { body, point } => {
+                let b = *body;
+                for x in 0..nxi {
+                    self.point[x] = self.d_origin[b * nxi + x];
+                }
+                if let Some(i) = self.angle_index[b] {
+                    self.point[i] += perp(rotate(self.frames[b].axis, *point));
+                }
+            }
+        }
+    }
+
+    /// `∂ε/∂ξ` of joint `k` added with `sign` into `self.point`.
+    fn add_eccentricity(&mut self, k: usize, ecc: &Eccentricity, sign: f64) {
+        let (start, count) = self.joint_coordinates[k];
+        for c in 0..count {
+            self.point[start + c] += ecc.jacobian[c] * sign;
+        }
+    }
+
+    /// `∂P_b/∂ξ` of every body and `∂g/∂ξ` (the tree pass, then the loops).
+    fn derivatives(&mut self, ecc: &[Eccentricity]) {
+        let nxi = self.nxi();
+        for i in 0..self.topology.tree.len() {
+            let node = self.topology.tree[i];
+            let b = node.body;
+            match self.topology.joints[node.joint].connection {
+                Connection::Prismatic { angle, .. } => {
+                    self.point.iter_mut().for_each(|p| *p = Vector2::zeros());
+                    if let TreeCoordinate::Dependent(k) = node.coordinate {
+                        self.point[self.nz + k] = frame(angle).0;
+                    }
+                }
+                Connection::Revolute { journal, bearing } => {
+                    let (own, other, sign) = if bearing.body() == Some(b) {
+                        (bearing, journal, 1.0)
+                    } else {
+                        (journal, bearing, -1.0)
+                    };
+                    self.anchor_derivative(&other);
+                    self.add_eccentricity(node.joint, &ecc[node.joint], sign);
+                    let Anchor::Body { point, .. } = own else {
+                        unreachable!("a tree joint places a body")
+                    };
+                    if let Some(a) = self.angle_index[b] {
+                        self.point[a] -= perp(rotate(self.frames[b].axis, point));
+                    }
+                }
+            }
+            for x in 0..nxi {
+                self.d_origin[b * nxi + x] = self.point[x];
+            }
+        }
+        for l in 0..self.topology.loops.len() {
+            let k = self.topology.loops[l];
+            let Connection::Revolute { journal, bearing } = self.topology.joints[k].connection
+            else {
+                unreachable!("loops close at revolute joints")
+            };
+            self.anchor_derivative(&journal);
+            self.add_eccentricity(k, &ecc[k], 1.0);
+            std::mem::swap(&mut self.point, &mut self.other_point);
+            self.anchor_derivative(&bearing);
+            for x in 0..nxi {
+                let d = self.point[x] - self.other_point[x];
+                self.g_jacobian[2 * l * nxi + x] = d.x;
+                self.g_jacobian[(2 * l + 1) * nxi + x] = d.y;
+            }
+        }
+    }
+
+    /// Factor `g_u`; the sign of its determinant, or `None` when it is singular: when
+    /// `|det g_u|` is below 1e-12 of the product of its columns' norms (for the four-bar,
+    /// `L3 L4 |sin(θ3 − θ4)|` below 1e-12 `L3 L4`: a toggle).
+    fn factor(&mut self) -> Option<f64> {
+        let (nz, nu, nxi) = (self.nz, self.u.len(), self.nxi());
+        let mut norms2: f64 = 1.0;
+        for r in 0..nu {
+            for c in 0..nu {
+                self.gu[r * nu + c] = self.g_jacobian[r * nxi + nz + c];
+            }
+        }
+        for c in 0..nu {
+            norms2 *= (0..nu).map(|r| self.gu[r * nu + c].powi(2)).sum::<f64>();
+        }
+        let det = self.lu.factor(nu, &self.gu, 0.0)?;
+        (det * det > 1e-24 * norms2).then_some(det.signum())
+    }
+
+    /// Solve the loop at crank angle `θ2` for eccentricities `ecc` (one per joint, zero for
+    /// an ideal joint) and kinematic rates `z_rates` (`θ̇2` first). On an error the last
+    /// solution is kept.
+    pub fn solve_into(
+        &mut self,
+        crank_angle: f64,
+        ecc: &[Eccentricity],
+        z_rates: &[f64],
+    ) -> Result<(), KinematicsError> {
+        if let Some(dyad) = self.dyad {
+            self.positions(crank_angle, ecc);
+            dyad.solve(self, crank_angle, ecc)?;
+            dyad.rates(self, ecc, z_rates);
+            return Ok(());
+        }
+        self.saved.copy_from_slice(&self.u);
+        let from = self.last_angle;
+        // A far jump of the crank is followed in steps, on the branch.
+        let steps = ((crank_angle - from).abs() / MAX_CONTINUATION_STEP).ceil();
+        let mut result = Ok(());
+        if steps.is_finite() && steps > 1.0 && steps < 1e7 {
+            for k in 1..steps as usize {
+                result = self.close(from + (crank_angle - from) * k as f64 / steps, ecc);
+                if result.is_err() {
+                    break;
+                }
+            }
+        }
+        if let Err(e) = result.and_then(|()| self.close(crank_angle, ecc)) {
+            self.u.copy_from_slice(&self.saved);
+            return Err(e);
+        }
+        self.last_angle = crank_angle;
+        self.rates(ecc, z_rates);
         Ok(())
+    }
+
+    /// Newton's method on the loop equations from the last solution, to round-off: until
+    /// the residual is below [`CLOSURE_TOLERANCE`] of the size, or stops falling below
+    /// [`CLOSURE_ACCEPTED`] of it (round-off reached). The solution is then a smooth
+    /// function of `θ2` and `ε` to round-off, whatever the start (the drive torque's rate
+    /// is a finite difference of it).
+    fn close(&mut self, crank_angle: f64, ecc: &[Eccentricity]) -> Result<(), KinematicsError> {
+        let nu = self.u.len();
+        let tolerance = CLOSURE_TOLERANCE * self.scale;
+        self.positions(crank_angle, ecc);
+        if let Some(dyad) = self.dyad {
+            dyad.solve(self, crank_angle, ecc)?;
+            self.derivatives(ecc);
+            self.factor()
+                .ok_or(KinematicsError::Singular { crank_angle })?;
+            return Ok(());
+        }
+        let mut worst = self.residuals(ecc);
+        let mut iterations = 0;
+        while worst > tolerance {
+            if iterations == 30 || !worst.is_finite() {
+                return Err(KinematicsError::NoClosure {
+                    crank_angle,
+                    residual: worst,
+                });
+            }
+            self.derivatives(ecc);
+            self.factor()
+                .ok_or(KinematicsError::Singular { crank_angle })?;
+            self.work[..nu].copy_from_slice(&self.residual[..nu]);
+            self.lu.solve(&mut self.work);
+            for k in 0..nu {
+                self.u[k] -= self.work[k];
+            }
+            self.positions(crank_angle, ecc);
+            let before = worst;
+            worst = self.residuals(ecc);
+            iterations += 1;
+            if worst > 0.5 * before && worst <= CLOSURE_ACCEPTED * self.scale {
+                break;
+            }
+        }
+        self.derivatives(ecc);
+        let sign = self
+            .factor()
+            .ok_or(KinematicsError::Singular { crank_angle })?;
+        if self.branch == 0.0 {
+            self.branch = sign;
+        } else if sign != self.branch {
+            return Err(KinematicsError::Singular { crank_angle });
+        }
+        Ok(())
+    }
+
+    /// Rates, Jacobians and convective accelerations at the solved positions.
+    fn rates(&mut self, ecc: &[Eccentricity], z_rates: &[f64]) {
+        let (nz, nu, nxi) = (self.nz, self.u.len(), self.nxi());
+        // T = −g_u⁻¹ g_z, column by column.
+        for k in 0..nz {
+            for r in 0..nu {
+                self.work[r] = -self.g_jacobian[r * nxi + k];
+            }
+            self.lu.solve(&mut self.work);
+            for r in 0..nu {
+                self.t_map[r * nz + k] = self.work[r];
+            }
+        }
+        let n_rates = z_rates.len().min(nz);
+        self.xi_rate.iter_mut().for_each(|v| *v = 0.0);
+        self.xi_rate[..n_rates].copy_from_slice(&z_rates[..n_rates]);
+        for r in 0..nu {
+            self.xi_rate[nz + r] = (0..n_rates)
+                .map(|k| self.t_map[r * nz + k] * z_rates[k])
+                .sum();
+        }
+        // Frames: velocity, rate and Jacobian on ż.
+        for b in 0..self.frames.len() {
+            let d = &self.d_origin[b * nxi..(b + 1) * nxi];
+            let velocity = d.iter().zip(&self.xi_rate).map(|(v, r)| v * *r).sum();
+            let index = self.angle_index[b];
+            let f = &mut self.frames[b];
+            f.origin_velocity = velocity;
+            f.rate = index.map_or(0.0, |i| self.xi_rate[i]);
+            for k in 0..nz {
+                let mut dp = d[k];
+                for r in 0..nu {
+                    dp += d[nz + r] * self.t_map[r * nz + k];
+                }
+                let dtheta = match index {
+                    Some(i) if i < nz => f64::from(u8::from(i == k)),
+                    Some(i) => self.t_map[(i - nz) * nz + k],
+                    None => 0.0,
+                };
+                f.jacobian[k] = Vector3::new(dp.x, dp.y, dtheta);
+            }
+        }
+        for node in &self.topology.tree {
+            if let (TreeCoordinate::Dependent(k), BodyKind::Block) =
+                (node.coordinate, self.topology.bodies[node.body].kind)
+            {
+                self.frames[node.body].slide[1] = self.xi_rate[nz + k];
+            }
+        }
+        self.convective(ecc);
+    }
+
+    /// Velocity-product accelerations: the tree pass with `ξ̈ = 0`, the loops' `γ`, then
+    /// `c = −g_u⁻¹ γ` carried to every body.
+    fn convective(&mut self, ecc: &[Eccentricity]) {
+        let (nz, nu, nxi) = (self.nz, self.u.len(), self.nxi());
+        let anchor_accel = |frames: &[BodyFrame], accel: &[Vector2<f64>], a: &Anchor| match a {
+            Anchor::Ground(_) => Vector2::zeros(),
+            Anchor::Body { body, point } => {
+                let f = &frames[*body];
+                accel[*body] - rotate(f.axis, *point) * (f.rate * f.rate)
+            }
+        };
+        for node in &self.topology.tree {
+            let b = node.body;
+            self.accel[b] = match self.topology.joints[node.joint].connection {
+                Connection::Prismatic { .. } => Vector2::zeros(),
+                Connection::Revolute { journal, bearing } => {
+                    let (own, other, sign) = if bearing.body() == Some(b) {
+                        (bearing, journal, 1.0)
+                    } else {
+                        (journal, bearing, -1.0)
+                    };
+                    let Anchor::Body { point, .. } = own else {
+                        unreachable!("a tree joint places a body")
+                    };
+                    let f = &self.frames[b];
+                    anchor_accel(&self.frames, &self.accel, &other)
+                        + ecc[node.joint].convective * sign
+                        + rotate(f.axis, point) * (f.rate * f.rate)
+                }
+            };
+        }
+        for (l, &k) in self.topology.loops.iter().enumerate() {
+            let Connection::Revolute { journal, bearing } = self.topology.joints[k].connection
+            else {
+                unreachable!("loops close at revolute joints")
+            };
+            let gamma = anchor_accel(&self.frames, &self.accel, &bearing)
+                - anchor_accel(&self.frames, &self.accel, &journal)
+                - ecc[k].convective;
+            self.work[2 * l] = -gamma.x;
+            self.work[2 * l + 1] = -gamma.y;
+        }
+        if nu > 0 {
+            self.lu.solve(&mut self.work);
+        }
+        for b in 0..self.frames.len() {
+            let d = &self.d_origin[b * nxi..(b + 1) * nxi];
+            let mut a = self.accel[b];
+            for r in 0..nu {
+                a += d[nz + r] * self.work[r];
+            }
+            let angular = match self.angle_index[b] {
+                Some(i) if i >= nz => self.work[i - nz],
+                _ => 0.0,
+            };
+            self.frames[b].convective = Vector3::new(a.x, a.y, angular);
+        }
+    }
+
+    /// The force each joint's journal side applies to its bearing side (N; for a
+    /// prismatic joint the guide's force on its block), from each body's rigid residual
+    /// (`residuals[b]`: the `(Px, Py, θ)` generalised forces of every joint force on body
+    /// b) and the applied joint moments on each body (`moments[b]`, N m). The loops' forces
+    /// are the multipliers of the loop equations, `g_uᵀ λ = Σ_b J_b,uᵀ r_b − Q_u`; the tree
+    /// joints' follow from the leaves inwards, each body's force balance giving the force
+    /// of the joint that places it.
+    pub fn joint_forces(&mut self, residuals: &[Vector3<f64>], moments: &[f64]) -> &[Vector2<f64>] {
+        let mut forces = std::mem::take(&mut self.forces);
+        forces.clear();
+        forces.resize(self.topology.joints.len(), Vector2::zeros());
+        let (nz, nu, nxi) = (self.nz, self.u.len(), self.nxi());
+        let topo = &self.topology;
+        let rhs = &mut self.work;
+        rhs.fill(0.0);
+        if let Some(dyad) = &self.dyad {
+            forces[dyad.joint] = dyad.loop_force(&self.frames, residuals, moments);
+        } else {
+            for (b, r) in residuals.iter().enumerate() {
+                let d = &self.d_origin[b * nxi..(b + 1) * nxi];
+                for k in 0..nu {
+                    rhs[k] += d[nz + k].dot(&Vector2::new(r.x, r.y));
+                }
+                if let Some(i) = self.angle_index[b].filter(|&i| i >= nz) {
+                    rhs[i - nz] += r.z - moments[b];
+                }
+            }
+            self.lu.solve_transpose(rhs);
+            for (l, &k) in topo.loops.iter().enumerate() {
+                forces[k] = Vector2::new(rhs[2 * l], rhs[2 * l + 1]);
+            }
+        }
+        // The force on body b through joint k, given the joint's force on its bearing.
+        let on = |k: usize, b: usize| -> f64 {
+            match topo.joints[k].connection {
+                Connection::Revolute { bearing, .. } if bearing.body() == Some(b) => 1.0,
+                Connection::Revolute { journal, .. } if journal.body() == Some(b) => -1.0,
+                Connection::Prismatic { body, .. } if body == b => 1.0,
+                _ => 0.0,
+            }
+        };
+        for node in topo.tree.iter().rev() {
+            let b = node.body;
+            let mut x = Vector2::new(residuals[b].x, residuals[b].y);
+            for (k, f) in forces.iter().enumerate() {
+                if k != node.joint {
+                    x -= f * on(k, b);
+                }
+            }
+            forces[node.joint] = x * on(node.joint, b);
+        }
+        self.forces = forces;
+        &self.forces
+    }
+
+    /// The world point of an anchor at the last solve (m).
+    pub fn anchor(&self, anchor: &Anchor) -> Vector2<f64> {
+        self.anchor_point(anchor)
+    }
+}
+
+/// The closed form of a mechanism with one loop whose two dependent bodies are placed by
+/// points that do not move with the loop: two bars (an RRR dyad, the four-bar's coupler
+/// and rocker: two circles intersect) or a bar and a block (an RRP dyad, the
+/// slider-crank's rod and slider: a circle meets the guide line). Exact to round-off and
+/// independent of the last solution.
+#[derive(Clone, Copy, Debug)]
+struct Dyad {
+    /// The journal side and the bearing side of the loop joint.
+    sides: [DyadSide; 2],
+    /// The loop joint.
+    joint: usize,
+    /// The branch: +1 or −1 (0 before the start is known).
+    side: f64,
+}
+
+/// One body of a [`Dyad`].
+#[derive(Clone, Copy, Debug)]
+struct DyadSide {
+    body: usize,
+    /// The joint that places it, and its own point there (body frame).
+    tree_joint: usize,
+    tree_point: Vector2<f64>,
+    /// Its point at the loop joint (body frame).
+    loop_point: Vector2<f64>,
+    /// `loop_point − tree_point`, its length and direction `(cos α, sin α)`.
+    arm: Vector2<f64>,
+    reach: f64,
+    direction: Vector2<f64>,
+    /// A block (on its guide) rather than a bar.
+    block: bool,
+}
+
+/// `|d|` within `[min, max]` away from its ends (a toggle there), as the four-bar's check.
+fn check_reach(crank_angle: f64, d: f64, min: f64, max: f64) -> Result<(), KinematicsError> {
+    let margin = 1e-9 * max.abs().max(min.abs());
+    if !(d > min - margin && d < max + margin) {
+        return Err(KinematicsError::CannotAssemble {
+            crank_angle,
+            distance: d,
+            min,
+            max,
+        });
+    }
+    if d < min + margin || d > max - margin {
+        return Err(KinematicsError::Toggle { crank_angle });
+    }
+    Ok(())
+}
+
+/// `R(−α) v` for the direction `(cos α, sin α)`.
+fn unrotate(direction: Vector2<f64>, v: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(
+        direction.x * v.x + direction.y * v.y,
+        -direction.y * v.x + direction.x * v.y,
+    )
+}
+
+impl Dyad {
+    /// The dyad of a single-loop topology, if it is one.
+    fn find(topology: &Topology) -> Option<Dyad> {
+        let [joint] = topology.loops[..] else {
+            return None;
+        };
+        let Connection::Revolute { journal, bearing } = topology.joints[joint].connection else {
+            return None;
+        };
+        let side = |anchor: Anchor| -> Option<DyadSide> {
+            let Anchor::Body { body, point } = anchor else {
+                return None;
+            };
+            let node = *topology.tree.iter().find(|n| n.body == body)?;
+            let TreeCoordinate::Dependent(_) = node.coordinate else {
+                return None;
+            };
+            let block = topology.bodies[body].kind == BodyKind::Block;
+            let tree_point = match topology.joints[node.joint].connection {
+                Connection::Prismatic { .. } => Vector2::zeros(),
+                Connection::Revolute { journal, bearing } => {
+                    let (own, other) = if bearing.body() == Some(body) {
+                        (bearing, journal)
+                    } else {
+                        (journal, bearing)
+                    };
+                    // The tree point must not move with the loop: the ground or the crank.
+                    if let Some(p) = other.body() {
+                        let parent = topology.tree.iter().find(|n| n.body == p)?;
+                        if parent.coordinate != TreeCoordinate::Driven {
+                            return None;
+                        }
+                    }
+                    let Anchor::Body { point, .. } = own else {
+                        return None;
+                    };
+                    point
+                }
+            };
+            let arm = point - tree_point;
+            let reach = arm.norm();
+            Some(DyadSide {
+                body,
+                tree_joint: node.joint,
+                tree_point,
+                loop_point: point,
+                arm,
+                reach,
+                direction: if reach > 0.0 {
+                    arm / reach
+                } else {
+                    Vector2::x()
+                },
+                block,
+            })
+        };
+        let sides = [side(journal)?, side(bearing)?];
+        if sides[0].block == sides[1].block && sides[0].block {
+            return None;
+        }
+        if sides.iter().any(|s| !s.block && s.reach == 0.0) {
+            return None;
+        }
+        Some(Dyad {
+            sides,
+            joint,
+            side: 0.0,
+        })
+    }
+
+    /// World position of a bar's tree point, from the bodies that place it (placed
+    /// already).
+    fn pivot(linkage: &Linkage, side: &DyadSide, ecc: &[Eccentricity]) -> Vector2<f64> {
+        let Connection::Revolute { journal, bearing } =
+            linkage.topology.joints[side.tree_joint].connection
+        else {
+            unreachable!("a bar of a dyad hangs on a revolute joint")
+        };
+        let (other, sign) = if bearing.body() == Some(side.body) {
+            (journal, 1.0)
+        } else {
+            (bearing, -1.0)
+        };
+        linkage.anchor_point(&other) + ecc[side.tree_joint].offset * sign
+    }
+
+    /// The guide of a block: its axis, normal, origin and offset.
+    fn guide(
+        linkage: &Linkage,
+        side: &DyadSide,
+    ) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>, f64) {
+        let Connection::Prismatic {
+            origin,
+            angle,
+            offset,
+            ..
+        } = linkage.topology.joints[side.tree_joint].connection
+        else {
+            unreachable!("a block rides on a guide")
+        };
+        let (e, n) = frame(angle);
+        (e, n, origin, offset)
+    }
+
+    /// Set a bar's frame from its pivot and the world direction of its arm.
+    fn place_bar(
+        linkage: &mut Linkage,
+        side: &DyadSide,
+        pivot: Vector2<f64>,
+        arm_unit: Vector2<f64>,
+    ) {
+        let axis = unrotate(side.direction, arm_unit);
+        let f = &mut linkage.frames[side.body];
+        f.axis = axis;
+        f.origin = pivot - rotate(axis, side.tree_point);
+    }
+
+    /// Solve for both bodies' frames (the bodies that place them placed already); at the
+    /// start (`side = 0`) only report the branch of the present positions.
+    fn solve(
+        &self,
+        linkage: &mut Linkage,
+        crank_angle: f64,
+        ecc: &[Eccentricity],
+    ) -> Result<f64, KinematicsError> {
+        let eps = ecc[self.joint].offset;
+        let [j, b] = self.sides;
+        if !j.block && !b.block {
+            // X (the journal's loop point) on the circle about the journal bar's pivot,
+            // X + ε on the circle about the bearing bar's pivot.
+            let (qj, qb) = (Self::pivot(linkage, &j, ecc), Self::pivot(linkage, &b, ecc));
+            let (r1, r2) = (j.reach, b.reach);
+            let to = qb - eps - qj;
+            let d = to.norm();
+            check_reach(crank_angle, d, (r1 - r2).abs(), r1 + r2)?;
+            let u = to / d;
+            let a = (r1 * r1 - r2 * r2 + d * d) / (2.0 * d);
+            let h = (r1 * r1 - a * a).max(0.0).sqrt();
+            if self.side == 0.0 {
+                let x = linkage.frames[j.body].point(j.loop_point);
+                let rel = x - qj;
+                return Ok((to.x * rel.y - to.y * rel.x).signum());
+            }
+            let x = qj + u * a + perp(u) * (self.side * h);
+            Self::place_bar(linkage, &j, qj, (x - qj) / r1);
+            Self::place_bar(linkage, &b, qb, (x + eps - qb) / r2);
+            return Ok(self.side);
+        }
+        // A bar and a block: the bar's loop point, shifted by ±ε, on the block's guide.
+        let (bar, block, sign) = if b.block { (j, b, 1.0) } else { (b, j, -1.0) };
+        let q = Self::pivot(linkage, &bar, ecc);
+        let (e, n, origin, offset) = Self::guide(linkage, &block);
+        // Block loop point: origin + s e + offset n + R_g p_block; bar loop point
+        // q + R(θ) arm; the block's minus the bar's is σ ε.
+        let fixed = q + eps * sign - origin - rotate(e, block.loop_point);
+        let r = bar.reach;
+        let w = offset - n.dot(&fixed);
+        check_reach(crank_angle, w.abs(), 0.0, r)?;
+        if self.side == 0.0 {
+            let arm = linkage.frames[bar.body].point(bar.loop_point) - q;
+            return Ok(e.dot(&arm).signum());
+        }
+        // The arm's world direction is (cos ψ) e + (sin ψ) n with sin ψ = w / r; the
+        // branch is the sign of cos ψ.
+        let sin_psi = w / r;
+        let cos_psi = self.side * (1.0 - sin_psi * sin_psi).max(0.0).sqrt();
+        let arm_unit = e * cos_psi + n * sin_psi;
+        Self::place_bar(linkage, &bar, q, arm_unit);
+        let slide = e.dot(&(fixed + arm_unit * r));
+        let f = &mut linkage.frames[block.body];
+        f.axis = e;
+        f.origin = origin + e * slide + n * offset;
+        f.slide[0] = slide;
+        Ok(self.side)
+    }
+
+    /// The force at the loop joint on its bearing side: the multiplier of the loop
+    /// equation, `[c_j c_b]ᵀ λ = (R_j, R_b)`, with `c` the loop equation's columns
+    /// (`−v_j`, `v_b`) and `R` each body's residual on its own coordinate less the applied
+    /// moment.
+    fn loop_force(
+        &self,
+        frames: &[BodyFrame],
+        residuals: &[Vector3<f64>],
+        moments: &[f64],
+    ) -> Vector2<f64> {
+        let mut c = [Vector2::zeros(); 2];
+        let mut r = [0.0; 2];
+        for (i, side) in self.sides.iter().enumerate() {
+            let f = &frames[side.body];
+            let res = residuals[side.body];
+            let force = Vector2::new(res.x, res.y);
+            let sign = if i == 0 { -1.0 } else { 1.0 };
+            if side.block {
+                c[i] = f.axis * sign;
+                r[i] = f.axis.dot(&force);
+            } else {
+                c[i] = perp(rotate(f.axis, side.arm)) * sign;
+                let back = perp(rotate(f.axis, side.tree_point));
+                r[i] = -back.dot(&force) + res.z - moments[side.body];
+            }
+        }
+        let det = c[0].x * c[1].y - c[0].y * c[1].x;
+        Vector2::new(
+            (r[0] * c[1].y - r[1] * c[0].y) / det,
+            (c[0].x * r[1] - c[1].x * r[0]) / det,
+        )
+    }
+
+    /// Rates, Jacobians and convective accelerations of the crank and both bodies: the
+    /// loop's velocity equation `−v_j w_j + v_b w_b = ε̇ + Q̇_j − Q̇_b` (w a bar's rate or a
+    /// block's slide rate, v its point's velocity per unit w, Q a body's tree point), a
+    /// 2 × 2 system solved by Cramer's rule for each kinematic coordinate and for the
+    /// velocity products.
+    fn rates(&self, linkage: &mut Linkage, ecc: &[Eccentricity], z_rates: &[f64]) {
+        let nz = linkage.nz;
+        let n_rates = z_rates.len().min(nz);
+        let omega = z_rates.first().copied().unwrap_or(0.0);
+        let crank = linkage.topology.tree[0].body;
+        let crank_tree = tree_anchor(&linkage.topology, linkage.topology.tree[0].joint, crank);
+        // The crank: origin G − R s_c turning about the ground pivot.
+        let (c_axis, c_origin) = (linkage.frames[crank].axis, linkage.frames[crank].origin);
+        let _ = c_origin;
+        {
+            let f = &mut linkage.frames[crank];
+            let arm = rotate(c_axis, crank_tree);
+            for k in 0..nz {
+                f.jacobian[k] = Vector3::zeros();
+            }
+            f.jacobian[0] = Vector3::new(arm.y, -arm.x, 1.0);
+            f.rate = omega;
+            f.origin_velocity = Vector2::new(arm.y, -arm.x) * omega;
+            let conv = arm * (omega * omega);
+            f.convective = Vector3::new(conv.x, conv.y, 0.0);
+        }
+        // Each side's tree point Q: its columns on ż and its convective acceleration.
+        let mut dq = [[Vector2::zeros(); MAX_KINEMATIC]; 2];
+        let mut q_conv = [Vector2::zeros(); 2];
+        let mut v = [Vector2::zeros(); 2];
+        let mut v_conv = [Vector2::zeros(); 2];
+        for (i, side) in self.sides.iter().enumerate() {
+            let f = &linkage.frames[side.body];
+            if side.block {
+                v[i] = f.axis;
+                continue;
+            }
+            let reach = rotate(f.axis, side.arm);
+            v[i] = perp(reach);
+            v_conv[i] = reach;
+            let Connection::Revolute { journal, bearing } =
+                linkage.topology.joints[side.tree_joint].connection
+            else {
+                unreachable!("a bar of a dyad hangs on a revolute joint")
+            };
+            let (other, sign) = if bearing.body() == Some(side.body) {
+                (journal, 1.0)
+            } else {
+                (bearing, -1.0)
+            };
+            if let Anchor::Body { point, .. } = other {
+                // A point of the crank: perp(R_c (p − s_c)) per unit θ̇2.
+                let r = rotate(c_axis, point - crank_tree);
+                dq[i][0] = perp(r);
+                q_conv[i] = -r * (omega * omega);
+            }
+            let (start, count) = linkage.joint_coordinates[side.tree_joint];
+            let e = &ecc[side.tree_joint];
+            for c in 0..count {
+                dq[i][start + c] += e.jacobian[c] * sign;
+            }
+            q_conv[i] += e.convective * sign;
+        }
+        let [cj, cb] = [-v[0], v[1]];
+        let det = cj.x * cb.y - cb.x * cj.y;
+        let solve = |r: Vector2<f64>| -> (f64, f64) {
+            (
+                (r.x * cb.y - cb.x * r.y) / det,
+                (cj.x * r.y - r.x * cj.y) / det,
+            )
+        };
+        let (start, count) = linkage.joint_coordinates[self.joint];
+        let loop_ecc = &ecc[self.joint];
+        let mut w = [[0.0; MAX_KINEMATIC]; 2];
+        let mut rate = [0.0; 2];
+        for k in 0..nz {
+            let mut r = dq[0][k] - dq[1][k];
+            if k >= start && k < start + count {
+                r += loop_ecc.jacobian[k - start];
+            }
+            let (a, b) = solve(r);
+            w[0][k] = a;
+            w[1][k] = b;
+            if k < n_rates {
+                rate[0] += a * z_rates[k];
+                rate[1] += b * z_rates[k];
+            }
+        }
+        // Velocity products: ε^c + (Q̈_j^c − w_j² R_j a_j) − (Q̈_b^c − w_b² R_b a_b).
+        let r = loop_ecc.convective + (q_conv[0] - v_conv[0] * (rate[0] * rate[0]))
+            - (q_conv[1] - v_conv[1] * (rate[1] * rate[1]));
+        let (wc0, wc1) = solve(r);
+        let w_conv = [wc0, wc1];
+        for (i, side) in self.sides.iter().enumerate() {
+            let f = &mut linkage.frames[side.body];
+            if side.block {
+                let e = f.axis;
+                let mut velocity = Vector2::zeros();
+                for k in 0..nz {
+                    f.jacobian[k] = Vector3::new(e.x * w[i][k], e.y * w[i][k], 0.0);
+                    if k < n_rates {
+                        velocity += e * (w[i][k] * z_rates[k]);
+                    }
+                }
+                f.origin_velocity = velocity;
+                f.rate = 0.0;
+                f.slide[1] = rate[i];
+                let c = e * w_conv[i];
+                f.convective = Vector3::new(c.x, c.y, 0.0);
+                continue;
+            }
+            // Origin = Q − R s_tree.
+            let back = rotate(f.axis, side.tree_point);
+            let back_perp = perp(back);
+            let mut velocity = Vector2::zeros();
+            for k in 0..nz {
+                let d = dq[i][k] - back_perp * w[i][k];
+                f.jacobian[k] = Vector3::new(d.x, d.y, w[i][k]);
+                if k < n_rates {
+                    velocity += d * z_rates[k];
+                }
+            }
+            f.origin_velocity = velocity;
+            f.rate = rate[i];
+            let c = q_conv[i] - back_perp * w_conv[i] + back * (rate[i] * rate[i]);
+            f.convective = Vector3::new(c.x, c.y, w_conv[i]);
+        }
+    }
+}
+
+/// The point of `body` at its tree joint `joint`, in its frame.
+fn tree_anchor(topology: &Topology, joint: usize, body: usize) -> Vector2<f64> {
+    match topology.joints[joint].connection {
+        Connection::Revolute { journal, bearing } => {
+            let own = if bearing.body() == Some(body) {
+                bearing
+            } else {
+                journal
+            };
+            match own {
+                Anchor::Body { point, .. } => point,
+                Anchor::Ground(_) => Vector2::zeros(),
+            }
+        }
+        Connection::Prismatic { .. } => Vector2::zeros(),
     }
 }

@@ -41,6 +41,7 @@ pub mod integration;
 pub mod joint;
 pub mod kinematics;
 pub mod link;
+pub mod mechanism;
 pub mod model;
 pub mod output;
 pub mod poincare;

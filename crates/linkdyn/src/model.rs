@@ -10,6 +10,7 @@ use crate::drive::Motor;
 use crate::joint::{ClearanceLink, ContactJoint, JointModel};
 use crate::kinematics::{FourBarGeometry, KinematicsError};
 use crate::link::Link;
+use crate::mechanism::{self, Mechanism, Template};
 use crate::scenario::{
     ContactLaw, DriveMode, DriveSpec, DriveStart, InitialDeflection, IntegratorChoice, JointKind,
     JointSpec, JournalStart, LinkSpec, Scenario, VoltageSpec, LINK_NAMES,
@@ -171,18 +172,14 @@ impl Drive {
 /// A validated model: mechanism, links, motor, drive and run settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
-    /// Loop geometry (ground, chord lengths, assembly).
-    pub geometry: FourBarGeometry,
+    /// Bodies, joints, their masses and elasticity, and the assembly branch.
+    pub mechanism: Mechanism,
     /// Gravitational acceleration along −y, `g` (m/s²).
     pub gravity: f64,
-    /// Model of the crank–coupler joint A.
+    /// Model of the joint with clearance (ideal when there is none).
     pub joint: JointModel,
-    /// Link 2, driven at O2.
-    pub crank: Link,
-    /// Link 3, from the crank tip A (joint point B) to C.
-    pub coupler: Link,
-    /// Link 4, from O4 to C.
-    pub rocker: Link,
+    /// Index of the joint that [`Self::joint`] models (the four-bar's A).
+    pub joint_at: usize,
     /// DC motor and gearbox.
     pub motor: Motor,
     /// Crank drive.
@@ -712,13 +709,12 @@ impl Model {
             [crank.length, coupler.length, rocker.length],
             mech.assembly,
         );
+        let mechanism = four_bar_mechanism(geometry, [crank, coupler, rocker], drive.initial_angle);
         let model = Model {
-            geometry,
+            mechanism,
             gravity,
             joint,
-            crank,
-            coupler,
-            rocker,
+            joint_at: 1,
             motor,
             drive,
             initial_deflection: scenario.initial.deflection,
@@ -739,30 +735,45 @@ impl Model {
         Ok(model)
     }
 
-    /// The three links in order crank, coupler, rocker.
-    pub fn links(&self) -> [&Link; 3] {
-        [&self.crank, &self.coupler, &self.rocker]
+    /// The bodies in order (the four-bar's crank, coupler, rocker).
+    pub fn links(&self) -> &[Link] {
+        &self.mechanism.bodies
     }
 
-    /// The link with index `j` (0 crank, 1 coupler, 2 rocker), mutably.
+    /// Body `j`, mutably.
     pub fn link_mut(&mut self, j: usize) -> &mut Link {
-        match j {
-            0 => &mut self.crank,
-            1 => &mut self.coupler,
-            _ => &mut self.rocker,
-        }
+        &mut self.mechanism.bodies[j]
+    }
+
+    /// The names of the bodies, in order.
+    pub fn body_names(&self) -> impl Iterator<Item = &str> {
+        self.mechanism
+            .topology
+            .bodies
+            .iter()
+            .map(|b| b.name.as_str())
+    }
+
+    /// The mass of the body that carries the bearing of the joint (the four-bar's
+    /// coupler): the mass that rides on the contact (kg).
+    pub fn bearing_mass(&self) -> f64 {
+        let (journal, bearing) = self.mechanism.joint_bodies(self.joint_at);
+        bearing
+            .or(journal)
+            .map_or(0.0, |b| self.mechanism.bodies[b].mass)
     }
 
     /// The same mechanism with rigid links and an ideal joint: the reference for the
     /// current ripple that flexibility and clearance add.
     pub fn ideal_rigid_counterpart(&self) -> Model {
-        Model {
-            crank: self.crank.rigid(),
-            coupler: self.coupler.rigid(),
-            rocker: self.rocker.rigid(),
+        let mut m = Model {
             joint: JointModel::Ideal,
             ..self.clone()
+        };
+        for b in &mut m.mechanism.bodies {
+            *b = b.rigid();
         }
+        m
     }
 
     /// Whether the links are rigid and the joint ideal (nothing to integrate).
@@ -797,7 +808,10 @@ impl Model {
         };
         // 1 mrad resolution, plus the analytic extremes of |O4 − A| (crank along ±O4).
         let samples = (span / 1e-3).ceil() as usize + 1;
-        let theta1 = self.geometry.ground_angle;
+        let Template::FourBar(geometry) = &self.mechanism.template else {
+            return Ok(());
+        };
+        let theta1 = geometry.ground_angle;
         let dir = self.drive.speed.signum();
         let mut angles: Vec<f64> = (0..samples)
             .map(|k| self.drive.initial_angle + dir * span * k as f64 / (samples - 1).max(1) as f64)
@@ -806,7 +820,7 @@ impl Model {
             angles.extend([theta1, theta1 + PI]);
         }
         for theta2 in angles {
-            self.geometry
+            geometry
                 .check_assembles(theta2, self.joint.max_eccentricity())
                 .map_err(|source| match self.drive.mode {
                     DriveMode::ConstantSpeed => ModelError::Geometry(source),
@@ -821,5 +835,28 @@ impl Model {
                 })?;
         }
         Ok(())
+    }
+}
+
+/// The four-bar's mechanism: its topology, its links, and the start of the branch (the
+/// closed-form assembly at the initial crank angle with an ideal joint; the geometry is
+/// checked over the run before the first solve).
+fn four_bar_mechanism(geometry: FourBarGeometry, links: [Link; 3], crank_angle: f64) -> Mechanism {
+    let topology = mechanism::four_bar(
+        geometry.o4,
+        [geometry.crank, geometry.coupler, geometry.rocker],
+    );
+    let (e2, _) = crate::link::frame(crank_angle);
+    let a = e2 * geometry.crank;
+    let angle = |v: nalgebra::Vector2<f64>| v.y.atan2(v.x);
+    // Where the loop cannot close, the check of the run's angles names the reason.
+    let start = geometry.close(crank_angle, a).map_or(vec![0.0, 0.0], |c| {
+        vec![angle(c - a), angle(c - geometry.o4)]
+    });
+    Mechanism {
+        topology,
+        bodies: links.into(),
+        start,
+        template: Template::FourBar(geometry),
     }
 }

@@ -47,7 +47,7 @@ use crate::integration::{
     radau_b, Etdrk4, OdeSystem, OscillatorSystem, Radau5, RadauOptions, SolverError, Time, RADAU_C,
 };
 use crate::joint::{ContactState, JointLoad, JointModel};
-use crate::kinematics::{ChordKinematics, KinematicsError};
+use crate::kinematics::KinematicsError;
 use crate::model::{stiffness_ratio, Model, RIGID_STIFFNESS_RATIO};
 use crate::output::{
     quantiles, ClearanceLinkSummary, ContactSummary, EnergySummary, FreeDriveSummary,
@@ -309,7 +309,7 @@ impl<'m> ConstantSpeed<'m> {
             scale[k] = position;
             scale[ny + k] = position * self.eom.model().drive.speed.abs().max(1.0);
         }
-        for (j, link) in self.eom.model().links().into_iter().enumerate() {
+        for (j, link) in self.eom.model().links().iter().enumerate() {
             let r = layout.modal(j);
             for ((k, q), w) in r.zip(link.modal_scale()).zip(link.natural_frequencies()) {
                 scale[k - 1] = q;
@@ -335,7 +335,7 @@ impl<'m> ConstantSpeed<'m> {
     /// journal's vibration on the Hertz contact at 1 % of the clearance (at least 1).
     fn non_modal_rate(&self) -> f64 {
         let model = self.eom.model();
-        let mass = model.coupler.mass;
+        let mass = model.bearing_mass();
         let joint = match &model.joint {
             JointModel::Ideal => 0.0,
             JointModel::ClearanceLink(l) => (9.81 / l.clearance).sqrt(),
@@ -488,7 +488,7 @@ struct Role {
 impl<'m> Recorder<'m> {
     fn new(model: &Model, rigid_model: &'m Model, system: &ConstantSpeed) -> Self {
         let mut series = TimeSeries::default();
-        for (j, link) in model.links().into_iter().enumerate() {
+        for (j, link) in model.links().iter().enumerate() {
             for i in 0..link.modes() {
                 series
                     .modal
@@ -527,7 +527,13 @@ impl<'m> Recorder<'m> {
 
     /// The mechanism's part of a sample from an evaluated system (`eom` holds the state
     /// `x, v`; `self.full_accel` holds `ẍ`). The modal coordinates go to `self.modal_values`.
-    fn mechanism_part(&mut self, eom: &EquationsOfMotion, x: &[f64], v: &[f64], t: f64) -> Sample {
+    fn mechanism_part(
+        &mut self,
+        eom: &mut EquationsOfMotion,
+        x: &[f64],
+        v: &[f64],
+        t: f64,
+    ) -> Sample {
         let model = eom.model();
         self.modal_values.clear();
         self.modal_values
@@ -536,7 +542,7 @@ impl<'m> Recorder<'m> {
         self.rate_values.extend_from_slice(&v[1..]);
         Sample {
             t,
-            kinematics: eom.kinematics,
+            kinematics: Pose::of(eom, x[0]),
             torque: 0.0,
             torque_rate: 0.0,
             crank_momentum: 0.0,
@@ -544,7 +550,9 @@ impl<'m> Recorder<'m> {
             current: 0.0,
             voltage: 0.0,
             current_rigid: 0.0,
-            deflections: [0, 1, 2].map(|j| eom.mid_span_deflection(j, x)),
+            deflections: (0..model.links().len())
+                .map(|j| eom.mid_span_deflection(j, x))
+                .collect(),
             energies: eom.energies_of_last(x, v),
             drive_energy: 0.0,
             controller_integral: None,
@@ -600,7 +608,7 @@ impl<'m> Recorder<'m> {
         self.full_accel.clear();
         self.full_accel.push(0.0);
         self.full_accel.extend_from_slice(&sys.accel);
-        let mut sample = self.mechanism_part(&sys.eom, &sys.x, &sys.v, t);
+        let mut sample = self.mechanism_part(&mut sys.eom, &sys.x, &sys.v, t);
         sample.torque = sys.torque;
         sample.crank_momentum = sys.crank_momentum();
         // τ̇ and ṗ_θ along the flow (this moves the system's buffers off the sample state).
@@ -636,7 +644,7 @@ impl<'m> Recorder<'m> {
         self.full_accel.extend_from_slice(&sys.accel);
         let n = sys.accel.len();
         let (x, v) = state.as_slice()[..2 * n].split_at(n);
-        let mut sample = self.mechanism_part(&sys.eom, x, v, t);
+        let mut sample = self.mechanism_part(&mut sys.eom, x, v, t);
         let model = sys.eom.model();
         sample.torque = sys.torque;
         sample.current = state[2 * n];
@@ -682,7 +690,7 @@ impl<'m> Recorder<'m> {
     /// Append a sample's outputs to `s` (`gained`: the energy change since t = 0).
     fn fill(&self, s: &mut TimeSeries, sample: &Sample, work: Work, gained: f64) {
         let kin = &sample.kinematics;
-        let angles = kin.angles();
+        let angles = &kin.angles;
         s.t.push(sample.t);
         s.theta2.push(angles[0]);
         s.omega2.push(kin.rates[0]);
@@ -737,7 +745,7 @@ impl<'m> Recorder<'m> {
 /// Instantaneous outputs at one output time.
 struct Sample {
     t: f64,
-    kinematics: ChordKinematics,
+    kinematics: Pose,
     torque: f64,
     torque_rate: f64,
     /// Crank momentum p_θ and its rate along the flow (prescribed crank only).
@@ -746,7 +754,7 @@ struct Sample {
     current: f64,
     voltage: f64,
     current_rigid: f64,
-    deflections: [f64; 3],
+    deflections: Vec<f64>,
     energies: Energies,
     joint_force: nalgebra::Vector2<f64>,
     joint_angle: Option<f64>,
@@ -755,6 +763,38 @@ struct Sample {
     drive_energy: f64,
     /// PI integral state (closed loop only) (V).
     controller_integral: Option<f64>,
+}
+
+/// The bodies' angles and rates at a sample.
+#[derive(Clone, Debug, Default)]
+struct Pose {
+    /// Crank angle θ2 as given (rad).
+    crank_angle: f64,
+    /// Body angles, θ2 first as given, the others in (−π, π] (rad).
+    angles: Vec<f64>,
+    /// Body rates (rad/s).
+    rates: Vec<f64>,
+}
+
+impl Pose {
+    fn of(eom: &EquationsOfMotion, crank_angle: f64) -> Pose {
+        let frames = eom.frames();
+        Pose {
+            crank_angle,
+            angles: frames
+                .iter()
+                .enumerate()
+                .map(|(j, f)| {
+                    if eom.is_crank(j) {
+                        crank_angle
+                    } else {
+                        f.axis.y.atan2(f.axis.x)
+                    }
+                })
+                .collect(),
+            rates: frames.iter().map(|f| f.rate).collect(),
+        }
+    }
 }
 
 /// The contact joint's journal at a sample.
@@ -1161,7 +1201,7 @@ fn deflection_warnings(model: &Model, s: &TimeSeries) -> Vec<String> {
     let columns = [&s.w_crank_mid, &s.w_coupler_mid, &s.w_rocker_mid];
     model
         .links()
-        .into_iter()
+        .iter()
         .zip(columns)
         .zip(LINK_NAMES)
         .filter_map(|((link, w), name)| {
@@ -1186,7 +1226,7 @@ fn deflection_warnings(model: &Model, s: &TimeSeries) -> Vec<String> {
 fn stiffness_warnings(model: &Model) -> Vec<String> {
     model
         .links()
-        .into_iter()
+        .iter()
         .zip(LINK_NAMES)
         .filter_map(|(link, name)| {
             let ratio = stiffness_ratio(link, model.drive.speed);
@@ -1498,8 +1538,8 @@ impl OscillatorSystem for ConstantSpeed<'_> {
             .map_err(|e| e.to_string())?;
         let model = self.eom.model();
         let layout = self.eom.layout().clone();
-        for (j, link) in model.links().into_iter().enumerate() {
-            let rate = self.eom.kinematics.rates[j];
+        for (j, link) in model.links().iter().enumerate() {
+            let rate = self.eom.frames()[j].rate;
             let modal_mass = link.modal_mass();
             for (i, k) in layout.modal(j).enumerate() {
                 let omega = link.natural_frequencies()[i];

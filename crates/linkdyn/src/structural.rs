@@ -162,7 +162,7 @@ impl StructuralPlan {
         let layout_start = 1 + model.joint.coordinates();
         let mut modes = Vec::new();
         let mut coordinate = layout_start;
-        for (j, link) in model.links().into_iter().enumerate() {
+        for (j, link) in model.links().iter().enumerate() {
             for (i, &omega) in link.natural_frequencies().iter().enumerate() {
                 modes.push(StructuralMode {
                     link: j,

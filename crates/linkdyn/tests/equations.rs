@@ -1,6 +1,6 @@
 //! Checks of the assembled equations of motion that do not involve the integrator.
-use linkdyn::kinematics::Eccentricity;
 use linkdyn::link::frame;
+use linkdyn::mechanism::Template;
 use linkdyn::model::Model;
 use linkdyn::scenario::Scenario;
 use linkdyn::simulation::ConstantSpeed;
@@ -83,13 +83,16 @@ fn mass_matrix_matches_quadrature_of_material_points() {
 
     // Positions of a material point of link j at chord fraction u, and the chord angle.
     let point = |xs: &[f64], j: usize, u: f64| -> (nalgebra::Vector2<f64>, f64) {
-        let kin = model
-            .geometry
-            .solve(xs[0], &Eccentricity::default(), &[0.0])
-            .unwrap();
-        let link = model.links()[j];
-        let origin = [nalgebra::Vector2::zeros(), kin.b, model.geometry.o4][j];
-        let angle = kin.angles()[j];
+        // The closed-form two-circle closure, apart from the Newton solver of the run.
+        let Template::FourBar(geometry) = &model.mechanism.template else {
+            unreachable!("a four-bar")
+        };
+        let a = frame(xs[0]).0 * geometry.crank;
+        let c = geometry.close(xs[0], a).unwrap();
+        let link = &model.links()[j];
+        let origin = [nalgebra::Vector2::zeros(), a, geometry.o4][j];
+        let chord = [a, c - a, c - geometry.o4][j];
+        let angle = chord.y.atan2(chord.x);
         let (e, nrm) = frame(angle);
         let s = u * link.length;
         let w = link.deflection(s, &xs[layout.modal(j)]);
@@ -99,7 +102,7 @@ fn mass_matrix_matches_quadrature_of_material_points() {
     let h = 1e-6;
     let mut quad = nalgebra::DMatrix::<f64>::zeros(dim, dim);
     for j in 0..3 {
-        let link = model.links()[j];
+        let link = &model.links()[j];
         let mu = link.mass / link.length;
         let rotary = link.inertia - link.mass * link.length.powi(2) / 12.0;
         for (node, weight) in nodes.iter().zip(&weights) {

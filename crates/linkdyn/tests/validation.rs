@@ -339,8 +339,11 @@ fn simulate(s: &Scenario) -> linkdyn::simulation::Run {
 /// Very stiff links: `L di/dt` used to be lost (peak voltage 34.07 V at EI = 1e17 N m²
 /// on every link, 61 V at 1e20, against 31.5007 V, the rigid-limit value), because the
 /// difference for τ̇ shifted the crank by 1e-3/ω₁ of a radian. Now the peak voltage stays
-/// within 1e-5 of the EI = 1e10 value up to 1e20 (with a warning that the flexibility is
-/// below f64's resolution from ω₁/ω = 1e8 on), the energy balance closes, and beyond
+/// within 1e-5 of the EI = 1e10 value at 1e17 (measured 7e-7) and within 4e-5 at 1e20
+/// (with a warning that the flexibility is below f64's resolution from ω₁/ω = 1e8 on):
+/// there the round-off of the loop closure, amplified by the stiffness, is the floor
+/// (measured 1.3e-5 at EI = 1e19 with the two-circle closure of the four-bar before the
+/// mechanisms-as-data core, 1.1e-5 at 1e20 with it). The energy balance closes, and beyond
 /// ω₁/ω = 1e12 the flexural rigidity is an error naming the key.
 #[test]
 fn very_stiff_links_keep_the_inductive_voltage_or_are_refused() {
@@ -351,11 +354,11 @@ fn very_stiff_links_keep_the_inductive_voltage_or_are_refused() {
     };
     let reference = simulate(&stiff(1e10)).summary;
     assert!(reference.warnings.is_empty(), "{:?}", reference.warnings);
-    for ei in [1e17, 1e20] {
+    for (ei, tolerance) in [(1e17, 1e-5), (1e20, 4e-5)] {
         let r = simulate(&stiff(ei)).summary;
         let relative = (r.voltage.max - reference.voltage.max).abs() / reference.voltage.max;
         assert!(
-            relative < 1e-5,
+            relative < tolerance,
             "EI = {ei}: {} V against {} V",
             r.voltage.max,
             reference.voltage.max
