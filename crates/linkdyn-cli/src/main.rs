@@ -97,6 +97,10 @@ enum Command {
         /// Print the scenario reference as a Markdown table instead.
         #[arg(long)]
         markdown: bool,
+        /// The mechanism whose template to print: four-bar (the paper's baseline) or
+        /// slider-crank.
+        #[arg(long, default_value = "four-bar", value_parser = ["four-bar", "slider-crank"])]
+        mechanism: String,
     },
 }
 
@@ -401,11 +405,19 @@ fn main() -> ExitCode {
             gif,
             frames,
         } => view(&run_dir, out.as_deref(), gif.as_deref(), frames),
-        Command::Scenario { markdown } => {
+        Command::Scenario {
+            markdown,
+            mechanism,
+        } => {
             if markdown {
                 say(linkdyn_io::reference_markdown().trim_end_matches('\n'));
             } else {
-                say(linkdyn_io::commented_baseline().trim_end_matches('\n'));
+                let kind = if mechanism == "slider-crank" {
+                    linkdyn::scenario::MechanismType::SliderCrank
+                } else {
+                    linkdyn::scenario::MechanismType::FourBar
+                };
+                say(linkdyn_io::commented_template(kind).trim_end_matches('\n'));
             }
             Ok(())
         }

@@ -17,7 +17,8 @@ pub use results::{
     write_timeseries_csv, SummaryFile,
 };
 pub use scenario_file::{
-    commented_baseline, explain_failure, extreme_values, load_scenario, parse_scenario, parse_set,
-    reference_markdown, scenario_keys, toml_literal, IoError, KeyDoc, EXTREME_LARGE, EXTREME_SMALL,
+    commented_baseline, commented_template, explain_failure, extreme_values, load_scenario,
+    parse_scenario, parse_set, reference_markdown, scenario_keys, template_keys, toml_literal,
+    IoError, KeyDoc, EXTREME_LARGE, EXTREME_SMALL,
 };
 pub use table::{read_table_parquet, write_table_csv, write_table_parquet, Cells, Column, Table};

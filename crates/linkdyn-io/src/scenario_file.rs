@@ -1,6 +1,6 @@
 //! Scenario files: load, merge, override, and print the commented baseline.
 
-use linkdyn::scenario::{fields, FieldDoc, Scenario};
+use linkdyn::scenario::{fields, FieldDoc, MechanismType, Scenario};
 use std::fmt;
 use std::path::Path;
 use toml::{Table, Value};
@@ -22,6 +22,13 @@ pub enum IoError {
     BadSet { argument: String, message: String },
     /// A value of the wrong type or an unknown word.
     BadValue { key: String, message: String },
+    /// A key of another mechanism than the scenario's `mechanism.type`.
+    ForeignKey {
+        key: String,
+        origin: String,
+        mechanism: &'static str,
+        bodies: String,
+    },
 }
 
 impl fmt::Display for IoError {
@@ -47,6 +54,15 @@ impl fmt::Display for IoError {
             }
             IoError::BadSet { argument, message } => write!(f, "--set {argument}: {message}"),
             IoError::BadValue { key, message } => write!(f, "{key}: {message}"),
+            IoError::ForeignKey {
+                key,
+                origin,
+                mechanism,
+                bodies,
+            } => write!(
+                f,
+                "`{key}` ({origin}) is not a key of the {mechanism} (its bodies: {bodies}); set mechanism.type for another mechanism"
+            ),
         }
     }
 }
@@ -54,10 +70,62 @@ impl fmt::Display for IoError {
 impl std::error::Error for IoError {}
 
 /// The baseline as a TOML table.
+#[cfg(test)]
 fn baseline_table() -> Table {
-    match Value::try_from(Scenario::default()) {
+    template_table(MechanismType::FourBar)
+}
+
+/// A mechanism's template as a TOML table.
+fn template_table(kind: MechanismType) -> Table {
+    match Value::try_from(Scenario::template(kind)) {
         Ok(Value::Table(t)) => t,
-        _ => unreachable!("the baseline scenario serialises to a table"),
+        _ => unreachable!("a template scenario serialises to a table"),
+    }
+}
+
+/// The keys that belong to one mechanism only.
+fn foreign(key: &str, kind: MechanismType) -> bool {
+    let four_bar_only = [
+        "links.coupler.",
+        "links.rocker.",
+        "mechanism.ground_length",
+        "mechanism.ground_angle",
+    ];
+    let slider_crank_only = [
+        "links.rod.",
+        "links.slider.",
+        "mechanism.offset",
+        "mechanism.guide_angle",
+    ];
+    let other = match kind {
+        MechanismType::FourBar => &slider_crank_only,
+        MechanismType::SliderCrank => &four_bar_only,
+    };
+    other.iter().any(|p| key.starts_with(p))
+}
+
+/// The mechanism a file and its overrides ask for (`mechanism.type`, the last one set).
+fn mechanism_type(
+    user: &[(String, Value)],
+    sets: &[(String, Value, String)],
+) -> Result<MechanismType, IoError> {
+    let chosen = sets
+        .iter()
+        .rev()
+        .map(|(k, v, _)| (k, v))
+        .chain(user.iter().rev().map(|(k, v)| (k, v)))
+        .find(|(k, _)| k.as_str() == "mechanism.type");
+    match chosen {
+        None => Ok(MechanismType::FourBar),
+        Some((_, value)) => {
+            value
+                .clone()
+                .try_into()
+                .map_err(|e: toml::de::Error| IoError::BadValue {
+                    key: "mechanism.type".into(),
+                    message: e.message().to_string(),
+                })
+        }
     }
 }
 
@@ -200,20 +268,39 @@ pub fn load_scenario(path: Option<&Path>, sets: &[String]) -> Result<Scenario, I
 /// the baseline, then the overrides `sets`.
 pub fn parse_scenario(text: &str, origin: &str, sets: &[String]) -> Result<Scenario, IoError> {
     let docs = fields();
-    let mut table = baseline_table();
     let user: Table = toml::from_str(text).map_err(|e| IoError::Syntax {
         path: origin.to_string(),
         message: e.to_string(),
     })?;
     let mut user_leaves = Vec::new();
     leaves("", &user, &mut user_leaves);
-    for (key, value) in user_leaves {
-        check_key(&key, &format!("in {origin}"), &docs)?;
-        insert(&mut table, &key, value);
-    }
+    let mut set_leaves = Vec::new();
     for argument in sets {
         let (key, value) = parse_set(argument)?;
-        check_key(&key, &format!("in --set {argument}"), &docs)?;
+        set_leaves.push((key, value, format!("in --set {argument}")));
+    }
+    let file_origin = format!("in {origin}");
+    for (key, _) in &user_leaves {
+        check_key(key, &file_origin, &docs)?;
+    }
+    for (key, _, from) in &set_leaves {
+        check_key(key, from, &docs)?;
+    }
+    let kind = mechanism_type(&user_leaves, &set_leaves)?;
+    let mut table = template_table(kind);
+    let all = user_leaves
+        .into_iter()
+        .map(|(k, v)| (k, v, file_origin.clone()))
+        .chain(set_leaves);
+    for (key, value, from) in all {
+        if foreign(&key, kind) {
+            return Err(IoError::ForeignKey {
+                key,
+                origin: from,
+                mechanism: kind.word(),
+                bodies: kind.bodies().join(", "),
+            });
+        }
         insert(&mut table, &key, value);
     }
     let value = Value::Table(table);
@@ -247,16 +334,32 @@ fn toml_value(v: &Value) -> String {
 /// The baseline scenario as TOML, every key preceded by a comment with its meaning,
 /// unit and paper symbol. Parsing it back gives [`Scenario::default`].
 pub fn commented_baseline() -> String {
-    let mut out = String::from(
-        "# linkdyn scenario: the source paper's baseline (Rzine et al.).\n\
-         # Every key is optional in a file; missing keys keep these values.\n",
-    );
+    commented_template(MechanismType::FourBar)
+}
+
+/// A mechanism's template as a commented TOML file (its own keys only). Parsing it back
+/// gives [`Scenario::template`].
+pub fn commented_template(kind: MechanismType) -> String {
+    let mut out = match kind {
+        MechanismType::FourBar => String::from(
+            "# linkdyn scenario: the source paper's baseline (Rzine et al.).\n\
+             # Every key is optional in a file; missing keys keep these values.\n",
+        ),
+        MechanismType::SliderCrank => String::from(
+            "# linkdyn scenario: the slider-crank template (the clearance benchmark of Flores\n\
+             # and Ambrosio, ideal joint, rigid bodies). Every key but mechanism.type is\n\
+             # optional in a file; missing keys keep these values.\n",
+        ),
+    };
     let mut section = String::new();
     for KeyDoc {
         field: doc,
         default,
-    } in scenario_keys()
+    } in template_keys(kind)
     {
+        if foreign(&doc.key, kind) {
+            continue;
+        }
         let (table, name) = doc.key.rsplit_once('.').unwrap_or(("", doc.key.as_str()));
         if table != section {
             out.push_str(&format!("\n[{table}]\n"));
@@ -286,8 +389,13 @@ pub struct KeyDoc {
 /// Every scenario key in file order, with its baseline value: the one list that
 /// `linkdyn scenario`, `docs/scenario.md` and the bindings show.
 pub fn scenario_keys() -> Vec<KeyDoc> {
+    template_keys(MechanismType::FourBar)
+}
+
+/// Every documented key with its value in a mechanism's template.
+pub fn template_keys(kind: MechanismType) -> Vec<KeyDoc> {
     let mut base_leaves = Vec::new();
-    leaves("", &baseline_table(), &mut base_leaves);
+    leaves("", &template_table(kind), &mut base_leaves);
     fields()
         .into_iter()
         .map(|field| KeyDoc {
@@ -312,23 +420,45 @@ pub fn reference_markdown() -> String {
          A scenario is a TOML file; every key is optional and missing keys keep the paper \
          baseline shown here (`linkdyn scenario` prints it as a commented file). `--set KEY=VALUE` \
          overrides one key with a TOML value. Unknown keys and values of the wrong type are \
-         errors. Generated by `linkdyn scenario --markdown`.\n\n\
-         | key | unit | symbol | default | meaning |\n|---|---|---|---|---|\n",
+         errors. With `mechanism.type = \"slider-crank\"` the defaults are the slider-crank \
+         template's (last column; `linkdyn scenario --mechanism slider-crank` prints it), and \
+         a key of the other mechanism (—) is an error. Generated by \
+         `linkdyn scenario --markdown`.\n\n\
+         | key | unit | symbol | default | slider-crank | meaning |\n|---|---|---|---|---|---|\n",
     );
-    for KeyDoc {
-        field: doc,
-        default,
-    } in scenario_keys()
-    {
-        let default = default
+    let slider_crank = template_keys(MechanismType::SliderCrank);
+    let shown = |default: Option<Value>| {
+        default
             .map(|v| format!("`{}`", toml_value(&v)))
-            .unwrap_or_else(|| "not set".to_string());
+            .unwrap_or_else(|| "not set".to_string())
+    };
+    for (
+        KeyDoc {
+            field: doc,
+            default,
+        },
+        other,
+    ) in scenario_keys().into_iter().zip(slider_crank)
+    {
+        let four_bar = if foreign(&doc.key, MechanismType::FourBar) {
+            "—".to_string()
+        } else {
+            shown(default)
+        };
+        let slider = if foreign(&doc.key, MechanismType::SliderCrank) {
+            "—".to_string()
+        } else if doc.key == "mechanism.type" {
+            "`\"slider-crank\"`".to_string()
+        } else {
+            shown(other.default)
+        };
         out.push_str(&format!(
-            "| `{}` | {} | {} | {} | {} |\n",
+            "| `{}` | {} | {} | {} | {} | {} |\n",
             doc.key,
             doc.unit.replace('|', "\\|"),
             doc.symbol,
-            default,
+            four_bar,
+            slider,
             doc.doc
         ));
     }

@@ -372,7 +372,7 @@ fn view_page(
         .iter()
         .map(|(name, buffer)| (name.clone(), buffer.get().values()))
         .collect();
-    let scene = linkdyn_view::scene::four_bar(&borrowed, &scenario, linkdyn_view::MAX_FRAMES)
+    let scene = linkdyn_view::scene::of_run(&borrowed, &scenario, linkdyn_view::MAX_FRAMES)
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     Ok(linkdyn_view::html::page(&scene))
 }

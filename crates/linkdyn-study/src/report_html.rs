@@ -79,7 +79,7 @@ pub fn page(study: &Study, markdown: &str, dir: &Path, figures: &[&str]) -> Stri
                 .iter()
                 .map(|c| (c.name.to_string(), c.values.to_vec()))
                 .collect();
-            match linkdyn_view::scene::four_bar(&columns, &r.scenario, linkdyn_view::MAX_FRAMES) {
+            match linkdyn_view::scene::of_run(&columns, &r.scenario, linkdyn_view::MAX_FRAMES) {
                 Ok(scene) => format!(
                     "<h2>Viewer: {}</h2>\n<p>The mechanism of the case <code>{}</code> to scale \
                      (deflections magnified), the journal in its bearing, and the current, torque \

@@ -25,7 +25,7 @@ pub fn load_run(dir: &Path, max_frames: usize) -> Result<Scene, SceneError> {
     };
     let scenario = linkdyn_io::read_summary_scenario(&dir.join("summary.json")).map_err(fail)?;
     let columns = linkdyn_io::read_columns_csv(&dir.join("timeseries.csv")).map_err(fail)?;
-    scene::four_bar(&columns, &scenario, max_frames)
+    scene::of_run(&columns, &scenario, max_frames)
 }
 
 /// Write the page of the run in `dir` to `out` (default `dir/view.html`); returns the

@@ -12,7 +12,7 @@
 //! the ideal joint; a flexible link bends by `w(ξ) = Σ_i q_i sin(iπξ)` along the normal of
 //! its chord, `ξ ∈ [0, 1]` from its first joint to its second.
 
-use linkdyn::scenario::{JointKind, JointSpec, Scenario, LINK_NAMES};
+use linkdyn::scenario::{JointKind, JointSpec, MechanismType, Scenario, LINK_NAMES};
 use std::fmt;
 
 /// Points along a flexible body at which its deflection is drawn.
@@ -245,8 +245,186 @@ fn plots<V: AsRef<[f64]>>(c: &Columns<'_, V>, keep: &[usize]) -> Result<Vec<Plot
     Ok(plots)
 }
 
-/// The scene of a four-bar run (the only mechanism linkdyn builds today) from its columns
-/// (owned or borrowed) and scenario, with at most `max_frames` frames.
+/// The scene of a run of any built-in mechanism, from its columns (owned or borrowed) and
+/// scenario, with at most `max_frames` frames.
+pub fn of_run<V: AsRef<[f64]>>(
+    columns: &[(String, V)],
+    scenario: &Scenario,
+    max_frames: usize,
+) -> Result<Scene, SceneError> {
+    match scenario.mechanism.kind {
+        MechanismType::FourBar => four_bar(columns, scenario, max_frames),
+        MechanismType::SliderCrank => slider_crank(columns, scenario, max_frames),
+    }
+}
+
+/// A fixed joint at every frame.
+fn fixed(name: &str, (x, y): (f64, f64), frames: usize) -> Joint {
+    Joint {
+        name: name.into(),
+        ground: true,
+        x: vec![x; frames],
+        y: vec![y; frames],
+    }
+}
+
+/// A moving joint at the frames `keep`.
+fn moving(name: &str, keep: &[usize], at: &dyn Fn(usize) -> (f64, f64)) -> Joint {
+    let (x, y) = keep.iter().map(|&k| at(k)).unzip();
+    Joint {
+        name: name.into(),
+        ground: false,
+        x,
+        y,
+    }
+}
+
+/// The clearance inset of the joint drawn as joint `index`.
+fn inset<V: AsRef<[f64]>>(
+    c: &Columns<'_, V>,
+    joint: &JointSpec,
+    index: usize,
+    (ex, ey): (&[f64], &[f64]),
+    keep: &[usize],
+) -> Result<Option<Clearance>, SceneError> {
+    Ok(match joint.model {
+        JointKind::Ideal => None,
+        model => Some(Clearance {
+            joint: index,
+            model: match model {
+                JointKind::Contact => "contact".into(),
+                _ => "clearance-link".into(),
+            },
+            clearance: joint.clearance,
+            // The journal relative to the bearing: −ε.
+            x: keep.iter().map(|&k| -ex[k] / joint.clearance).collect(),
+            y: keep.iter().map(|&k| -ey[k] / joint.clearance).collect(),
+            force: if model == JointKind::Contact {
+                let f = c.get("contact_force")?;
+                keep.iter().map(|&k| f[k]).collect()
+            } else {
+                Vec::new()
+            },
+        }),
+    })
+}
+
+/// The scene of a slider-crank run: the crank O → A, the rod from its bearing at A (A + ε
+/// with the clearance there) to its pin B, the slider block at its bearing S on the guide
+/// (S = B + ε with the clearance at B, the default), drawn as a short bar along the guide,
+/// and the guide itself.
+pub fn slider_crank<V: AsRef<[f64]>>(
+    columns: &[(String, V)],
+    scenario: &Scenario,
+    max_frames: usize,
+) -> Result<Scene, SceneError> {
+    let c = Columns(columns);
+    let t = c.get("t")?;
+    let keep = frames(t.len(), max_frames.max(2));
+    let (m, links, joint) = (&scenario.mechanism, &scenario.links, &scenario.joint);
+    let rod = links
+        .rod
+        .as_ref()
+        .ok_or_else(|| SceneError("the slider-crank scenario has no links.rod".into()))?;
+    let (l2, l3) = (links.crank.length, rod.length);
+    let (theta2, theta3) = (c.get("theta2")?, c.get("theta3")?);
+    let slide = c.get("slider_position")?;
+    let (ex, ey) = eccentricity(&c, joint, t.len())?;
+    let at_a = joint.at.as_deref() == Some("A");
+    let guide = m.guide_angle.unwrap_or(0.0);
+    let offset = m.offset.unwrap_or(0.0);
+    let (sg, cg) = guide.sin_cos();
+    let a = |k: usize| (l2 * theta2[k].cos(), l2 * theta2[k].sin());
+    let eps_a = |k: usize| if at_a { (ex[k], ey[k]) } else { (0.0, 0.0) };
+    let start = |k: usize| (a(k).0 + eps_a(k).0, a(k).1 + eps_a(k).1);
+    let b = |k: usize| {
+        let s = start(k);
+        (s.0 + l3 * theta3[k].cos(), s.1 + l3 * theta3[k].sin())
+    };
+    let pin = |k: usize| (slide[k] * cg - offset * sg, slide[k] * sg + offset * cg);
+    let block = 0.3 * l2;
+    let n = keep.len();
+    let reach = (l2 + l3) * 1.1;
+    let mut joints = vec![fixed("O", (0.0, 0.0), n), moving("A", &keep, &a)];
+    let rod_start = if at_a && joint.model != JointKind::Ideal {
+        joints.push(moving("A'", &keep, &start));
+        joints.len() - 1
+    } else {
+        1
+    };
+    joints.push(moving("B", &keep, &b));
+    let b_index = joints.len() - 1;
+    let slider_index = if !at_a && joint.model != JointKind::Ideal {
+        joints.push(moving("S", &keep, &pin));
+        joints.len() - 1
+    } else {
+        b_index
+    };
+    joints.push(moving("S'", &keep, &|k| {
+        let p = pin(k);
+        (p.0 + block * cg, p.1 + block * sg)
+    }));
+    let front = joints.len() - 1;
+    let line = |s: f64| (s * cg - offset * sg, s * sg + offset * cg);
+    joints.push(fixed("G", line(l3 - l2 - block), n));
+    joints.push(fixed("G'", line(reach), n));
+    let g = joints.len() - 2;
+    let mut bodies = vec![
+        body(&c, "crank", (0, 1), &keep)?,
+        body(&c, "rod", (rod_start, b_index), &keep)?,
+        body(&c, "slider", (slider_index, front), &keep)?,
+        body(&c, "guide", (g, g + 1), &keep)?,
+    ];
+    bodies.retain(|b| b.from != b.to);
+    let largest = largest_deflection(&bodies, keep.len());
+    let size = l2.max(l3);
+    let clearance_joint = if at_a { rod_start } else { slider_index };
+    let clearance = inset(&c, joint, clearance_joint, (&ex, &ey), &keep)?;
+    let describe = |name: &str, l: &linkdyn::scenario::LinkSpec| {
+        if l.modes == 0 {
+            format!("{name} rigid")
+        } else {
+            format!("{name} EI = {:e} N m²", l.flexural_rigidity)
+        }
+    };
+    let duration = t.last().copied().unwrap_or(0.0);
+    Ok(Scene {
+        title: format!(
+            "slider-crank, {}, {}, {}, {duration} s",
+            joint_words(joint, if at_a { "A" } else { "B" }),
+            describe("crank", &links.crank),
+            describe("rod", rod)
+        ),
+        t: keep.iter().map(|&k| t[k]).collect(),
+        plots: plots(&c, &keep)?,
+        samples: keep,
+        joints,
+        bodies,
+        clearance,
+        magnification: if largest > 0.0 {
+            0.05 * size / largest
+        } else {
+            1.0
+        },
+    })
+}
+
+/// "contact joint B (c = 0.5 mm)".
+fn joint_words(joint: &JointSpec, at: &str) -> String {
+    match joint.model {
+        JointKind::Ideal => "ideal joints".to_string(),
+        JointKind::ClearanceLink => {
+            format!(
+                "clearance-link joint {at} (c = {} mm)",
+                joint.clearance * 1e3
+            )
+        }
+        JointKind::Contact => format!("contact joint {at} (c = {} mm)", joint.clearance * 1e3),
+    }
+}
+
+/// The scene of a four-bar run from its columns (owned or borrowed) and scenario, with
+/// at most `max_frames` frames.
 pub fn four_bar<V: AsRef<[f64]>>(
     columns: &[(String, V)],
     scenario: &Scenario,
@@ -259,37 +437,29 @@ pub fn four_bar<V: AsRef<[f64]>>(
     let (l2, l3) = (links.crank.length, links.coupler.length);
     let (theta2, theta3) = (c.get("theta2")?, c.get("theta3")?);
     let (ex, ey) = eccentricity(&c, joint, t.len())?;
-    let ground = |name: &str, x: f64, y: f64| Joint {
-        name: name.into(),
-        ground: true,
-        x: vec![x; keep.len()],
-        y: vec![y; keep.len()],
-    };
-    let moving = |name: &str, at: &dyn Fn(usize) -> (f64, f64)| {
-        let (x, y) = keep.iter().map(|&k| at(k)).unzip();
-        Joint {
-            name: name.into(),
-            ground: false,
-            x,
-            y,
-        }
-    };
     let a = |k: usize| (l2 * theta2[k].cos(), l2 * theta2[k].sin());
     let b = |k: usize| (a(k).0 + ex[k], a(k).1 + ey[k]);
     let (sin1, cos1) = m.ground_angle.sin_cos();
+    let n = keep.len();
     let mut joints = vec![
-        ground("O2", 0.0, 0.0),
-        ground("O4", m.ground_length * cos1, m.ground_length * sin1),
-        moving("A", &a),
+        fixed("O2", (0.0, 0.0), n),
+        fixed("O4", (m.ground_length * cos1, m.ground_length * sin1), n),
+        moving("A", &keep, &a),
     ];
     // The ideal joint has no B apart from A.
+    if joint.at.as_deref().is_some_and(|at| at != "A") {
+        return Err(SceneError(format!(
+            "the viewer draws the four-bar's clearance at A only (this run has it at {})",
+            joint.at.as_deref().unwrap_or("A")
+        )));
+    }
     let b_index = if joint.model == JointKind::Ideal {
         2
     } else {
-        joints.push(moving("B", &b));
+        joints.push(moving("B", &keep, &b));
         3
     };
-    joints.push(moving("C", &|k| {
+    joints.push(moving("C", &keep, &|k| {
         (b(k).0 + l3 * theta3[k].cos(), b(k).1 + l3 * theta3[k].sin())
     }));
     let c_index = joints.len() - 1;
@@ -301,26 +471,7 @@ pub fn four_bar<V: AsRef<[f64]>>(
         .collect::<Result<Vec<_>, _>>()?;
     let largest = largest_deflection(&bodies, keep.len());
     let size = m.ground_length.max(l2).max(l3).max(links.rocker.length);
-    let clearance = match joint.model {
-        JointKind::Ideal => None,
-        model => Some(Clearance {
-            joint: b_index,
-            model: match model {
-                JointKind::Contact => "contact".into(),
-                _ => "clearance-link".into(),
-            },
-            clearance: joint.clearance,
-            // The journal (on the crank, at A) relative to the bearing (B): −ε.
-            x: keep.iter().map(|&k| -ex[k] / joint.clearance).collect(),
-            y: keep.iter().map(|&k| -ey[k] / joint.clearance).collect(),
-            force: if model == JointKind::Contact {
-                let f = c.get("contact_force")?;
-                keep.iter().map(|&k| f[k]).collect()
-            } else {
-                Vec::new()
-            },
-        }),
-    };
+    let clearance = inset(&c, joint, b_index, (&ex, &ey), &keep)?;
     Ok(Scene {
         title: title(scenario, t.last().copied().unwrap_or(0.0)),
         t: keep.iter().map(|&k| t[k]).collect(),

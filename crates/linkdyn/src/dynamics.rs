@@ -476,6 +476,11 @@ impl<'m> EquationsOfMotion<'m> {
         self.linkage.joint_forces(&self.residuals, &self.moments)
     }
 
+    /// The force at joint `k` of the last [`Self::joint_forces`] (N).
+    pub fn joint_forces_at(&self, k: usize) -> Vector2<f64> {
+        self.linkage.last_joint_forces()[k]
+    }
+
     /// Force that the journal's body applies to the bearing's body at the model's joint
     /// (for the four-bar: the crank on the coupler at A) (N).
     pub fn joint_force_on_coupler(&mut self, x: &[f64], a: &[f64]) -> Vector2<f64> {

@@ -50,6 +50,13 @@ pub enum KinematicsError {
     /// The loop equations lose rank (a toggle or dead point) or the solution would change
     /// the assembly branch.
     Singular { crank_angle: f64 },
+    /// A slider-crank's rod cannot reach the guide line (or reaches it at right angles to
+    /// the guide: a dead point).
+    CannotReachGuide {
+        crank_angle: f64,
+        distance: f64,
+        reach: f64,
+    },
     /// Newton's method on the loop equations does not converge (the loop cannot close).
     NoClosure { crank_angle: f64, residual: f64 },
 }
@@ -75,6 +82,15 @@ impl fmt::Display for KinematicsError {
             KinematicsError::Singular { crank_angle } => write!(
                 f,
                 "singular position at crank angle θ2 = {crank_angle:.6} rad ({:.3}°): the loop-closure equations lose rank (a toggle, or a change of assembly branch) and the crank cannot drive the mechanism",
+                crank_angle.to_degrees()
+            ),
+            KinematicsError::CannotReachGuide {
+                crank_angle,
+                distance,
+                reach,
+            } => write!(
+                f,
+                "the rod cannot reach the guide at crank angle θ2 = {crank_angle:.6} rad ({:.3}°): its pin at the crank is {distance:.6} m from the guide line (offset and clearance included), and the rod is {reach:.6} m long (at that length the rod stands across the guide: a dead point)",
                 crank_angle.to_degrees()
             ),
             KinematicsError::NoClosure { crank_angle, residual } => write!(
@@ -483,6 +499,30 @@ impl Linkage {
         linkage
     }
 
+    /// The same solver without the closed form of a dyad: Newton's method on the loop
+    /// equations always (what a mechanism without a closed form gets; for tests and
+    /// comparisons).
+    pub fn without_closed_form(mut self) -> Linkage {
+        if self.dyad.take().is_some() {
+            // Start Newton's method at the closed form's last solution.
+            for node in &self.topology.tree {
+                if let TreeCoordinate::Dependent(k) = node.coordinate {
+                    let f = &self.frames[node.body];
+                    self.u[k] = match self.topology.bodies[node.body].kind {
+                        BodyKind::Bar { .. } => f.angle(),
+                        BodyKind::Block => f.slide[0],
+                    };
+                }
+            }
+        }
+        self
+    }
+
+    /// Whether the solver uses the closed form of a dyad.
+    pub fn has_closed_form(&self) -> bool {
+        self.dyad.is_some()
+    }
+
     /// The topology.
     pub fn topology(&self) -> &Topology {
         &self.topology
@@ -739,12 +779,23 @@ impl Linkage {
                 .ok_or(KinematicsError::Singular { crank_angle })?;
             self.work[..nu].copy_from_slice(&self.residual[..nu]);
             self.lu.solve(&mut self.work);
-            for k in 0..nu {
-                self.u[k] -= self.work[k];
-            }
-            self.positions(crank_angle, ecc);
+            // Damped: halve a step that does not reduce the residual (a far start).
             let before = worst;
-            worst = self.residuals(ecc);
+            let mut fraction = 1.0;
+            for _ in 0..12 {
+                for k in 0..nu {
+                    self.u[k] -= fraction * self.work[k];
+                }
+                self.positions(crank_angle, ecc);
+                worst = self.residuals(ecc);
+                if worst < before || before <= CLOSURE_ACCEPTED * self.scale {
+                    break;
+                }
+                for k in 0..nu {
+                    self.u[k] += fraction * self.work[k];
+                }
+                fraction *= 0.5;
+            }
             iterations += 1;
             if worst > 0.5 * before && worst <= CLOSURE_ACCEPTED * self.scale {
                 break;
@@ -925,6 +976,11 @@ impl Linkage {
             forces[node.joint] = x * on(node.joint, b);
         }
         self.forces = forces;
+        &self.forces
+    }
+
+    /// The joint forces of the last [`Self::joint_forces`].
+    pub fn last_joint_forces(&self) -> &[Vector2<f64>] {
         &self.forces
     }
 
@@ -1148,7 +1204,13 @@ impl Dyad {
         let fixed = q + eps * sign - origin - rotate(e, block.loop_point);
         let r = bar.reach;
         let w = offset - n.dot(&fixed);
-        check_reach(crank_angle, w.abs(), 0.0, r)?;
+        if w.is_nan() || w.abs() >= r * (1.0 - 1e-9) {
+            return Err(KinematicsError::CannotReachGuide {
+                crank_angle,
+                distance: w.abs(),
+                reach: r,
+            });
+        }
         if self.side == 0.0 {
             let arm = linkage.frames[bar.body].point(bar.loop_point) - q;
             return Ok(e.dot(&arm).signum());

@@ -137,6 +137,12 @@ impl Link {
         link
     }
 
+    /// A rigid slider block of mass `mass`: a point mass at its pin (length 0, no
+    /// rotary inertia; its angle is held by its guide).
+    pub fn block(mass: f64) -> Link {
+        Link::new(0.0, mass, 0.0, 1.0, 0, 0.0)
+    }
+
     /// The same link without modes.
     pub fn rigid(&self) -> Link {
         Link::new(

@@ -466,6 +466,26 @@ pub struct Mechanism {
 }
 
 impl Mechanism {
+    /// The largest length of the mechanism: bars and ground distances (m).
+    pub fn size(&self) -> f64 {
+        let mut size = self.bodies.iter().map(|b| b.length).fold(0.0, f64::max);
+        for j in &self.topology.joints {
+            match j.connection {
+                Connection::Revolute { journal, bearing } => {
+                    for a in [journal, bearing] {
+                        if let Anchor::Ground(p) = a {
+                            size = size.max(p.norm());
+                        }
+                    }
+                }
+                Connection::Prismatic { origin, offset, .. } => {
+                    size = size.max(origin.norm()).max(offset.abs());
+                }
+            }
+        }
+        size
+    }
+
     /// The journal and bearing bodies of revolute joint `k` (`None` for the ground).
     pub fn joint_bodies(&self, k: usize) -> (Option<usize>, Option<usize>) {
         match self.topology.joints[k].connection {

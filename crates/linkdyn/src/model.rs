@@ -10,10 +10,10 @@ use crate::drive::Motor;
 use crate::joint::{ClearanceLink, ContactJoint, JointModel};
 use crate::kinematics::{FourBarGeometry, KinematicsError};
 use crate::link::Link;
-use crate::mechanism::{self, Mechanism, Template};
+use crate::mechanism::{self, Connection, Mechanism, Template};
 use crate::scenario::{
-    ContactLaw, DriveMode, DriveSpec, DriveStart, InitialDeflection, IntegratorChoice, JointKind,
-    JointSpec, JournalStart, LinkSpec, Scenario, VoltageSpec, LINK_NAMES,
+    Assembly, ContactLaw, DriveMode, DriveSpec, DriveStart, InitialDeflection, IntegratorChoice,
+    JointKind, JointSpec, JournalStart, LinkSpec, MechanismType, Scenario, VoltageSpec,
 };
 use std::f64::consts::PI;
 use std::fmt;
@@ -425,14 +425,14 @@ pub const MAX_CONTACT_RATE_RATIO: f64 = 1e9;
 fn check_joint_scales(
     joint: &JointModel,
     spec: &JointSpec,
-    lengths: &[f64],
-    coupler_mass: f64,
+    mechanism: &Mechanism,
+    joint_at: usize,
     gravity: f64,
 ) -> Result<(), ModelError> {
     if matches!(joint, JointModel::Ideal) {
         return Ok(());
     }
-    let size = lengths.iter().copied().fold(0.0, f64::max);
+    let size = mechanism.size();
     let smallest = MIN_CLEARANCE_RATIO * size;
     if spec.clearance < smallest {
         return Err(invalid(
@@ -447,17 +447,34 @@ fn check_joint_scales(
     let JointModel::Contact(c) = joint else {
         return Ok(());
     };
-    let crank = lengths[1];
-    if c.journal_radius >= crank {
-        return Err(invalid(
-            "joint.journal_radius",
-            show(c.journal_radius),
-            format!(
-                "must be < links.crank.length = {} m: the pin sits at the crank's end",
-                show(crank)
-            ),
-        ));
+    // The pin sits at the end of a bar: smaller than the shorter bar of the joint.
+    let (journal, bearing) = mechanism.joint_bodies(joint_at);
+    let shortest = [journal, bearing]
+        .into_iter()
+        .flatten()
+        .filter(|&b| mechanism.bodies[b].length > 0.0)
+        .min_by(|&a, &b| {
+            mechanism.bodies[a]
+                .length
+                .total_cmp(&mechanism.bodies[b].length)
+        });
+    if let Some(b) = shortest {
+        let length = mechanism.bodies[b].length;
+        if c.journal_radius >= length {
+            return Err(invalid(
+                "joint.journal_radius",
+                show(c.journal_radius),
+                format!(
+                    "must be < links.{}.length = {} m: the pin sits at the link's end",
+                    mechanism.topology.bodies[b].name,
+                    show(length)
+                ),
+            ));
+        }
     }
+    let coupler_mass = bearing
+        .or(journal)
+        .map_or(0.0, |b| mechanism.bodies[b].mass);
     let weight = coupler_mass * gravity.abs().max(9.81);
     let sinking = (weight / c.stiffness).powf(2.0 / 3.0);
     if !c.stiffness.is_normal() || sinking.is_nan() || sinking >= c.clearance {
@@ -465,7 +482,7 @@ fn check_joint_scales(
             "joint.youngs_modulus",
             show(spec.youngs_modulus),
             format!(
-                "gives a Hertz stiffness of {:.3e} N/m^1.5, under which the coupler's weight alone pushes the journal {:.3e} m into the bearing, more than the clearance joint.clearance = {} m: outside the contact model (check joint.youngs_modulus, joint.poisson_ratio, joint.journal_radius and joint.clearance)",
+                "gives a Hertz stiffness of {:.3e} N/m^1.5, under which the weight of the bearing's link alone pushes the journal {:.3e} m into the bearing, more than the clearance joint.clearance = {} m: outside the contact model (check joint.youngs_modulus, joint.poisson_ratio, joint.journal_radius and joint.clearance)",
                 c.stiffness,
                 sinking,
                 show(c.clearance)
@@ -561,17 +578,6 @@ impl Model {
     /// Validate a scenario and build the model.
     pub fn new(scenario: &Scenario) -> Result<Model, ModelError> {
         let gravity = finite("gravity", scenario.gravity)?;
-        let mech = &scenario.mechanism;
-        let ground_length = positive("mechanism.ground_length", mech.ground_length)?;
-        let ground_angle = check(
-            "mechanism.ground_angle",
-            mech.ground_angle,
-            mech.ground_angle.abs() <= MAX_ANGLE,
-            "must be within ±1e6 rad (the angle is 2π-periodic; beyond, f64 loses the fraction of a turn)",
-        )?;
-        let crank = build_link("crank", &scenario.links.crank)?;
-        let coupler = build_link("coupler", &scenario.links.coupler)?;
-        let rocker = build_link("rocker", &scenario.links.rocker)?;
         let mut joint = build_joint(&scenario.joint)?;
 
         let m = &scenario.motor;
@@ -595,20 +601,17 @@ impl Model {
             ));
         }
 
-        let lengths = [ground_length, crank.length, coupler.length, rocker.length];
-        check_joint_scales(&joint, &scenario.joint, &lengths, coupler.mass, gravity)?;
-        check_contact_rate(&joint, &scenario.joint, coupler.mass, drive.speed)?;
-        let specs = [
-            &scenario.links.crank,
-            &scenario.links.coupler,
-            &scenario.links.rocker,
-        ];
-        for ((name, link), spec) in LINK_NAMES
-            .iter()
-            .zip([&crank, &coupler, &rocker])
-            .zip(specs)
-        {
-            check_stiffness_scale(name, link, spec.flexural_rigidity, drive.speed)?;
+        let (mechanism, joint_at) = build_mechanism(scenario, drive.initial_angle)?;
+        let (journal, bearing) = mechanism.joint_bodies(joint_at);
+        let bearing_mass = bearing
+            .or(journal)
+            .map_or(0.0, |b| mechanism.bodies[b].mass);
+        check_joint_scales(&joint, &scenario.joint, &mechanism, joint_at, gravity)?;
+        check_contact_rate(&joint, &scenario.joint, bearing_mass, drive.speed)?;
+        for (body, link) in mechanism.topology.bodies.iter().zip(&mechanism.bodies) {
+            if !link.is_rigid() {
+                check_stiffness_scale(&body.name, link, link.flexural_rigidity, drive.speed)?;
+            }
         }
 
         let sim = &scenario.simulation;
@@ -703,18 +706,11 @@ impl Model {
             // least 1 rad/s for a crank at rest).
             c.min_approach_speed = c.clearance * drive.speed.abs().max(1.0);
         }
-        let geometry = FourBarGeometry::new(
-            ground_length,
-            ground_angle,
-            [crank.length, coupler.length, rocker.length],
-            mech.assembly,
-        );
-        let mechanism = four_bar_mechanism(geometry, [crank, coupler, rocker], drive.initial_angle);
         let model = Model {
             mechanism,
             gravity,
             joint,
-            joint_at: 1,
+            joint_at,
             motor,
             drive,
             initial_deflection: scenario.initial.deflection,
@@ -808,31 +804,58 @@ impl Model {
         };
         // 1 mrad resolution, plus the analytic extremes of |O4 − A| (crank along ±O4).
         let samples = (span / 1e-3).ceil() as usize + 1;
-        let Template::FourBar(geometry) = &self.mechanism.template else {
-            return Ok(());
+        let slack = self.joint.max_eccentricity();
+        let wrap = |source: KinematicsError| match self.drive.mode {
+            DriveMode::ConstantSpeed => ModelError::Geometry(source),
+            DriveMode::ClosedLoop => ModelError::FreeCrankGeometry {
+                mode: "closed-loop",
+                source,
+            },
+            DriveMode::Voltage => ModelError::FreeCrankGeometry {
+                mode: "voltage",
+                source,
+            },
         };
-        let theta1 = geometry.ground_angle;
         let dir = self.drive.speed.signum();
-        let mut angles: Vec<f64> = (0..samples)
-            .map(|k| self.drive.initial_angle + dir * span * k as f64 / (samples - 1).max(1) as f64)
-            .collect();
-        if span >= 2.0 * PI - 1e-12 {
-            angles.extend([theta1, theta1 + PI]);
-        }
-        for theta2 in angles {
-            geometry
-                .check_assembles(theta2, self.joint.max_eccentricity())
-                .map_err(|source| match self.drive.mode {
-                    DriveMode::ConstantSpeed => ModelError::Geometry(source),
-                    DriveMode::ClosedLoop => ModelError::FreeCrankGeometry {
-                        mode: "closed-loop",
-                        source,
-                    },
-                    DriveMode::Voltage => ModelError::FreeCrankGeometry {
-                        mode: "voltage",
-                        source,
-                    },
-                })?;
+        let sampled = |k: usize| {
+            self.drive.initial_angle + dir * span * k as f64 / (samples - 1).max(1) as f64
+        };
+        match &self.mechanism.template {
+            Template::FourBar(geometry) => {
+                let theta1 = geometry.ground_angle;
+                let mut angles: Vec<f64> = (0..samples).map(sampled).collect();
+                if span >= 2.0 * PI - 1e-12 {
+                    angles.extend([theta1, theta1 + PI]);
+                }
+                for theta2 in angles {
+                    geometry.check_assembles(theta2, slack).map_err(wrap)?;
+                }
+            }
+            Template::SliderCrank {
+                offset,
+                guide_angle,
+            } => {
+                // The crank pin's distance from the guide, |e − L2 sin(θ2 − φ)|, plus the
+                // joint's slack, below the rod's length; its extremes at θ2 − φ = ±π/2.
+                let (l2, l3) = (
+                    self.mechanism.bodies[0].length,
+                    self.mechanism.bodies[1].length,
+                );
+                let mut angles: Vec<f64> = (0..samples).map(sampled).collect();
+                if span >= 2.0 * PI - 1e-12 {
+                    angles.extend([guide_angle + 0.5 * PI, guide_angle - 0.5 * PI]);
+                }
+                for theta2 in angles {
+                    let distance = (offset - l2 * (theta2 - guide_angle).sin()).abs() + slack;
+                    if distance.is_nan() || distance >= l3 * (1.0 - 1e-9) {
+                        return Err(wrap(KinematicsError::CannotReachGuide {
+                            crank_angle: theta2,
+                            distance,
+                            reach: l3,
+                        }));
+                    }
+                }
+            }
         }
         Ok(())
     }
@@ -858,5 +881,161 @@ fn four_bar_mechanism(geometry: FourBarGeometry, links: [Link; 3], crank_angle: 
         bodies: links.into(),
         start,
         template: Template::FourBar(geometry),
+    }
+}
+
+/// The largest |value| a slider-crank's key accepts where a length or an angle is meant.
+fn slider_crank_key(key: &str, value: Option<f64>) -> Result<f64, ModelError> {
+    let v = value.unwrap_or(0.0);
+    check(
+        key,
+        v,
+        v.abs() <= MAX_ANGLE,
+        "must be within ±1e6 (rad, or m for the offset)",
+    )
+}
+
+/// A key of one template set in a scenario of the other.
+fn foreign_key(key: &str, kind: MechanismType) -> ModelError {
+    invalid(
+        key,
+        "(set)",
+        format!(
+            "is not a key of the {} (its bodies: {}); set mechanism.type for another mechanism",
+            kind.word(),
+            kind.bodies().join(", ")
+        ),
+    )
+}
+
+/// The mechanism of a scenario and the index of the joint that `joint.*` models.
+fn build_mechanism(
+    scenario: &Scenario,
+    crank_angle: f64,
+) -> Result<(Mechanism, usize), ModelError> {
+    let mech = &scenario.mechanism;
+    let links = &scenario.links;
+    let crank = build_link("crank", &links.crank)?;
+    let mechanism = match mech.kind {
+        MechanismType::FourBar => {
+            for (key, set) in [
+                ("links.rod", links.rod.is_some()),
+                ("links.slider", links.slider.is_some()),
+                ("mechanism.offset", mech.offset.is_some()),
+                ("mechanism.guide_angle", mech.guide_angle.is_some()),
+            ] {
+                if set {
+                    return Err(foreign_key(key, mech.kind));
+                }
+            }
+            let ground_length = positive("mechanism.ground_length", mech.ground_length)?;
+            let ground_angle = check(
+                "mechanism.ground_angle",
+                mech.ground_angle,
+                mech.ground_angle.abs() <= MAX_ANGLE,
+                "must be within ±1e6 rad (the angle is 2π-periodic; beyond, f64 loses the fraction of a turn)",
+            )?;
+            let coupler = build_link("coupler", &links.coupler)?;
+            let rocker = build_link("rocker", &links.rocker)?;
+            let geometry = FourBarGeometry::new(
+                ground_length,
+                ground_angle,
+                [crank.length, coupler.length, rocker.length],
+                mech.assembly,
+            );
+            four_bar_mechanism(geometry, [crank, coupler, rocker], crank_angle)
+        }
+        MechanismType::SliderCrank => {
+            let missing = |key: &str| {
+                invalid(
+                    key,
+                    "(missing)",
+                    "the slider-crank needs it (a file with mechanism.type = \"slider-crank\" gets the template's)",
+                )
+            };
+            let rod_spec = links.rod.as_ref().ok_or_else(|| missing("links.rod"))?;
+            let slider = links
+                .slider
+                .as_ref()
+                .ok_or_else(|| missing("links.slider"))?;
+            let rod = build_link("rod", rod_spec)?;
+            let mass = positive("links.slider.mass", slider.mass)?;
+            let offset = slider_crank_key("mechanism.offset", mech.offset)?;
+            let guide_angle = slider_crank_key("mechanism.guide_angle", mech.guide_angle)?;
+            slider_crank_mechanism(
+                crank,
+                rod,
+                mass,
+                offset,
+                guide_angle,
+                mech.assembly,
+                crank_angle,
+            )
+        }
+    };
+    let name = scenario.joint.at.clone().unwrap_or_else(|| {
+        match mech.kind {
+            MechanismType::FourBar => "A",
+            MechanismType::SliderCrank => "B",
+        }
+        .to_string()
+    });
+    let topology = &mechanism.topology;
+    let choices: Vec<&str> = topology
+        .joints
+        .iter()
+        .enumerate()
+        .filter(|(k, j)| {
+            *k != topology.drive && matches!(j.connection, Connection::Revolute { .. })
+        })
+        .map(|(_, j)| j.name.as_str())
+        .collect();
+    let joint_at = topology
+        .joint_index(&name)
+        .filter(|k| choices.contains(&topology.joints[*k].name.as_str()))
+        .ok_or_else(|| {
+            invalid(
+                "joint.at",
+                format!("\"{name}\""),
+                format!(
+                    "must name a revolute joint of the {} other than the drive: {}",
+                    mech.kind.word(),
+                    choices.join(", ")
+                ),
+            )
+        })?;
+    Ok((mechanism, joint_at))
+}
+
+/// The slider-crank's mechanism, assembled at the initial crank angle on the chosen
+/// branch (open: the rod's pin ahead of the crank pin along the guide).
+fn slider_crank_mechanism(
+    crank: Link,
+    rod: Link,
+    slider_mass: f64,
+    offset: f64,
+    guide_angle: f64,
+    assembly: Assembly,
+    crank_angle: f64,
+) -> Mechanism {
+    let (l2, l3) = (crank.length, rod.length);
+    let topology = mechanism::slider_crank([l2, l3], offset, guide_angle);
+    let (e, n) = crate::link::frame(guide_angle);
+    let a = crate::link::frame(crank_angle).0 * l2;
+    let sin_psi = ((offset - n.dot(&a)) / l3).clamp(-1.0, 1.0);
+    let side = match assembly {
+        Assembly::Open => 1.0,
+        Assembly::Crossed => -1.0,
+    };
+    let arm = e * (side * (1.0 - sin_psi * sin_psi).sqrt()) + n * sin_psi;
+    let start = vec![arm.y.atan2(arm.x), e.dot(&(a + arm * l3))];
+    Mechanism {
+        topology,
+        bodies: vec![crank, rod, Link::block(slider_mass)],
+        start,
+        template: Template::SliderCrank {
+            offset,
+            guide_angle,
+        },
     }
 }

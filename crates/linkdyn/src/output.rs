@@ -110,6 +110,12 @@ pub struct TimeSeries {
     /// Rates of the joint's and the modal coordinates, `<coordinate>_rate` (Poincaré
     /// sections only: with them a section point is the whole state).
     pub rates: Vec<(String, Vec<f64>)>,
+    /// The mechanism's own columns after the common ones (the slider-crank's
+    /// `w_rod_mid`, `slider_position`, …): name, unit, values.
+    pub extra: Vec<(String, &'static str, Vec<f64>)>,
+    /// A slider-crank's series: θ3 and ω3 are the rod's, and the four-bar's `theta4`,
+    /// `omega4`, `w_coupler_mid` and `w_rocker_mid` are not columns.
+    pub slider_crank: bool,
 }
 
 impl TimeSeries {
@@ -160,6 +166,7 @@ impl TimeSeries {
             &mut self.dissipated_energy,
             &mut self.energy_residual,
         ];
+        v.extend(self.extra.iter_mut().map(|(_, _, c)| c));
         v.extend(self.modal.iter_mut().map(|(_, c)| c));
         v.extend(self.rates.iter_mut().map(|(_, c)| c));
         v
@@ -212,6 +219,13 @@ impl TimeSeries {
             c("dissipated_energy", "J", &self.dissipated_energy),
             c("energy_residual", "J", &self.energy_residual),
         ];
+        if self.slider_crank {
+            let four_bar_only = ["theta4", "omega4", "w_coupler_mid", "w_rocker_mid"];
+            cols.retain(|c| !four_bar_only.contains(&c.name));
+        }
+        for (name, unit, values) in &self.extra {
+            cols.push(Column { name, unit, values });
+        }
         if !self.controller_integral.is_empty() {
             cols.push(c("controller_integral", "V", &self.controller_integral));
         }

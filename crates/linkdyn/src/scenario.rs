@@ -40,16 +40,63 @@ pub struct AnalysisSpec {
     pub discard_cycles: Option<f64>,
 }
 
-/// Ground link and assembly branch.
+/// Which mechanism, its ground link and its assembly branch.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MechanismSpec {
-    /// Distance O2–O4 between the ground pivots, `L1` (m).
+    /// The mechanism: the four-bar (the default) or the slider-crank.
+    #[serde(
+        rename = "type",
+        default,
+        skip_serializing_if = "MechanismType::is_four_bar"
+    )]
+    pub kind: MechanismType,
+    /// Four-bar: distance O2–O4 between the ground pivots, `L1` (m).
     pub ground_length: f64,
-    /// Direction of O4 seen from O2, `θ1` (rad).
+    /// Four-bar: direction of O4 seen from O2, `θ1` (rad).
     pub ground_angle: f64,
     /// Assembly branch of the loop.
     pub assembly: Assembly,
+    /// Slider-crank: distance of the guide line from the crank pivot, to its left (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<f64>,
+    /// Slider-crank: direction of the guide line (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guide_angle: Option<f64>,
+}
+
+/// The built-in mechanisms.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MechanismType {
+    /// Crank, coupler, rocker and the ground link (the source paper's).
+    #[default]
+    FourBar,
+    /// Crank, connecting rod and a slider on a ground guide.
+    SliderCrank,
+}
+
+impl MechanismType {
+    /// Whether this is the four-bar (the default, not written out).
+    pub fn is_four_bar(&self) -> bool {
+        *self == MechanismType::FourBar
+    }
+
+    /// The word of a scenario file.
+    pub fn word(&self) -> &'static str {
+        match self {
+            MechanismType::FourBar => "four-bar",
+            MechanismType::SliderCrank => "slider-crank",
+        }
+    }
+
+    /// Names of the moving bodies, in order.
+    pub fn bodies(&self) -> &'static [&'static str] {
+        match self {
+            MechanismType::FourBar => &LINK_NAMES,
+            MechanismType::SliderCrank => &SLIDER_CRANK_BODIES,
+        }
+    }
 }
 
 /// Which of the two loop-closure solutions the mechanism is assembled in.
@@ -62,13 +109,58 @@ pub enum Assembly {
     Crossed,
 }
 
-/// The three moving links.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The moving links: the four-bar's crank, coupler and rocker, or the slider-crank's
+/// crank, rod and slider. A slider-crank's file has no coupler or rocker (they keep the
+/// four-bar's values and are not written out).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinksSpec {
     pub crank: LinkSpec,
+    #[serde(default = "four_bar_coupler")]
     pub coupler: LinkSpec,
+    #[serde(default = "four_bar_rocker")]
     pub rocker: LinkSpec,
+    /// Slider-crank: the connecting rod, from the crank pin A to the slider's pin B.
+    #[serde(default)]
+    pub rod: Option<LinkSpec>,
+    /// Slider-crank: the slider block.
+    #[serde(default)]
+    pub slider: Option<SliderSpec>,
+}
+
+impl Serialize for LinksSpec {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(None)?;
+        map.serialize_entry("crank", &self.crank)?;
+        if self.rod.is_none() && self.slider.is_none() {
+            map.serialize_entry("coupler", &self.coupler)?;
+            map.serialize_entry("rocker", &self.rocker)?;
+        }
+        if let Some(rod) = &self.rod {
+            map.serialize_entry("rod", rod)?;
+        }
+        if let Some(slider) = &self.slider {
+            map.serialize_entry("slider", slider)?;
+        }
+        map.end()
+    }
+}
+
+/// A slider block: a rigid body that translates along its guide.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SliderSpec {
+    /// Mass `m_s` (kg).
+    pub mass: f64,
+}
+
+fn four_bar_coupler() -> LinkSpec {
+    Scenario::default().links.coupler
+}
+
+fn four_bar_rocker() -> LinkSpec {
+    Scenario::default().links.rocker
 }
 
 /// One link's parameters.
@@ -95,6 +187,10 @@ pub struct LinkSpec {
 pub struct JointSpec {
     /// Joint model.
     pub model: JointKind,
+    /// The joint it models, by name (four-bar: A, C or O4, default A; slider-crank: A or
+    /// B, default B).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at: Option<String>,
     /// Radial clearance `c = r2` (m).
     pub clearance: f64,
     /// Clearance-link damping `C_α` on `α̇2 − θ̇2` (N m s).
@@ -338,17 +434,23 @@ impl Default for Scenario {
         Scenario {
             gravity: 9.81,
             mechanism: MechanismSpec {
+                kind: MechanismType::FourBar,
                 ground_length: 0.246,
                 ground_angle: 0.0,
                 assembly: Assembly::Open,
+                offset: None,
+                guide_angle: None,
             },
             links: LinksSpec {
                 crank: link(0.111, 2.1, 0.002),
                 coupler: link(0.295, 5.54, 0.04),
                 rocker: link(0.186, 3.6, 0.01),
+                rod: None,
+                slider: None,
             },
             joint: JointSpec {
                 model: JointKind::Ideal,
+                at: None,
                 clearance: 0.2e-3,
                 damping: 1e-4,
                 initial_angle: None,
@@ -419,11 +521,62 @@ impl Scenario {
         s
     }
 
-    /// Apply `f` to the crank, the coupler and the rocker.
+    /// The slider-crank template: the clearance benchmark of Flores and Ambrósio with an
+    /// ideal joint and rigid bodies (crank 0.05 m, rod 0.12 m, masses 0.30 / 0.21 /
+    /// 0.14 kg, centroidal inertias 1.0e-4 / 2.5e-4 kg m², no offset, the crank at 5000 rpm
+    /// from θ2 = 0), the paper's motor. Not given by the benchmark, and assumed: the links'
+    /// flexural rigidity for a flexible run (EI = 200 N m², a 10 mm square steel bar), the
+    /// output step (2e-5 s, 600 samples a revolution). The joint keys are those of the
+    /// four-bar's baseline, at the rod–slider joint B.
+    pub fn slider_crank() -> Self {
+        let link = |length, mass, inertia| LinkSpec {
+            length,
+            mass,
+            inertia,
+            flexural_rigidity: 200.0,
+            modes: 0,
+            modal_damping: 0.0,
+        };
+        let mut s = Scenario::default();
+        s.mechanism = MechanismSpec {
+            kind: MechanismType::SliderCrank,
+            offset: Some(0.0),
+            guide_angle: Some(0.0),
+            ..s.mechanism
+        };
+        s.links = LinksSpec {
+            crank: link(0.05, 0.30, 1.0e-4),
+            rod: Some(link(0.12, 0.21, 2.5e-4)),
+            slider: Some(SliderSpec { mass: 0.14 }),
+            ..s.links
+        };
+        s.drive.speed = 5000.0 * 2.0 * std::f64::consts::PI / 60.0;
+        s.simulation.output_step = 2e-5;
+        s
+    }
+
+    /// The template of a mechanism type.
+    pub fn template(kind: MechanismType) -> Self {
+        match kind {
+            MechanismType::FourBar => Scenario::default(),
+            MechanismType::SliderCrank => Scenario::slider_crank(),
+        }
+    }
+
+    /// Apply `f` to every link of the mechanism (not to a slider block).
     pub fn set_all_links(&mut self, mut f: impl FnMut(&mut LinkSpec)) {
         f(&mut self.links.crank);
-        f(&mut self.links.coupler);
-        f(&mut self.links.rocker);
+        match self.mechanism.kind {
+            MechanismType::FourBar => {
+                f(&mut self.links.coupler);
+                f(&mut self.links.rocker);
+            }
+            MechanismType::SliderCrank => {
+                if let Some(rod) = &mut self.links.rod {
+                    f(rod);
+                }
+            }
+        }
     }
 }
 
@@ -442,8 +595,11 @@ pub struct FieldDoc {
     pub optional: bool,
 }
 
-/// Names of the three moving links, as used in keys and output columns.
+/// Names of the four-bar's three moving links, as used in keys and output columns.
 pub const LINK_NAMES: [&str; 3] = ["crank", "coupler", "rocker"];
+
+/// Names of the slider-crank's bodies.
+pub const SLIDER_CRANK_BODIES: [&str; 3] = ["crank", "rod", "slider"];
 
 /// Every scenario key, in file order.
 pub fn fields() -> Vec<FieldDoc> {
@@ -454,6 +610,10 @@ pub fn fields() -> Vec<FieldDoc> {
         doc,
         optional: false,
     };
+    let optional = |doc: FieldDoc| FieldDoc {
+        optional: true,
+        ..doc
+    };
     let mut out = vec![
         f(
             "gravity",
@@ -461,77 +621,107 @@ pub fn fields() -> Vec<FieldDoc> {
             "g",
             "gravitational acceleration, acting along −y",
         ),
+        optional(f(
+            "mechanism.type",
+            "\"four-bar\" | \"slider-crank\"",
+            "-",
+            "the mechanism: the four-bar (crank, coupler, rocker; the default) or the slider-crank (crank, rod, slider; its own defaults, the clearance benchmark of Flores and Ambrósio: docs/mechanisms.md)",
+        )),
         f(
             "mechanism.ground_length",
             "m",
             "L1",
-            "distance between the ground pivots O2 and O4 (> 0)",
+            "four-bar: distance between the ground pivots O2 and O4 (> 0)",
         ),
         f(
             "mechanism.ground_angle",
             "rad",
             "θ1",
-            "direction of O4 seen from O2 (within ±1e6 rad)",
+            "four-bar: direction of O4 seen from O2 (within ±1e6 rad)",
         ),
         f(
             "mechanism.assembly",
             "\"open\" | \"crossed\"",
             "-",
-            "loop-closure branch: C on the left (open) or right (crossed) of the line B → O4",
+            "loop-closure branch: four-bar, C on the left (open) or right (crossed) of the line B → O4; slider-crank, the rod's pin B ahead of (open) or behind (crossed) the crank pin along the guide",
         ),
+        optional(f(
+            "mechanism.offset",
+            "m",
+            "e",
+            "slider-crank: distance of the guide line from the crank pivot, to its left (|e| < rod − crank length, so that the crank turns fully)",
+        )),
+        optional(f(
+            "mechanism.guide_angle",
+            "rad",
+            "φ",
+            "slider-crank: direction of the guide line (within ±1e6 rad)",
+        )),
     ];
-    for link in LINK_NAMES {
+    for link in ["crank", "coupler", "rocker", "rod"] {
         let k = |name: &str| format!("links.{link}.{name}");
+        let of = |doc: FieldDoc| FieldDoc {
+            optional: link == "rod",
+            ..doc
+        };
         out.extend([
-            f(
+            of(f(
                 &k("length"),
                 "m",
                 "L_j",
                 "chord length between the link's joints (> 0)",
-            ),
-            f(
+            )),
+            of(f(
                 &k("mass"),
                 "kg",
                 "m_j",
                 "mass, spread uniformly, centre at mid-chord (> 0)",
-            ),
-            f(
+            )),
+            of(f(
                 &k("inertia"),
                 "kg m²",
                 "I_j",
                 "centroidal moment of inertia (> 0; with many modes, > the part the modes carry)",
-            ),
-            f(
+            )),
+            of(f(
                 &k("flexural_rigidity"),
                 "N m²",
                 "EI_j",
                 "bending stiffness E I (> 0; a flexible link's own weight must bend it less than 10 % of its length, and its first mode be at most 1e12 times faster than the crank)",
-            ),
-            f(
+            )),
+            of(f(
                 &k("modes"),
                 "-",
                 "S",
                 "number of pinned–pinned assumed modes, 0 = rigid (≤ 50)",
-            ),
-            f(
+            )),
+            of(f(
                 &k("modal_damping"),
                 "-",
                 "ζ",
                 "modal damping ratio of every mode (≥ 0)",
-            ),
+            )),
         ]);
     }
-    let optional = |doc: FieldDoc| FieldDoc {
-        optional: true,
-        ..doc
-    };
+    out.push(optional(f(
+        "links.slider.mass",
+        "kg",
+        "m_s",
+        "slider-crank: mass of the slider block, at its pin (> 0)",
+    )));
     out.extend([
         f(
             "joint.model",
             "\"ideal\" | \"clearance-link\" | \"contact\"",
             "-",
-            "crank–coupler joint: ideal revolute, the constant-contact clearance link, or journal-bearing contact (free flight, impact, contact)",
+            "the joint at joint.at (four-bar: the crank–coupler joint A): ideal revolute, the constant-contact clearance link, or journal-bearing contact (free flight, impact, contact)",
         ),
+        optional(f(
+            "joint.at",
+            "joint name",
+            "-",
+            "which revolute joint the joint keys model: four-bar A (crank–coupler, the default), C (coupler–rocker) or O4 (rocker–ground); slider-crank B (rod–slider, the default) or A (crank–rod); the drive joint cannot have clearance",
+        )),
         f("joint.clearance", "m", "c = r2", "radial clearance, the clearance link's length (> 0; with a clearance joint ≥ 1e-10 of the mechanism's largest length)"),
         f(
             "joint.damping",

@@ -48,12 +48,13 @@ use crate::integration::{
 };
 use crate::joint::{ContactState, JointLoad, JointModel};
 use crate::kinematics::KinematicsError;
+use crate::mechanism::Template;
 use crate::model::{stiffness_ratio, Model, RIGID_STIFFNESS_RATIO};
 use crate::output::{
     quantiles, ClearanceLinkSummary, ContactSummary, EnergySummary, FreeDriveSummary,
     LinkFrequency, SignalStats, SolverSummary, Summary, TimeSeries,
 };
-use crate::scenario::{DriveMode, DriveStart, InitialDeflection, IntegratorChoice, LINK_NAMES};
+use crate::scenario::{DriveMode, DriveStart, InitialDeflection, IntegratorChoice};
 use crate::structural::{ModeMonitor, StructuralPlan};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
@@ -488,12 +489,19 @@ struct Role {
 impl<'m> Recorder<'m> {
     fn new(model: &Model, rigid_model: &'m Model, system: &ConstantSpeed) -> Self {
         let mut series = TimeSeries::default();
-        for (j, link) in model.links().iter().enumerate() {
+        for (name, link) in model.body_names().zip(model.links()) {
             for i in 0..link.modes() {
                 series
                     .modal
-                    .push((format!("q_{}_{}", LINK_NAMES[j], i + 1), Vec::new()));
+                    .push((format!("q_{name}_{}", i + 1), Vec::new()));
             }
+        }
+        if let Template::SliderCrank { .. } = model.mechanism.template {
+            series.slider_crank = true;
+            series.extra = SLIDER_CRANK_COLUMNS
+                .iter()
+                .map(|(name, unit)| (name.to_string(), *unit, Vec::new()))
+                .collect();
         }
         let mut section = series.clone();
         let joint: &[&str] = match model.joint {
@@ -557,6 +565,7 @@ impl<'m> Recorder<'m> {
             drive_energy: 0.0,
             controller_integral: None,
             joint_force: eom.joint_force_on_coupler(x, &self.full_accel),
+            slider: slider_state(eom, &self.full_accel),
             joint_angle: matches!(model.joint, JointModel::ClearanceLink(_)).then(|| x[1]),
             journal: matches!(model.joint, JointModel::Contact(_)).then(|| Journal {
                 eccentricity: [x[1], x[2]],
@@ -695,9 +704,11 @@ impl<'m> Recorder<'m> {
         s.theta2.push(angles[0]);
         s.omega2.push(kin.rates[0]);
         s.theta3.push(angles[1]);
-        s.theta4.push(angles[2]);
         s.omega3.push(kin.rates[1]);
-        s.omega4.push(kin.rates[2]);
+        if sample.slider.is_none() {
+            s.theta4.push(angles[2]);
+            s.omega4.push(kin.rates[2]);
+        }
         s.torque.push(sample.torque);
         s.current.push(sample.current);
         s.voltage.push(sample.voltage);
@@ -723,8 +734,21 @@ impl<'m> Recorder<'m> {
             s.impacts.push(self.impacts as f64);
         }
         s.w_crank_mid.push(sample.deflections[0]);
-        s.w_coupler_mid.push(sample.deflections[1]);
-        s.w_rocker_mid.push(sample.deflections[2]);
+        if let Some(slider) = sample.slider {
+            let values = [
+                sample.deflections[1],
+                slider[0],
+                slider[1],
+                slider[2],
+                slider[3],
+            ];
+            for ((_, _, column), v) in s.extra.iter_mut().zip(values) {
+                column.push(v);
+            }
+        } else {
+            s.w_coupler_mid.push(sample.deflections[1]);
+            s.w_rocker_mid.push(sample.deflections[2]);
+        }
         s.kinetic_energy.push(sample.energies.kinetic);
         s.elastic_energy.push(sample.energies.elastic);
         s.gravitational_energy.push(sample.energies.gravitational);
@@ -742,6 +766,37 @@ impl<'m> Recorder<'m> {
     }
 }
 
+/// The slider-crank's own columns, in order.
+const SLIDER_CRANK_COLUMNS: [(&str, &str); 5] = [
+    ("w_rod_mid", "m"),
+    ("slider_position", "m"),
+    ("slider_velocity", "m/s"),
+    ("slider_acceleration", "m/s²"),
+    ("guide_force", "N"),
+];
+
+/// A slider-crank's slider at the last assembly with generalised accelerations `a`: its
+/// position along the guide, velocity, acceleration, and the guide's force on it along
+/// the guide's normal.
+fn slider_state(eom: &mut EquationsOfMotion, a: &[f64]) -> Option<[f64; 4]> {
+    let Template::SliderCrank { guide_angle, .. } = eom.model().mechanism.template else {
+        return None;
+    };
+    let (e, n) = crate::link::frame(guide_angle);
+    let frame = &eom.frames()[SLIDER];
+    let mut acceleration = frame.convective.xy();
+    for (k, column) in frame.jacobian.iter().enumerate() {
+        acceleration += column.xy() * a[k];
+    }
+    let (position, velocity) = (frame.slide[0], frame.slide[1]);
+    let guide = eom.joint_forces_at(GUIDE);
+    Some([position, velocity, e.dot(&acceleration), n.dot(&guide)])
+}
+
+/// The slider-crank's slider body and its guide joint.
+const SLIDER: usize = 2;
+const GUIDE: usize = 3;
+
 /// Instantaneous outputs at one output time.
 struct Sample {
     t: f64,
@@ -757,6 +812,8 @@ struct Sample {
     deflections: Vec<f64>,
     energies: Energies,
     joint_force: nalgebra::Vector2<f64>,
+    /// A slider-crank's slider: position, velocity, acceleration, guide force.
+    slider: Option<[f64; 4]>,
     joint_angle: Option<f64>,
     journal: Option<Journal>,
     /// Energy stored in the motor: `½ L i² + ½ n² J θ̇2²` (free crank only) (J).
@@ -1198,13 +1255,12 @@ pub const MAX_DEFLECTION_RATIO: f64 = 0.02;
 /// A warning for each link whose mid-span deflection exceeds [`MAX_DEFLECTION_RATIO`] of
 /// its length.
 fn deflection_warnings(model: &Model, s: &TimeSeries) -> Vec<String> {
-    let columns = [&s.w_crank_mid, &s.w_coupler_mid, &s.w_rocker_mid];
     model
         .links()
         .iter()
-        .zip(columns)
-        .zip(LINK_NAMES)
-        .filter_map(|((link, w), name)| {
+        .zip(model.body_names())
+        .filter_map(|(link, name)| Some((link, s.column(&format!("w_{name}_mid"))?, name)))
+        .filter_map(|(link, w, name)| {
             let largest = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let ratio = largest / link.length;
             (ratio > MAX_DEFLECTION_RATIO).then(|| {
@@ -1227,7 +1283,7 @@ fn stiffness_warnings(model: &Model) -> Vec<String> {
     model
         .links()
         .iter()
-        .zip(LINK_NAMES)
+        .zip(model.body_names())
         .filter_map(|(link, name)| {
             let ratio = stiffness_ratio(link, model.drive.speed);
             (ratio > RIGID_STIFFNESS_RATIO).then(|| {
@@ -2354,7 +2410,7 @@ fn summarize(
         link_first_modes: model
             .links()
             .iter()
-            .zip(LINK_NAMES)
+            .zip(model.body_names())
             .filter(|(l, _)| !l.is_rigid())
             .map(|(l, name)| LinkFrequency {
                 link: name.to_string(),

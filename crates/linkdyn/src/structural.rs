@@ -40,7 +40,6 @@
 use crate::integration::oscillation_amplification_squared;
 use crate::model::Model;
 use crate::output::ModeRetention;
-use crate::scenario::LINK_NAMES;
 use nalgebra::DVector;
 use std::f64::consts::PI;
 
@@ -66,8 +65,10 @@ pub const WARNING_THRESHOLD: f64 = 0.01;
 /// One structural mode and its treatment.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StructuralMode {
-    /// Link index (0 crank, 1 coupler, 2 rocker).
+    /// Link index (the four-bar's 0 crank, 1 coupler, 2 rocker).
     pub link: usize,
+    /// The link's name.
+    pub name: String,
     /// Mode number (1-based).
     pub mode: usize,
     /// Index of the modal coordinate in the generalised coordinates `x`.
@@ -85,7 +86,7 @@ impl StructuralMode {
     pub fn label(&self) -> String {
         format!(
             "{} mode {} ({:.1} Hz)",
-            LINK_NAMES[self.link],
+            self.name,
             self.mode,
             self.omega / (2.0 * PI)
         )
@@ -162,10 +163,11 @@ impl StructuralPlan {
         let layout_start = 1 + model.joint.coordinates();
         let mut modes = Vec::new();
         let mut coordinate = layout_start;
-        for (j, link) in model.links().iter().enumerate() {
+        for (j, (link, name)) in model.links().iter().zip(model.body_names()).enumerate() {
             for (i, &omega) in link.natural_frequencies().iter().enumerate() {
                 modes.push(StructuralMode {
                     link: j,
+                    name: name.to_string(),
                     mode: i + 1,
                     coordinate,
                     omega,
@@ -196,7 +198,7 @@ impl StructuralPlan {
         self.modes
             .iter()
             .map(|m| ModeRetention {
-                link: LINK_NAMES[m.link].to_string(),
+                link: m.name.clone(),
                 mode: m.mode,
                 frequency_hz: m.omega / (2.0 * PI),
                 treatment: "exact".to_string(),
@@ -368,7 +370,7 @@ impl ModeMonitor {
                 0.0
             };
             retention.push(ModeRetention {
-                link: LINK_NAMES[m.link].to_string(),
+                link: m.name.clone(),
                 mode: m.mode,
                 frequency_hz: hz,
                 treatment: if m.resolved {
