@@ -526,7 +526,9 @@ impl Scenario {
     /// 0.14 kg, centroidal inertias 1.0e-4 / 2.5e-4 kg m², no offset, the crank at 5000 rpm
     /// from θ2 = 0), the paper's motor. Not given by the benchmark, and assumed: the links'
     /// flexural rigidity for a flexible run (EI = 200 N m², a 10 mm square steel bar), the
-    /// output step (2e-5 s, 600 samples a revolution). The joint keys are those of the
+    /// output step (2e-6 s, 6000 samples a revolution: the sampled peak contact force of
+    /// the clearance example is then within 0.2 % of its value at 5e-7 s, and 20 % low at
+    /// 2e-5 s). The joint keys are those of the
     /// four-bar's baseline, at the rod–slider joint B.
     pub fn slider_crank() -> Self {
         let link = |length, mass, inertia| LinkSpec {
@@ -551,7 +553,7 @@ impl Scenario {
             ..s.links
         };
         s.drive.speed = 5000.0 * 2.0 * std::f64::consts::PI / 60.0;
-        s.simulation.output_step = 2e-5;
+        s.simulation.output_step = 2e-6;
         s
     }
 
