@@ -204,8 +204,15 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
         ));
     }
     say(&format!(
-        "  energy residual {:.3e} J = {:.2e} of the throughput {:.4} J",
-        s.energy.max_abs_residual, s.energy.relative_residual, s.energy.throughput
+        "  energy residual {:.3e} J = {:.2e} of {} {:.4} J",
+        s.energy.max_abs_residual,
+        s.energy.relative_residual,
+        if s.energy.scale > s.energy.throughput {
+            "the largest stored energy"
+        } else {
+            "the throughput"
+        },
+        s.energy.scale
     ));
     if s.solver.integrated {
         say(&format!(

@@ -479,3 +479,59 @@ fn view_writes_the_page_and_the_gif() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// An explicit initial state from a file (a table per body) and from `--set`: the modal
+/// columns start at the given values, and a misspelt body is a clear error.
+#[test]
+fn an_explicit_initial_state_is_read_from_the_file_and_from_set() {
+    let dir = temp_dir("explicit");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("explicit.toml");
+    std::fs::write(
+        &file,
+        "[initial]\ndeflection = \"explicit\"\n\n[initial.modal.coupler]\ncoordinates = [1e-5, 0.0, 0.0]\nrates = [0.0, 0.0, 0.0]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = linkdyn(&[
+        "run",
+        file.to_str().unwrap(),
+        "--set",
+        "initial.modal.rocker.coordinates=[0.0, -2e-6, 0.0]",
+        "--set",
+        "simulation.cycles=0.05",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let first: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let at = |name: &str| first[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(at("q_coupler_1"), 1e-5);
+    assert_eq!(at("q_rocker_2"), -2e-6);
+    assert_eq!(at("q_crank_1"), 0.0);
+
+    let o = linkdyn(&[
+        "run",
+        file.to_str().unwrap(),
+        "--set",
+        "initial.modal.copuler.rates=[0.1, 0.0, 0.0]",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("initial.modal.copuler") && stderr.contains("crank, coupler, rocker"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -63,8 +63,7 @@ fn run(args: &[&str], out: &Path) -> (Series, serde_json::Value) {
     let o = linkdyn(&all);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     (Series::read(out), summary)
 }
 
@@ -108,7 +107,10 @@ fn the_clearance_example_runs_and_its_impacts_exceed_the_ideal_joint() {
     let dir = temp_dir("example");
     let file = example();
     let file = file.to_str().unwrap();
-    let (ideal, _) = run(&[file, "--set", "joint.model=\"ideal\""], &dir.join("ideal"));
+    let (ideal, _) = run(
+        &[file, "--set", "joint.model=\"ideal\""],
+        &dir.join("ideal"),
+    );
     let (clear, summary) = run(&[file], &dir.join("contact"));
 
     for s in [&ideal, &clear] {
@@ -129,21 +131,31 @@ fn the_clearance_example_runs_and_its_impacts_exceed_the_ideal_joint() {
     let (r, l, omega) = (0.05, 0.12, 5000.0 * std::f64::consts::PI / 30.0);
     let head = -r * omega * omega * (1.0 + r / l);
     let a_ideal = ideal.column("slider_acceleration");
-    assert!((a_ideal[0] - head).abs() < 1e-9 * head.abs(), "{}", a_ideal[0]);
+    assert!(
+        (a_ideal[0] - head).abs() < 1e-9 * head.abs(),
+        "{}",
+        a_ideal[0]
+    );
     // The slider's position at the head end is r + l along the guide.
     let x0 = ideal.column("slider_position")[0];
     assert!((x0 - (r + l)).abs() < 1e-12, "{x0}");
 
     let (lo, hi) = range(&a_ideal);
     let (clo, chi) = range(&clear.column("slider_acceleration"));
-    assert!(clo < 5.0 * lo && chi > 5.0 * hi, "{clo} {chi} against {lo} {hi}");
+    assert!(
+        clo < 5.0 * lo && chi > 5.0 * hi,
+        "{clo} {chi} against {lo} {hi}"
+    );
 
     let contact = &summary["summary"]["contact"];
     let impacts = contact["impacts"].as_u64().unwrap();
     assert!(impacts >= 10, "{impacts} impacts in two revolutions");
     let peak = contact["max_contact_force"].as_f64().unwrap();
     let ideal_force = 0.14 * lo.abs().max(hi);
-    assert!(peak > 10.0 * ideal_force, "{peak} N against {ideal_force} N");
+    assert!(
+        peak > 10.0 * ideal_force,
+        "{peak} N against {ideal_force} N"
+    );
     // Penetrations of Hertzian steel contact: a fraction of the clearance.
     let pen = contact["max_penetration"].as_f64().unwrap();
     assert!(pen > 0.0 && pen < 0.5e-3, "{pen}");

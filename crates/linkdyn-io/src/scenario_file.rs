@@ -144,8 +144,22 @@ fn close_matches(key: &str, docs: &[FieldDoc]) -> Vec<String> {
         .collect()
 }
 
+/// Whether `key` is the documented key `doc`, where a `<body>` segment of `doc` stands for
+/// any one segment (a body's name: `initial.modal.<body>.rates`).
+fn key_matches(doc: &str, key: &str) -> bool {
+    let (mut d, mut k) = (doc.split('.'), key.split('.'));
+    loop {
+        match (d.next(), k.next()) {
+            (None, None) => return true,
+            (Some("<body>"), Some(part)) if !part.is_empty() => {}
+            (Some(a), Some(b)) if a == b => {}
+            _ => return false,
+        }
+    }
+}
+
 fn check_key(key: &str, origin: &str, docs: &[FieldDoc]) -> Result<(), IoError> {
-    if docs.iter().any(|d| d.key == key) {
+    if docs.iter().any(|d| key_matches(&d.key, key)) {
         Ok(())
     } else {
         Err(IoError::UnknownKey {
@@ -362,7 +376,10 @@ pub fn commented_template(kind: MechanismType) -> String {
         }
         let (table, name) = doc.key.rsplit_once('.').unwrap_or(("", doc.key.as_str()));
         if table != section {
-            out.push_str(&format!("\n[{table}]\n"));
+            // A table per body (`initial.modal.<body>`) is shown commented: it is a
+            // pattern, not a table of the template.
+            let pattern = if table.contains('<') { "# " } else { "" };
+            out.push_str(&format!("\n{pattern}[{table}]\n"));
             section = table.to_string();
         }
         out.push_str(&format!(

@@ -94,6 +94,7 @@ pub fn fig6_current(study: &Study) -> Figure {
         InitialDeflection::Undeformed => {
             format!("undeformed start, ζ = {UNDEFORMED_START_DAMPING}")
         }
+        InitialDeflection::Explicit => "explicit start".to_string(),
     };
     let mut panels = Vec::new();
     for links in flexible {

@@ -12,8 +12,9 @@ use crate::kinematics::{FourBarGeometry, KinematicsError};
 use crate::link::Link;
 use crate::mechanism::{self, Connection, Mechanism, Template};
 use crate::scenario::{
-    Assembly, ContactLaw, DriveMode, DriveSpec, DriveStart, InitialDeflection, IntegratorChoice,
-    JointKind, JointSpec, JournalStart, LinkSpec, MechanismType, Scenario, VoltageSpec,
+    Assembly, ContactLaw, DriveMode, DriveSpec, DriveStart, InitialDeflection, InitialSpec,
+    IntegratorChoice, JointKind, JointSpec, JournalStart, LinkSpec, MechanismType, ModalStart,
+    Scenario, VoltageSpec,
 };
 use std::f64::consts::PI;
 use std::fmt;
@@ -186,8 +187,106 @@ pub struct Model {
     pub drive: Drive,
     /// Initial elastic state.
     pub initial_deflection: InitialDeflection,
+    /// With [`InitialDeflection::Explicit`]: each body's modal coordinates and rates at
+    /// t = 0 (one of each per mode; empty for a rigid body). Empty lists otherwise.
+    pub initial_modes: Vec<ModalStart>,
     /// Time span and tolerances.
     pub simulation: SimulationSettings,
+}
+
+/// Largest explicit modal coordinate, as a fraction of the body's length: the model's
+/// small-deflection (linear beam) theory.
+pub const MAX_INITIAL_DEFLECTION: f64 = 0.05;
+
+/// The explicit initial modal state per body (`initial.modal`), checked against the
+/// bodies: a flexible body's name, one value per mode, finite, within the linear theory.
+fn build_initial_modes(
+    spec: &InitialSpec,
+    mechanism: &Mechanism,
+) -> Result<Vec<ModalStart>, ModelError> {
+    let bodies = &mechanism.topology.bodies;
+    let explicit = spec.deflection == InitialDeflection::Explicit;
+    if !explicit {
+        if let Some(name) = spec.modal.keys().next() {
+            return Err(invalid(
+                &format!("initial.modal.{name}"),
+                "given",
+                "is read only with initial.deflection = \"explicit\" (set it, or remove initial.modal)",
+            ));
+        }
+    }
+    for name in spec.modal.keys() {
+        if !bodies.iter().any(|b| &b.name == name) {
+            let names: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
+            return Err(invalid(
+                &format!("initial.modal.{name}"),
+                format!("{name:?}"),
+                format!(
+                    "names no body of the mechanism (its bodies: {})",
+                    names.join(", ")
+                ),
+            ));
+        }
+    }
+    let mut starts = Vec::with_capacity(bodies.len());
+    for (body, link) in bodies.iter().zip(&mechanism.bodies) {
+        let modes = link.natural_frequencies().len();
+        let Some(given) = spec.modal.get(&body.name) else {
+            let zeros = if explicit {
+                vec![0.0; modes]
+            } else {
+                Vec::new()
+            };
+            starts.push(ModalStart {
+                coordinates: zeros.clone(),
+                rates: zeros,
+            });
+            continue;
+        };
+        let values = |what: &str, v: &[f64], bound: f64, why: &str| {
+            let key = format!("initial.modal.{}.{what}", body.name);
+            let shown = format!("{v:?}");
+            if v.is_empty() {
+                Ok(vec![0.0; modes])
+            } else if modes == 0 {
+                Err(invalid(
+                    &key,
+                    shown,
+                    format!(
+                        "links.{}.modes = 0: a rigid body has no modal coordinates",
+                        body.name
+                    ),
+                ))
+            } else if v.len() != modes {
+                Err(invalid(
+                    &key,
+                    shown,
+                    format!(
+                        "has {} values: one per mode of links.{}.modes = {modes}",
+                        v.len(),
+                        body.name
+                    ),
+                ))
+            } else if v.iter().any(|x| !x.is_finite() || x.abs() > bound) {
+                Err(invalid(
+                    &key,
+                    shown,
+                    format!("every value must be finite{why}"),
+                ))
+            } else {
+                Ok(v.to_vec())
+            }
+        };
+        let bound = MAX_INITIAL_DEFLECTION * link.length;
+        let why = format!(
+            " and within ±{MAX_INITIAL_DEFLECTION} × the body's length = ±{} m: the links are linear (small-deflection) beams",
+            show(bound)
+        );
+        let coordinates = values("coordinates", &given.coordinates, bound, &why)?;
+        let rates = values("rates", &given.rates, f64::MAX, "")?;
+        starts.push(ModalStart { coordinates, rates });
+    }
+    Ok(starts)
 }
 
 fn build_drive(d: &DriveSpec, start: DriveStart) -> Result<Drive, ModelError> {
@@ -613,6 +712,7 @@ impl Model {
                 check_stiffness_scale(&body.name, link, link.flexural_rigidity, drive.speed)?;
             }
         }
+        let initial_modes = build_initial_modes(&scenario.initial, &mechanism)?;
 
         let sim = &scenario.simulation;
         let duration = match sim.duration {
@@ -714,6 +814,7 @@ impl Model {
             motor,
             drive,
             initial_deflection: scenario.initial.deflection,
+            initial_modes,
             simulation: SimulationSettings {
                 duration,
                 output_step,
@@ -734,6 +835,15 @@ impl Model {
     /// The bodies in order (the four-bar's crank, coupler, rocker).
     pub fn links(&self) -> &[Link] {
         &self.mechanism.bodies
+    }
+
+    /// Whether mode `i` (from 0) of body `j` has an explicit nonzero start
+    /// (`initial.modal`): the automatic cut-off resolves such a mode.
+    pub fn starts_mode(&self, j: usize, i: usize) -> bool {
+        self.initial_modes.get(j).is_some_and(|m| {
+            m.coordinates.get(i).is_some_and(|&q| q != 0.0)
+                || m.rates.get(i).is_some_and(|&r| r != 0.0)
+        })
     }
 
     /// Body `j`, mutably.

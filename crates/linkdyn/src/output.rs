@@ -374,7 +374,11 @@ pub struct EnergySummary {
     pub max_abs_residual: f64,
     /// Energy throughput ∫ |τ θ̇2| dt over the run (J).
     pub throughput: f64,
-    /// `max_abs_residual / throughput`.
+    /// The energy the residual is measured against: the throughput, or the largest
+    /// kinetic plus elastic energy of a sample where that is larger (a free vibration of
+    /// a crank held still has no throughput) (J).
+    pub scale: f64,
+    /// `max_abs_residual / scale`.
     pub relative_residual: f64,
 }
 

@@ -352,6 +352,21 @@ pub struct InitialSpec {
     pub deflection: InitialDeflection,
     /// Start of a free crank (closed-loop and voltage modes).
     pub drive: DriveStart,
+    /// With `deflection = "explicit"`: the modal coordinates and rates of flexible bodies,
+    /// by body name (a flexible body not named starts undeformed and at rest).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub modal: std::collections::BTreeMap<String, ModalStart>,
+}
+
+/// The explicit start of one flexible body: `q_k(0)` (m) and `q̇_k(0)` (m/s) of its modes
+/// k = 1…S. An empty list is all zeros.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModalStart {
+    #[serde(default)]
+    pub coordinates: Vec<f64>,
+    #[serde(default)]
+    pub rates: Vec<f64>,
 }
 
 /// Start of a free crank.
@@ -374,6 +389,8 @@ pub enum InitialDeflection {
     QuasiStatic,
     /// q(0) = 0 and q̇(0) = 0: the links are released straight.
     Undeformed,
+    /// q(0) and q̇(0) as given per body in `initial.modal` (zero where not given).
+    Explicit,
 }
 
 /// Which integrator a run uses.
@@ -489,6 +506,7 @@ impl Default for Scenario {
             initial: InitialSpec {
                 deflection: InitialDeflection::QuasiStatic,
                 drive: DriveStart::Steady,
+                modal: Default::default(),
             },
             simulation: SimulationSpec {
                 cycles: 2.0,
@@ -799,9 +817,9 @@ pub fn fields() -> Vec<FieldDoc> {
         f("drive.controller.voltage_limit", "V", "V_max", "closed loop: output limit ±V_max (> 0)"),
         f(
             "initial.deflection",
-            "\"quasi-static\" | \"undeformed\"",
+            "\"quasi-static\" | \"undeformed\" | \"explicit\"",
             "q(0)",
-            "start of the elastic coordinates: balanced with zero modal accelerations, or straight and at rest",
+            "start of the elastic coordinates: balanced with zero modal accelerations, straight and at rest, or as initial.modal gives them",
         ),
         f(
             "initial.drive",
@@ -809,6 +827,18 @@ pub fn fields() -> Vec<FieldDoc> {
             "-",
             "free crank: start in the constant-speed steady state, or at rest (spin-up)",
         ),
+        optional(f(
+            "initial.modal.<body>.coordinates",
+            "m, [q_1, …, q_S]",
+            "q(0)",
+            "explicit start: the body's modal coordinates (mode k's mid-span amplitude is q_k for odd k), one per mode of links.<body>.modes (none: zeros), each within ±0.05 × the body's length",
+        )),
+        optional(f(
+            "initial.modal.<body>.rates",
+            "m/s, [q̇_1, …, q̇_S]",
+            "q̇(0)",
+            "explicit start: the body's modal rates, one per mode (none: zeros); a body not named starts undeformed and at rest",
+        )),
         f("simulation.cycles", "-", "-", "crank revolutions to simulate (> 0)"),
         FieldDoc {
             optional: true,

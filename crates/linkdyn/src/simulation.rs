@@ -1070,6 +1070,17 @@ fn initial_state(sys: &mut ConstantSpeed) -> Result<(Vec<f64>, Vec<f64>), Simula
     // Coordinates whose rate is that of the balanced solution (the clearance link's is
     // the crank's, by its own rule).
     let mut balanced_rate = vec![false; ny];
+    if model.initial_deflection == InitialDeflection::Explicit {
+        // The modal coordinates follow the joint's, body by body.
+        let modal = model
+            .initial_modes
+            .iter()
+            .flat_map(|m| m.coordinates.iter().zip(&m.rates));
+        for (k, (&q, &rate)) in (nj..ny).zip(modal) {
+            y[k] = q;
+            ydot[k] = rate;
+        }
+    }
     match &model.joint {
         JointModel::ClearanceLink(link) => {
             ydot[0] = link.initial_rate.unwrap_or(omega);
@@ -2396,7 +2407,12 @@ fn summarize(
         .energy_residual
         .iter()
         .fold(0.0, |m: f64, r| m.max(r.abs()));
-    let throughput = throughput.max(f64::MIN_POSITIVE);
+    let stored = s
+        .kinetic_energy
+        .iter()
+        .zip(&s.elastic_energy)
+        .fold(0.0, |m: f64, (k, e)| m.max(k + e));
+    let scale = throughput.max(stored).max(f64::MIN_POSITIVE);
     Summary {
         samples: s.len(),
         duration: model.simulation.duration,
@@ -2420,7 +2436,8 @@ fn summarize(
         energy: EnergySummary {
             max_abs_residual,
             throughput,
-            relative_residual: max_abs_residual / throughput,
+            scale,
+            relative_residual: max_abs_residual / scale,
         },
         solver,
         mode_cutoff_hz: (method == Method::Radau && !model.is_rigid()).then_some(plan.cutoff_hz),

@@ -172,7 +172,8 @@ impl StructuralPlan {
                     coordinate,
                     omega,
                     decay: link.modal_damping * omega,
-                    resolved: omega / (2.0 * PI) <= cutoff_hz,
+                    resolved: omega / (2.0 * PI) <= cutoff_hz
+                        || (model.simulation.mode_cutoff.is_none() && model.starts_mode(j, i)),
                 });
                 coordinate += 1;
             }
