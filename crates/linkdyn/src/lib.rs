@@ -37,7 +37,8 @@ pub mod analysis;
 pub mod control;
 pub mod drive;
 pub mod dynamics;
-pub mod integration;
+/// The stiff and oscillator integrators (Radau IIA, ETDRK4): the `linkdyn-ode` crate.
+pub use linkdyn_ode as integration;
 pub mod joint;
 pub mod kinematics;
 pub mod link;

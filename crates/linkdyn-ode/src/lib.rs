@@ -2,6 +2,42 @@
 //! E. Hairer and G. Wanner's RADAU5 (*Solving Ordinary Differential Equations II*,
 //! section IV.8, and `radau5.f`).
 //!
+//! A crate of its own (nalgebra is its only dependency): linkdyn's mechanism runs use it,
+//! and so can any stiff system. Van der Pol's oscillator at μ = 1000, the classic stiff
+//! test, over its first relaxation:
+//!
+//! ```
+//! use linkdyn_ode::{OdeSystem, Radau5, RadauOptions};
+//! use nalgebra::DVector;
+//!
+//! struct VanDerPol(f64);
+//! impl OdeSystem for VanDerPol {
+//!     fn dimension(&self) -> usize {
+//!         2
+//!     }
+//!     fn rhs(&mut self, _t: f64, x: &DVector<f64>, d: &mut DVector<f64>) -> Result<(), String> {
+//!         d[0] = x[1];
+//!         d[1] = self.0 * (1.0 - x[0] * x[0]) * x[1] - x[0];
+//!         Ok(())
+//!     }
+//!     fn second_order(&self) -> usize {
+//!         1 // x0' = x1 exactly: only the lower row is factorised
+//!     }
+//! }
+//!
+//! let options = RadauOptions { rtol: 1e-8, atol: 1e-8, ..RadauOptions::default() };
+//! let x0 = DVector::from_vec(vec![2.0, 0.0]);
+//! let mut solver = Radau5::new(VanDerPol(1000.0), 0.0, x0, options).unwrap();
+//! while solver.t() < 500.0 {
+//!     solver.step(500.0).unwrap();
+//! }
+//! // The slow branch: x0 creeps from 2 toward the fold at 1, far from it at t = 500.
+//! let x = solver.state()[0];
+//! assert!(x > 1.5 && x < 2.0, "{x}");
+//! // A few hundred steps for a span of 500 / (1/μ) = 5e5 fast time constants.
+//! assert!(solver.stats().accepted < 2_000, "{:?}", solver.stats());
+//! ```
+//!
 //! # Why Radau IIA
 //!
 //! The flexible links of the mechanism add undamped (or very lightly damped) structural
@@ -109,7 +145,9 @@
 //! follow a slow forcing (a structure loaded quasi-statically) the step-point values stay
 //! accurate with very long steps while the interpolant does not: callers that sample
 //! inside steps should bound the step (linkdyn's simulation does, see
-//! `simulation::dense_output_step_bound`).
+//! `linkdyn::simulation::dense_output_step_bound`).
+
+#![allow(clippy::needless_range_loop)] // index loops mirror the equations
 
 mod exponential;
 mod radau;

@@ -2046,7 +2046,7 @@ mod tests {
         let mut predicted = 1.0;
         while s.t() < end {
             let t = s.step(end).unwrap();
-            predicted *= super::super::oscillation_amplification((t - s.t_previous()) * omega);
+            predicted *= crate::oscillation_amplification((t - s.t_previous()) * omega);
         }
         assert_eq!(s.stats().rejected, 0, "{:?}", s.stats());
         let x = s.state();
