@@ -1,18 +1,11 @@
 //! The `linkdyn` command as a user runs it.
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
-fn linkdyn(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_linkdyn"))
-        .args(args)
-        .output()
-        .expect("run linkdyn")
-}
+mod common;
+use common::linkdyn;
 
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("linkdyn-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::temp_dir("linkdyn-cli", name)
 }
 
 const REQUIRED_COLUMNS: [&str; 11] = [

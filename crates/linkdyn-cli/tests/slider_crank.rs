@@ -1,19 +1,12 @@
 //! The slider-crank as a user runs it: the printed template, and the shipped clearance
 //! example (`examples/slider-crank-clearance.toml`) against the ideal joint.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn linkdyn(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_linkdyn"))
-        .args(args)
-        .output()
-        .expect("run linkdyn")
-}
+mod common;
+use common::linkdyn;
 
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("linkdyn-sc-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::temp_dir("linkdyn-sc", name)
 }
 
 fn example() -> PathBuf {

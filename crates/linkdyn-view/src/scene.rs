@@ -401,11 +401,7 @@ pub fn slider_crank<V: AsRef<[f64]>>(
         joints,
         bodies,
         clearance,
-        magnification: if largest > 0.0 {
-            0.05 * size / largest
-        } else {
-            1.0
-        },
+        magnification: magnification(size, largest),
     })
 }
 
@@ -480,11 +476,7 @@ pub fn four_bar<V: AsRef<[f64]>>(
         joints,
         bodies,
         clearance,
-        magnification: if largest > 0.0 {
-            0.05 * size / largest
-        } else {
-            1.0
-        },
+        magnification: magnification(size, largest),
     })
 }
 
@@ -512,4 +504,14 @@ fn title(scenario: &Scenario, duration: f64) -> String {
         })
         .collect();
     format!("four-bar, {joint}, {}, {duration} s", stiffness.join(", "))
+}
+
+/// The deflection magnification that draws the largest deflection at 5 % of the
+/// mechanism's size (1 when nothing deflects).
+fn magnification(size: f64, largest: f64) -> f64 {
+    if largest > 0.0 {
+        0.05 * size / largest
+    } else {
+        1.0
+    }
 }

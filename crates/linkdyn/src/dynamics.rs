@@ -386,6 +386,23 @@ impl<'m> EquationsOfMotion<'m> {
         let n = self.layout.len;
         let nk = nz - from;
         let m = &self.mass;
+        if nk == 1 {
+            // One kinematic coordinate (the crank of an ideal mechanism): a scalar Schur
+            // complement, without the general case's zeroed 9 × 9 block.
+            let mut schur = m[(from, from)];
+            let mut rk = b[0];
+            for i in nz..n {
+                let (mri, d) = (m[(from, i)], m[(i, i)]);
+                rk -= mri * b[i - from] / d;
+                schur -= mri * m[(i, from)] / d;
+            }
+            let rk = if schur > 0.0 { rk / schur } else { f64::NAN };
+            a[0] = rk;
+            for i in nz..n {
+                a[i - from] = (b[i - from] - m[(i, from)] * rk) / m[(i, i)];
+            }
+            return;
+        }
         let mut schur = [[0.0; MAX_KINEMATIC]; MAX_KINEMATIC];
         let mut rk = [0.0; MAX_KINEMATIC];
         for r in 0..nk {

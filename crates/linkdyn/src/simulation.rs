@@ -678,9 +678,8 @@ impl<'m> Recorder<'m> {
         let e0 = *self.initial_energy.get_or_insert(energy);
         if role.output {
             self.throughput = work[2];
-            let mut series = std::mem::take(&mut self.series);
-            self.fill(&mut series, sample, work, energy - e0);
-            self.series = series;
+            let (context, series) = self.context(false);
+            context.fill(series, sample, work, energy - e0);
         }
         if role.section {
             self.push_section(sample, work);
@@ -691,11 +690,41 @@ impl<'m> Recorder<'m> {
     fn push_section(&mut self, sample: &Sample, work: Work) {
         let energy = sample.energies.mechanical() + sample.drive_energy;
         let e0 = *self.initial_energy.get_or_insert(energy);
-        let mut section = std::mem::take(&mut self.section);
-        self.fill(&mut section, sample, work, energy - e0);
-        self.section = section;
+        let (context, section) = self.context(true);
+        context.fill(section, sample, work, energy - e0);
     }
 
+    /// What [`FillContext::fill`] needs of the recorder, borrowed apart from the series
+    /// it fills (the Poincaré section's, or the outputs').
+    fn context(&mut self, section: bool) -> (FillContext<'_>, &mut TimeSeries) {
+        let Recorder {
+            series,
+            section: crossings,
+            impacts,
+            resistance,
+            modal_values,
+            rate_values,
+            ..
+        } = self;
+        let context = FillContext {
+            impacts: *impacts,
+            resistance: *resistance,
+            modal_values,
+            rate_values,
+        };
+        (context, if section { crossings } else { series })
+    }
+}
+
+/// The recorder's state a sample's row is made with.
+struct FillContext<'a> {
+    impacts: usize,
+    resistance: f64,
+    modal_values: &'a [f64],
+    rate_values: &'a [f64],
+}
+
+impl FillContext<'_> {
     /// Append a sample's outputs to `s` (`gained`: the energy change since t = 0).
     fn fill(&self, s: &mut TimeSeries, sample: &Sample, work: Work, gained: f64) {
         let kin = &sample.kinematics;
@@ -755,11 +784,11 @@ impl<'m> Recorder<'m> {
         s.input_work.push(work[0]);
         s.dissipated_energy.push(work[1]);
         s.energy_residual.push(work[0] - work[1] - gained);
-        for ((_, col), q) in s.modal.iter_mut().zip(&self.modal_values) {
+        for ((_, col), q) in s.modal.iter_mut().zip(self.modal_values) {
             col.push(*q);
         }
         if s.rates.len() == self.rate_values.len() {
-            for ((_, col), r) in s.rates.iter_mut().zip(&self.rate_values) {
+            for ((_, col), r) in s.rates.iter_mut().zip(self.rate_values) {
                 col.push(*r);
             }
         }
