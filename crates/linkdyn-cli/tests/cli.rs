@@ -498,16 +498,8 @@ fn an_explicit_initial_state_is_read_from_the_file_and_from_set() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let first: Vec<f64> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
-    let at = |name: &str| first[header.iter().position(|h| *h == name).unwrap()];
+    let series = common::Series::read(&out);
+    let at = |name: &str| series.column(name)[0];
     assert_eq!(at("q_coupler_1"), 1e-5);
     assert_eq!(at("q_rocker_2"), -2e-6);
     assert_eq!(at("q_crank_1"), 0.0);

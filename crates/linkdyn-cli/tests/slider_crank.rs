@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::linkdyn;
+use common::{linkdyn, Series};
 
 fn temp_dir(name: &str) -> PathBuf {
     common::temp_dir("linkdyn-sc", name)
@@ -11,42 +11,6 @@ fn temp_dir(name: &str) -> PathBuf {
 
 fn example() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/slider-crank-clearance.toml")
-}
-
-/// The time series as named columns.
-struct Series {
-    header: Vec<String>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Series {
-    fn read(dir: &Path) -> Series {
-        let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
-        let mut lines = csv.lines();
-        let header = lines
-            .next()
-            .unwrap()
-            .split(',')
-            .map(str::to_string)
-            .collect();
-        let rows = lines
-            .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
-            .collect();
-        Series { header, rows }
-    }
-
-    fn column(&self, name: &str) -> Vec<f64> {
-        let k = self
-            .header
-            .iter()
-            .position(|h| h == name)
-            .unwrap_or_else(|| panic!("no column {name} in {:?}", self.header));
-        self.rows.iter().map(|r| r[k]).collect()
-    }
-
-    fn has(&self, name: &str) -> bool {
-        self.header.iter().any(|h| h == name)
-    }
 }
 
 fn run(args: &[&str], out: &Path) -> (Series, serde_json::Value) {

@@ -678,8 +678,8 @@ impl<'m> Recorder<'m> {
         let e0 = *self.initial_energy.get_or_insert(energy);
         if role.output {
             self.throughput = work[2];
-            let (context, series) = self.context(false);
-            context.fill(series, sample, work, energy - e0);
+            let (context, outputs, _) = self.split();
+            context.fill(outputs, sample, work, energy - e0);
         }
         if role.section {
             self.push_section(sample, work);
@@ -690,16 +690,16 @@ impl<'m> Recorder<'m> {
     fn push_section(&mut self, sample: &Sample, work: Work) {
         let energy = sample.energies.mechanical() + sample.drive_energy;
         let e0 = *self.initial_energy.get_or_insert(energy);
-        let (context, section) = self.context(true);
+        let (context, _, section) = self.split();
         context.fill(section, sample, work, energy - e0);
     }
 
-    /// What [`FillContext::fill`] needs of the recorder, borrowed apart from the series
-    /// it fills (the Poincaré section's, or the outputs').
-    fn context(&mut self, section: bool) -> (FillContext<'_>, &mut TimeSeries) {
+    /// What [`FillContext::fill`] needs of the recorder, borrowed apart from the two
+    /// series it fills: the outputs and the Poincaré section.
+    fn split(&mut self) -> (FillContext<'_>, &mut TimeSeries, &mut TimeSeries) {
         let Recorder {
             series,
-            section: crossings,
+            section,
             impacts,
             resistance,
             modal_values,
@@ -712,7 +712,7 @@ impl<'m> Recorder<'m> {
             modal_values,
             rate_values,
         };
-        (context, if section { crossings } else { series })
+        (context, series, section)
     }
 }
 

@@ -1,5 +1,7 @@
 //! What the command-line tests share: running `linkdyn`, and a fresh folder per test.
-use std::path::PathBuf;
+// Each test binary uses a part of this module.
+#![allow(dead_code)]
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Run the `linkdyn` that this test build made.
@@ -15,4 +17,43 @@ pub fn temp_dir(prefix: &str, name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("{prefix}-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
+}
+
+/// The time series as named columns.
+pub struct Series {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Series {
+    /// `timeseries.csv` of a run's output folder.
+    pub fn read(dir: &Path) -> Series {
+        let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+        let mut lines = csv.lines();
+        let header = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .map(str::to_string)
+            .collect();
+        let rows = lines
+            .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
+            .collect();
+        Series { header, rows }
+    }
+
+    /// One column by name.
+    pub fn column(&self, name: &str) -> Vec<f64> {
+        let k = self
+            .header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name} in {:?}", self.header));
+        self.rows.iter().map(|r| r[k]).collect()
+    }
+
+    /// Whether the series has the column.
+    pub fn has(&self, name: &str) -> bool {
+        self.header.iter().any(|h| h == name)
+    }
 }
