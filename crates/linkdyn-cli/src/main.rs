@@ -97,9 +97,9 @@ enum Command {
         /// Print the scenario reference as a Markdown table instead.
         #[arg(long)]
         markdown: bool,
-        /// The mechanism whose template to print: four-bar (the paper's baseline) or
-        /// slider-crank.
-        #[arg(long, default_value = "four-bar", value_parser = ["four-bar", "slider-crank"])]
+        /// The mechanism whose template to print: four-bar (the paper's baseline),
+        /// slider-crank, or custom (bodies and joints; the template is a Watt six-bar).
+        #[arg(long, default_value = "four-bar", value_parser = ["four-bar", "slider-crank", "custom"])]
         mechanism: String,
     },
 }
@@ -419,10 +419,11 @@ fn main() -> ExitCode {
             if markdown {
                 say(linkdyn_io::reference_markdown().trim_end_matches('\n'));
             } else {
-                let kind = if mechanism == "slider-crank" {
-                    linkdyn::scenario::MechanismType::SliderCrank
-                } else {
-                    linkdyn::scenario::MechanismType::FourBar
+                use linkdyn::scenario::MechanismType;
+                let kind = match mechanism.as_str() {
+                    "slider-crank" => MechanismType::SliderCrank,
+                    "custom" => MechanismType::Custom,
+                    _ => MechanismType::FourBar,
                 };
                 say(linkdyn_io::commented_template(kind).trim_end_matches('\n'));
             }

@@ -14,14 +14,7 @@ fn example() -> PathBuf {
 }
 
 fn run(args: &[&str], out: &Path) -> (Series, serde_json::Value) {
-    let mut all = vec!["run"];
-    all.extend_from_slice(args);
-    all.extend_from_slice(&["--quiet", "--out", out.to_str().unwrap()]);
-    let o = linkdyn(&all);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    (Series::read(out), summary)
+    common::run_into(args, out)
 }
 
 fn range(v: &[f64]) -> (f64, f64) {

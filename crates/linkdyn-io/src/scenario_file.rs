@@ -97,11 +97,14 @@ fn foreign(key: &str, kind: MechanismType) -> bool {
         "mechanism.offset",
         "mechanism.guide_angle",
     ];
-    let other = match kind {
-        MechanismType::FourBar => &slider_crank_only,
-        MechanismType::SliderCrank => &four_bar_only,
-    };
-    other.iter().any(|p| key.starts_with(p))
+    let custom_only = ["bodies", "joints", "mechanism.drive"];
+    let template_only = ["links.", "mechanism.assembly"];
+    let is = |list: &[&str]| list.iter().any(|p| key.starts_with(p));
+    match kind {
+        MechanismType::FourBar => is(&slider_crank_only) || is(&custom_only),
+        MechanismType::SliderCrank => is(&four_bar_only) || is(&custom_only),
+        MechanismType::Custom => is(&four_bar_only) || is(&slider_crank_only) || is(&template_only),
+    }
 }
 
 /// The mechanism a file and its overrides ask for (`mechanism.type`, the last one set).
@@ -144,14 +147,15 @@ fn close_matches(key: &str, docs: &[FieldDoc]) -> Vec<String> {
         .collect()
 }
 
-/// Whether `key` is the documented key `doc`, where a `<body>` segment of `doc` stands for
-/// any one segment (a body's name: `initial.modal.<body>.rates`).
+/// Whether `key` is the documented key `doc`, where a `<…>` segment of `doc` stands for
+/// any one segment (a body's or a joint's name: `initial.modal.<body>.rates`).
 fn key_matches(doc: &str, key: &str) -> bool {
     let (mut d, mut k) = (doc.split('.'), key.split('.'));
     loop {
         match (d.next(), k.next()) {
             (None, None) => return true,
-            (Some("<body>"), Some(part)) if !part.is_empty() => {}
+            (Some(pattern), Some(part))
+                if pattern.starts_with('<') && pattern.ends_with('>') && !part.is_empty() => {}
             (Some(a), Some(b)) if a == b => {}
             _ => return false,
         }
@@ -170,6 +174,26 @@ fn check_key(key: &str, origin: &str, docs: &[FieldDoc]) -> Result<(), IoError> 
     }
 }
 
+/// The tables of a list of them (`[[bodies]]`, `[[joints]]`) keyed as `--set` names
+/// them: `bodies.<name>.<key>` for each top-level key of each table (an unnamed one by
+/// its index), for the key check.
+fn table_list_keys(key: &str, value: &Value) -> Vec<String> {
+    let Value::Array(items) = value else {
+        return Vec::new();
+    };
+    let mut keys = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        if let Value::Table(t) = item {
+            let name = match t.get("name") {
+                Some(Value::String(n)) if !n.is_empty() && !n.contains('.') => n.clone(),
+                _ => i.to_string(),
+            };
+            keys.extend(t.keys().map(|k| format!("{key}.{name}.{k}")));
+        }
+    }
+    keys
+}
+
 /// Every leaf key path of a table, with its value.
 fn leaves(prefix: &str, table: &Table, out: &mut Vec<(String, Value)>) {
     for (k, v) in table {
@@ -185,8 +209,41 @@ fn leaves(prefix: &str, table: &Table, out: &mut Vec<(String, Value)>) {
     }
 }
 
+/// Set `path` (dotted) in `table`, creating intermediate tables. A path into a list of
+/// tables (`bodies.<name>.<key>`) sets the key in the table of that name.
+fn insert(table: &mut Table, path: &str, value: Value) -> Result<(), String> {
+    if let Some((list, rest)) = path.split_once('.') {
+        if let Some(Value::Array(items)) = table.get_mut(list) {
+            let (name, key) = rest.split_once('.').unwrap_or((rest, ""));
+            let names: Vec<String> = items
+                .iter()
+                .filter_map(|t| t.get("name").and_then(Value::as_str).map(str::to_string))
+                .collect();
+            let item = items
+                .iter_mut()
+                .find(|t| t.get("name").and_then(Value::as_str) == Some(name))
+                .and_then(Value::as_table_mut);
+            return match (item, key.is_empty()) {
+                (Some(t), false) => {
+                    insert_path(t, key, value);
+                    Ok(())
+                }
+                (_, true) => Err(format!(
+                    "{list}.{name} is a table of [[{list}]]: set one of its keys, {list}.{name}.<key>"
+                )),
+                (None, false) => Err(format!(
+                    "no table of [[{list}]] is named {name:?} (the names: {})",
+                    names.join(", ")
+                )),
+            };
+        }
+    }
+    insert_path(table, path, value);
+    Ok(())
+}
+
 /// Set `path` (dotted) in `table`, creating intermediate tables.
-fn insert(table: &mut Table, path: &str, value: Value) {
+fn insert_path(table: &mut Table, path: &str, value: Value) {
     let mut parts: Vec<&str> = path.split('.').collect();
     let last = parts.pop().unwrap_or(path);
     let mut t = table;
@@ -294,8 +351,11 @@ pub fn parse_scenario(text: &str, origin: &str, sets: &[String]) -> Result<Scena
         set_leaves.push((key, value, format!("in --set {argument}")));
     }
     let file_origin = format!("in {origin}");
-    for (key, _) in &user_leaves {
+    for (key, value) in &user_leaves {
         check_key(key, &file_origin, &docs)?;
+        for inner in table_list_keys(key, value) {
+            check_key(&inner, &file_origin, &docs)?;
+        }
     }
     for (key, _, from) in &set_leaves {
         check_key(key, from, &docs)?;
@@ -311,11 +371,14 @@ pub fn parse_scenario(text: &str, origin: &str, sets: &[String]) -> Result<Scena
             return Err(IoError::ForeignKey {
                 key,
                 origin: from,
-                mechanism: kind.word(),
+                mechanism: kind.noun(),
                 bodies: kind.bodies().join(", "),
             });
         }
-        insert(&mut table, &key, value);
+        insert(&mut table, &key, value).map_err(|message| IoError::BadValue {
+            key: key.clone(),
+            message: format!("{message} ({from})"),
+        })?;
     }
     let value = Value::Table(table);
     serde_path_to_error::deserialize(value).map_err(|e| IoError::BadValue {
@@ -364,14 +427,26 @@ pub fn commented_template(kind: MechanismType) -> String {
              # and Ambrosio, ideal joint, rigid bodies). Every key but mechanism.type is\n\
              # optional in a file; missing keys keep these values.\n",
         ),
+        MechanismType::Custom => String::from(
+            "# linkdyn scenario: a custom mechanism, here the template's Watt six-bar (the\n\
+             # paper's four-bar whose ternary rocker drives a second dyad; rigid bodies, ideal\n\
+             # joints). Every key but mechanism.type is optional in a file; a file's [[bodies]]\n\
+             # and [[joints]] replace the template's lists whole.\n",
+        ),
     };
     let mut section = String::new();
+    let mut lists = Vec::new();
     for KeyDoc {
         field: doc,
         default,
     } in template_keys(kind)
     {
         if foreign(&doc.key, kind) {
+            continue;
+        }
+        if ["bodies", "joints"].contains(&doc.key.split('.').next().unwrap_or_default()) {
+            // The lists of tables go last, as [[bodies]] and [[joints]] blocks.
+            lists.push((doc, default));
             continue;
         }
         let (table, name) = doc.key.rsplit_once('.').unwrap_or(("", doc.key.as_str()));
@@ -389,6 +464,46 @@ pub fn commented_template(kind: MechanismType) -> String {
         match default {
             Some(v) => out.push_str(&format!("{name} = {}\n", toml_value(&v))),
             None => out.push_str(&format!("# {name} = (not set)\n")),
+        }
+    }
+    out.push_str(&table_lists(&lists));
+    out
+}
+
+/// The `[[bodies]]` and `[[joints]]` blocks of a template, each list's keys documented
+/// before its first table.
+fn table_lists(lists: &[(FieldDoc, Option<Value>)]) -> String {
+    let mut out = String::new();
+    for list in ["bodies", "joints"] {
+        let Some((head, Some(Value::Array(items)))) = lists.iter().find(|(d, _)| d.key == list)
+        else {
+            continue;
+        };
+        out.push_str(&format!("\n# {} [{}]\n", head.doc, head.unit));
+        let prefix = format!("{list}.<");
+        for (doc, _) in lists.iter().filter(|(d, _)| d.key.starts_with(&prefix)) {
+            let field = doc.key.rsplit('.').next().unwrap_or_default();
+            out.push_str(&format!(
+                "#   {field}: {} [{}; symbol {}]\n",
+                doc.doc, doc.unit, doc.symbol
+            ));
+        }
+        // The keys in the order of the documentation (name and type first).
+        let order: Vec<&str> = lists
+            .iter()
+            .filter(|(d, _)| d.key.starts_with(&prefix))
+            .filter_map(|(d, _)| d.key.rsplit('.').next())
+            .collect();
+        for item in items {
+            out.push_str(&format!("[[{list}]]\n"));
+            if let Value::Table(t) = item {
+                let mut keys: Vec<&String> = t.keys().collect();
+                keys.sort_by_key(|k| order.iter().position(|o| o == k).unwrap_or(usize::MAX));
+                for k in keys {
+                    out.push_str(&format!("{k} = {}\n", toml_value(&t[k])));
+                }
+            }
+            out.push('\n');
         }
     }
     out
@@ -439,7 +554,12 @@ pub fn reference_markdown() -> String {
          overrides one key with a TOML value. Unknown keys and values of the wrong type are \
          errors. With `mechanism.type = \"slider-crank\"` the defaults are the slider-crank \
          template's (last column; `linkdyn scenario --mechanism slider-crank` prints it), and \
-         a key of the other mechanism (—) is an error. Generated by \
+         a key of the other mechanism (—) is an error. With `mechanism.type = \"custom\"` the \
+         mechanism is the `[[bodies]]` and `[[joints]]` tables (the `bodies.<body>.*` and \
+         `joints.<joint>.*` keys, one table per body or joint; the template is a Watt six-bar, \
+         `linkdyn scenario --mechanism custom` prints it; docs/mechanisms.md), and the \
+         `links.*` keys, `mechanism.assembly` and the other mechanisms' keys are errors. \
+         Generated by \
          `linkdyn scenario --markdown`.\n\n\
          | key | unit | symbol | default | slider-crank | meaning |\n|---|---|---|---|---|---|\n",
     );

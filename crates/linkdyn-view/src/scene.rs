@@ -12,7 +12,9 @@
 //! the ideal joint; a flexible link bends by `w(ξ) = Σ_i q_i sin(iπξ)` along the normal of
 //! its chord, `ξ ∈ [0, 1]` from its first joint to its second.
 
-use linkdyn::scenario::{JointKind, JointSpec, MechanismType, Scenario, LINK_NAMES};
+use linkdyn::scenario::{
+    AnchorSpec, BodyType, JointKind, JointSpec, JointType, MechanismType, Scenario, LINK_NAMES,
+};
 use std::fmt;
 
 /// Points along a flexible body at which its deflection is drawn.
@@ -255,6 +257,7 @@ pub fn of_run<V: AsRef<[f64]>>(
     match scenario.mechanism.kind {
         MechanismType::FourBar => four_bar(columns, scenario, max_frames),
         MechanismType::SliderCrank => slider_crank(columns, scenario, max_frames),
+        MechanismType::Custom => custom(columns, scenario, max_frames),
     }
 }
 
@@ -514,4 +517,162 @@ fn magnification(size: f64, largest: f64) -> f64 {
     } else {
         1.0
     }
+}
+
+/// The scene of a custom mechanism's run, from its joint columns `<joint>_x`, `<joint>_y`
+/// (each revolute joint's pin, each prismatic joint's block): a joint with a ground side is
+/// fixed; the clearance joint's bearing is drawn apart from its pin (at pin + ε); each bar
+/// is its chord from its joint at `[0, 0]` to its joint at `[L, 0]` (bent by its modes),
+/// and a bar with more joints (a ternary link) adds a rigid edge to each of them from its
+/// first one; a block is drawn at its pin, with its guide line.
+pub fn custom<V: AsRef<[f64]>>(
+    columns: &[(String, V)],
+    scenario: &Scenario,
+    max_frames: usize,
+) -> Result<Scene, SceneError> {
+    let c = Columns(columns);
+    let t = c.get("t")?;
+    let keep = frames(t.len(), max_frames.max(2));
+    let joint = &scenario.joint;
+    let (ex, ey) = eccentricity(&c, joint, t.len())?;
+    let at = scenario.joint.at.clone().unwrap_or_else(|| {
+        // The model's default: the first revolute joint besides the drive.
+        let drive = scenario.mechanism.drive.as_deref();
+        scenario
+            .joints
+            .iter()
+            .enumerate()
+            .find(|(k, j)| {
+                j.kind == JointType::Revolute
+                    && Some(j.name.as_str()) != drive
+                    && !(drive.is_none() && *k == 0)
+            })
+            .map(|(_, j)| j.name.clone())
+            .unwrap_or_default()
+    });
+    let mut joints = Vec::new();
+    // Per joint: where its journal side and its bearing side are drawn.
+    let mut sides = Vec::new();
+    for j in &scenario.joints {
+        let (x, y) = (
+            c.get(&format!("{}_x", j.name))?,
+            c.get(&format!("{}_y", j.name))?,
+        );
+        let ground = j.kind == JointType::Revolute
+            && [&j.journal, &j.bearing]
+                .iter()
+                .any(|a| a.as_ref().is_some_and(|a| a.body == "ground"));
+        let pin = |k: usize| (x[k], y[k]);
+        joints.push(if ground {
+            fixed(&j.name, pin(keep[0]), keep.len())
+        } else {
+            moving(&j.name, &keep, &pin)
+        });
+        let journal = joints.len() - 1;
+        let bearing = if j.name == at && joint.model != JointKind::Ideal {
+            joints.push(moving(&format!("{}'", j.name), &keep, &|k| {
+                (x[k] + ex[k], y[k] + ey[k])
+            }));
+            joints.len() - 1
+        } else {
+            journal
+        };
+        sides.push((journal, bearing));
+    }
+    let mut bodies = Vec::new();
+    let mut size: f64 = 0.0;
+    for b in &scenario.bodies {
+        // The drawn joints on this body, with their points in its frame.
+        let on = |a: &Option<AnchorSpec>| a.as_ref().is_some_and(|a| a.body == b.name);
+        let mut points: Vec<(usize, [f64; 2])> = Vec::new();
+        for (j, &(journal, bearing)) in scenario.joints.iter().zip(&sides) {
+            if on(&j.journal) {
+                points.push((journal, j.journal.as_ref().map_or([0.0; 2], |a| a.point)));
+            } else if on(&j.bearing) {
+                points.push((bearing, j.bearing.as_ref().map_or([0.0; 2], |a| a.point)));
+            } else if j.kind == JointType::Prismatic && j.body.as_deref() == Some(&b.name) {
+                points.push((journal, [0.0; 2]));
+            }
+        }
+        let length = b.length.unwrap_or(0.0);
+        size = size.max(length);
+        let find = |x: f64| {
+            points
+                .iter()
+                .find(|(_, p)| (p[0] - x).abs() <= 1e-12 * length.max(1e-300) && p[1] == 0.0)
+                .map(|(k, _)| *k)
+        };
+        let chord = match b.kind {
+            BodyType::Bar => find(0.0).zip(find(length)),
+            BodyType::Block => None,
+        };
+        let first = chord
+            .map(|(from, _)| from)
+            .or(points.first().map(|(k, _)| *k));
+        if let Some((from, to)) = chord {
+            bodies.push(body(&c, &b.name, (from, to), &keep)?);
+        }
+        if let Some(first) = first {
+            for &(k, _) in &points {
+                if k != first && chord.is_none_or(|(_, to)| k != to) {
+                    bodies.push(body(&c, &format!("{}'", b.name), (first, k), &keep)?);
+                }
+            }
+        }
+    }
+    for j in scenario
+        .joints
+        .iter()
+        .filter(|j| j.kind == JointType::Prismatic)
+    {
+        let origin = j.origin.unwrap_or([0.0; 2]);
+        let (s, co) = j.angle.unwrap_or(0.0).sin_cos();
+        let e = j.offset.unwrap_or(0.0);
+        let reach = 2.0 * size.max(1e-3);
+        let line = |d: f64| (origin[0] + d * co - e * s, origin[1] + d * s + e * co);
+        joints.push(fixed(&format!("{}-", j.name), line(-reach), keep.len()));
+        joints.push(fixed(&format!("{}+", j.name), line(reach), keep.len()));
+        let g = joints.len() - 2;
+        bodies.push(body(&c, &format!("{} guide", j.name), (g, g + 1), &keep)?);
+    }
+    bodies.retain(|b| b.from != b.to);
+    let largest = largest_deflection(&bodies, keep.len());
+    let clearance_joint = scenario
+        .joints
+        .iter()
+        .position(|j| j.name == at)
+        .map_or(0, |k| sides[k].1);
+    let clearance = inset(&c, joint, clearance_joint, (&ex, &ey), &keep)?;
+    let flexible: Vec<String> = scenario
+        .bodies
+        .iter()
+        .filter(|b| b.modes > 0)
+        .map(|b| {
+            format!(
+                "{} EI = {:e} N m²",
+                b.name,
+                b.flexural_rigidity.unwrap_or(0.0)
+            )
+        })
+        .collect();
+    let duration = t.last().copied().unwrap_or(0.0);
+    Ok(Scene {
+        title: format!(
+            "custom mechanism ({} bodies), {}, {}, {duration} s",
+            scenario.bodies.len(),
+            joint_words(joint, &at),
+            if flexible.is_empty() {
+                "rigid bodies".to_string()
+            } else {
+                flexible.join(", ")
+            }
+        ),
+        t: keep.iter().map(|&k| t[k]).collect(),
+        plots: plots(&c, &keep)?,
+        samples: keep,
+        joints,
+        bodies,
+        clearance,
+        magnification: magnification(size, largest),
+    })
 }

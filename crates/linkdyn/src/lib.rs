@@ -35,6 +35,7 @@
 
 pub mod analysis;
 pub mod control;
+pub mod description;
 pub mod drive;
 pub mod dynamics;
 /// The stiff and oscillator integrators (Radau IIA, ETDRK4): the `linkdyn-ode` crate.

@@ -449,6 +449,9 @@ pub enum Template {
         /// Direction of the guide line (rad).
         guide_angle: f64,
     },
+    /// A mechanism described body by body and joint by joint (`[[bodies]]`, `[[joints]]`):
+    /// no closed-form checks; its loops are closed by Newton's method.
+    Custom,
 }
 
 /// A validated mechanism: topology, the body of each topology body, the start of the
@@ -466,6 +469,16 @@ pub struct Mechanism {
 }
 
 impl Mechanism {
+    /// The scenario table of body `j`'s keys: `links.<name>` for a template's body,
+    /// `bodies.<name>` for a custom one.
+    pub fn body_key(&self, j: usize) -> String {
+        let name = &self.topology.bodies[j].name;
+        match self.template {
+            Template::Custom => format!("bodies.{name}"),
+            _ => format!("links.{name}"),
+        }
+    }
+
     /// The largest length of the mechanism: bars and ground distances (m).
     pub fn size(&self) -> f64 {
         let mut size = self.bodies.iter().map(|b| b.length).fold(0.0, f64::max);

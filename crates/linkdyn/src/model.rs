@@ -42,6 +42,9 @@ pub enum ModelError {
         mode: &'static str,
         source: KinematicsError,
     },
+    /// A custom mechanism's bodies and joints are not a mechanism with one degree of
+    /// freedom.
+    Topology(crate::mechanism::TopologyError),
 }
 
 impl fmt::Display for ModelError {
@@ -49,6 +52,7 @@ impl fmt::Display for ModelError {
         match self {
             ModelError::InvalidValue { key, value, rule } => write!(f, "{key} = {value}: {rule}"),
             ModelError::Geometry(e) => write!(f, "mechanism: {e}"),
+            ModelError::Topology(e) => write!(f, "joints: {e}"),
             ModelError::FreeCrankGeometry { mode, source } => write!(
                 f,
                 "mechanism: drive.mode = \"{mode}\" leaves the crank free to turn to any angle, and {source}; a free crank needs a loop that closes over the whole revolution (a crank-rocker: the crank the shortest link, Grashof's condition); change the lengths (links.*.length, mechanism.ground_length) or prescribe the crank (drive.mode = \"constant-speed\")"
@@ -59,7 +63,7 @@ impl fmt::Display for ModelError {
 
 impl std::error::Error for ModelError {}
 
-fn invalid(key: &str, value: impl fmt::Display, rule: impl Into<String>) -> ModelError {
+pub(crate) fn invalid(key: &str, value: impl fmt::Display, rule: impl Into<String>) -> ModelError {
     ModelError::InvalidValue {
         key: key.to_string(),
         value: value.to_string(),
@@ -79,7 +83,7 @@ pub fn show(value: f64) -> String {
 }
 
 /// Check that `value` is finite and satisfies `ok`, else name the rule.
-fn check(key: &str, value: f64, ok: bool, rule: &str) -> Result<f64, ModelError> {
+pub(crate) fn check(key: &str, value: f64, ok: bool, rule: &str) -> Result<f64, ModelError> {
     if !value.is_finite() {
         return Err(invalid(key, value, "must be a finite number"));
     }
@@ -89,11 +93,11 @@ fn check(key: &str, value: f64, ok: bool, rule: &str) -> Result<f64, ModelError>
     Ok(value)
 }
 
-fn positive(key: &str, value: f64) -> Result<f64, ModelError> {
+pub(crate) fn positive(key: &str, value: f64) -> Result<f64, ModelError> {
     check(key, value, value > 0.0, "must be > 0")
 }
 
-fn non_negative(key: &str, value: f64) -> Result<f64, ModelError> {
+pub(crate) fn non_negative(key: &str, value: f64) -> Result<f64, ModelError> {
     check(key, value, value >= 0.0, "must be ≥ 0")
 }
 
@@ -229,7 +233,7 @@ fn build_initial_modes(
         }
     }
     let mut starts = Vec::with_capacity(bodies.len());
-    for (body, link) in bodies.iter().zip(&mechanism.bodies) {
+    for (j, (body, link)) in bodies.iter().zip(&mechanism.bodies).enumerate() {
         let modes = link.natural_frequencies().len();
         let Some(given) = spec.modal.get(&body.name) else {
             let zeros = if explicit {
@@ -253,8 +257,8 @@ fn build_initial_modes(
                     &key,
                     shown,
                     format!(
-                        "links.{}.modes = 0: a rigid body has no modal coordinates",
-                        body.name
+                        "{}.modes = 0: a rigid body has no modal coordinates",
+                        mechanism.body_key(j)
                     ),
                 ))
             } else if v.len() != modes {
@@ -262,9 +266,9 @@ fn build_initial_modes(
                     &key,
                     shown,
                     format!(
-                        "has {} values: one per mode of links.{}.modes = {modes}",
+                        "has {} values: one per mode of {}.modes = {modes}",
                         v.len(),
-                        body.name
+                        mechanism.body_key(j)
                     ),
                 ))
             } else if v.iter().any(|x| !x.is_finite() || x.abs() > bound) {
@@ -416,7 +420,12 @@ fn build_contact(spec: &JointSpec, clearance: f64) -> Result<ContactJoint, Model
 }
 
 fn build_link(name: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
-    let key = |field: &str| format!("links.{name}.{field}");
+    build_link_at(&format!("links.{name}"), spec)
+}
+
+/// A link from its keys, named `<prefix>.<field>` in messages.
+pub(crate) fn build_link_at(prefix: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
+    let key = |field: &str| format!("{prefix}.{field}");
     let length = positive(&key("length"), spec.length)?;
     let mass = positive(&key("mass"), spec.mass)?;
     let inertia = positive(&key("inertia"), spec.inertia)?;
@@ -458,7 +467,7 @@ fn build_link(name: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
             &key("flexural_rigidity"),
             show(flexural_rigidity),
             format!(
-                "with links.{name}.mass = {} kg and links.{name}.length = {} m the modes' static deflection ({}) or frequency ({} rad/s) is outside the range of 64-bit floating point; check the scales of these keys",
+                "with {prefix}.mass = {} kg and {prefix}.length = {} m the modes' static deflection ({}) or frequency ({} rad/s) is outside the range of 64-bit floating point; check the scales of these keys",
                 show(mass),
                 show(length),
                 show(deflection),
@@ -564,8 +573,8 @@ fn check_joint_scales(
                 "joint.journal_radius",
                 show(c.journal_radius),
                 format!(
-                    "must be < links.{}.length = {} m: the pin sits at the link's end",
-                    mechanism.topology.bodies[b].name,
+                    "must be < {}.length = {} m: the pin sits at the link's end",
+                    mechanism.body_key(b),
                     show(length)
                 ),
             ));
@@ -652,7 +661,7 @@ pub fn stiffness_ratio(link: &Link, crank_speed: f64) -> f64 {
 /// A link whose first mode is more than [`MAX_STIFFNESS_RATIO`] times faster than the
 /// crank is refused, naming its flexural rigidity.
 fn check_stiffness_scale(
-    name: &str,
+    prefix: &str,
     link: &Link,
     flexural_rigidity: f64,
     crank_speed: f64,
@@ -662,10 +671,10 @@ fn check_stiffness_scale(
         return Ok(());
     }
     Err(invalid(
-        &format!("links.{name}.flexural_rigidity"),
+        &format!("{prefix}.flexural_rigidity"),
         show(flexural_rigidity),
         format!(
-            "makes the first mode ({:.3e} Hz) {:.3e} times faster than the crank: its response, about {:.0e} of the loads, vanishes in 64-bit floating point and the computation of L di/dt loses its accuracy (at most {MAX_STIFFNESS_RATIO:e} times); for a link this stiff set links.{name}.modes = 0 (rigid)",
+            "makes the first mode ({:.3e} Hz) {:.3e} times faster than the crank: its response, about {:.0e} of the loads, vanishes in 64-bit floating point and the computation of L di/dt loses its accuracy (at most {MAX_STIFFNESS_RATIO:e} times); for a link this stiff set {prefix}.modes = 0 (rigid)",
             link.natural_frequencies()[0] / (2.0 * PI),
             ratio,
             ratio.powi(-2),
@@ -707,9 +716,10 @@ impl Model {
             .map_or(0.0, |b| mechanism.bodies[b].mass);
         check_joint_scales(&joint, &scenario.joint, &mechanism, joint_at, gravity)?;
         check_contact_rate(&joint, &scenario.joint, bearing_mass, drive.speed)?;
-        for (body, link) in mechanism.topology.bodies.iter().zip(&mechanism.bodies) {
+        for (j, link) in mechanism.bodies.iter().enumerate() {
             if !link.is_rigid() {
-                check_stiffness_scale(&body.name, link, link.flexural_rigidity, drive.speed)?;
+                let prefix = mechanism.body_key(j);
+                check_stiffness_scale(&prefix, link, link.flexural_rigidity, drive.speed)?;
             }
         }
         let initial_modes = build_initial_modes(&scenario.initial, &mechanism)?;
@@ -851,6 +861,11 @@ impl Model {
         &mut self.mechanism.bodies[j]
     }
 
+    /// The index of the body named `name` (0 when there is none).
+    pub fn body_index(&self, name: &str) -> usize {
+        self.mechanism.topology.body_index(name).unwrap_or(0)
+    }
+
     /// The names of the bodies, in order.
     pub fn body_names(&self) -> impl Iterator<Item = &str> {
         self.mechanism
@@ -941,6 +956,13 @@ impl Model {
                     geometry.check_assembles(theta2, slack).map_err(wrap)?;
                 }
             }
+            Template::Custom => {
+                crate::description::check_custom_assembly(
+                    &self.mechanism,
+                    (0..samples).map(sampled),
+                )
+                .map_err(wrap)?;
+            }
             Template::SliderCrank {
                 offset,
                 guide_angle,
@@ -1012,7 +1034,7 @@ fn foreign_key(key: &str, kind: MechanismType) -> ModelError {
         "(set)",
         format!(
             "is not a key of the {} (its bodies: {}); set mechanism.type for another mechanism",
-            kind.word(),
+            kind.noun(),
             kind.bodies().join(", ")
         ),
     )
@@ -1025,19 +1047,36 @@ fn build_mechanism(
 ) -> Result<(Mechanism, usize), ModelError> {
     let mech = &scenario.mechanism;
     let links = &scenario.links;
-    let crank = build_link("crank", &links.crank)?;
+    let custom_only = [
+        ("bodies", !scenario.bodies.is_empty()),
+        ("joints", !scenario.joints.is_empty()),
+        ("mechanism.drive", mech.drive.is_some()),
+    ];
+    let foreign: &[(&str, bool)] = match mech.kind {
+        MechanismType::FourBar => &[
+            ("links.rod", links.rod.is_some()),
+            ("links.slider", links.slider.is_some()),
+            ("mechanism.offset", mech.offset.is_some()),
+            ("mechanism.guide_angle", mech.guide_angle.is_some()),
+        ],
+        MechanismType::SliderCrank => &[],
+        MechanismType::Custom => &[
+            ("links.rod", links.rod.is_some()),
+            ("links.slider", links.slider.is_some()),
+            ("mechanism.offset", mech.offset.is_some()),
+            ("mechanism.guide_angle", mech.guide_angle.is_some()),
+        ],
+    };
+    let custom = mech.kind == MechanismType::Custom;
+    for (key, set) in foreign.iter().chain(custom_only.iter().filter(|_| !custom)) {
+        if *set {
+            return Err(foreign_key(key, mech.kind));
+        }
+    }
     let mechanism = match mech.kind {
+        MechanismType::Custom => crate::description::custom_mechanism(scenario)?,
         MechanismType::FourBar => {
-            for (key, set) in [
-                ("links.rod", links.rod.is_some()),
-                ("links.slider", links.slider.is_some()),
-                ("mechanism.offset", mech.offset.is_some()),
-                ("mechanism.guide_angle", mech.guide_angle.is_some()),
-            ] {
-                if set {
-                    return Err(foreign_key(key, mech.kind));
-                }
-            }
+            let crank = build_link("crank", &links.crank)?;
             let ground_length = positive("mechanism.ground_length", mech.ground_length)?;
             let ground_angle = check(
                 "mechanism.ground_angle",
@@ -1068,6 +1107,7 @@ fn build_mechanism(
                 .slider
                 .as_ref()
                 .ok_or_else(|| missing("links.slider"))?;
+            let crank = build_link("crank", &links.crank)?;
             let rod = build_link("rod", rod_spec)?;
             let mass = positive("links.slider.mass", slider.mass)?;
             let offset = slider_crank_key("mechanism.offset", mech.offset)?;
@@ -1083,13 +1123,6 @@ fn build_mechanism(
             )
         }
     };
-    let name = scenario.joint.at.clone().unwrap_or_else(|| {
-        match mech.kind {
-            MechanismType::FourBar => "A",
-            MechanismType::SliderCrank => "B",
-        }
-        .to_string()
-    });
     let topology = &mechanism.topology;
     let choices: Vec<&str> = topology
         .joints
@@ -1100,6 +1133,21 @@ fn build_mechanism(
         })
         .map(|(_, j)| j.name.as_str())
         .collect();
+    let name = match (&scenario.joint.at, mech.kind) {
+        (Some(name), _) => name.clone(),
+        (None, MechanismType::FourBar) => "A".into(),
+        (None, MechanismType::SliderCrank) => "B".into(),
+        (None, MechanismType::Custom) => match choices.first() {
+            Some(first) => first.to_string(),
+            None => {
+                return Err(invalid(
+                    "joints",
+                    "(no revolute joint but the drive)",
+                    "a mechanism has a revolute joint besides the drive",
+                ))
+            }
+        },
+    };
     let joint_at = topology
         .joint_index(&name)
         .filter(|k| choices.contains(&topology.joints[*k].name.as_str()))
@@ -1109,7 +1157,7 @@ fn build_mechanism(
                 format!("\"{name}\""),
                 format!(
                     "must name a revolute joint of the {} other than the drive: {}",
-                    mech.kind.word(),
+                    mech.kind.noun(),
                     choices.join(", ")
                 ),
             )

@@ -113,9 +113,42 @@ pub struct TimeSeries {
     /// The mechanism's own columns after the common ones (the slider-crank's
     /// `w_rod_mid`, `slider_position`, …): name, unit, values.
     pub extra: Vec<(String, &'static str, Vec<f64>)>,
-    /// A slider-crank's series: θ3 and ω3 are the rod's, and the four-bar's `theta4`,
-    /// `omega4`, `w_coupler_mid` and `w_rocker_mid` are not columns.
-    pub slider_crank: bool,
+    /// Which of the four-bar's columns the mechanism has.
+    pub set: ColumnSet,
+}
+
+/// Which of the four-bar's body columns a series has (the mechanism's own follow in
+/// [`TimeSeries::extra`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ColumnSet {
+    /// All of them.
+    #[default]
+    FourBar,
+    /// θ3 and ω3 are the rod's, and `theta4`, `omega4`, `w_coupler_mid` and
+    /// `w_rocker_mid` are not columns.
+    SliderCrank,
+    /// None of the body columns (`theta3` … `w_rocker_mid`): a custom mechanism's bodies
+    /// have their own, by name.
+    Custom,
+}
+
+impl ColumnSet {
+    /// The four-bar's columns this set leaves out.
+    pub fn omitted(self) -> &'static [&'static str] {
+        match self {
+            ColumnSet::FourBar => &[],
+            ColumnSet::SliderCrank => &["theta4", "omega4", "w_coupler_mid", "w_rocker_mid"],
+            ColumnSet::Custom => &[
+                "theta3",
+                "theta4",
+                "omega3",
+                "omega4",
+                "w_crank_mid",
+                "w_coupler_mid",
+                "w_rocker_mid",
+            ],
+        }
+    }
 }
 
 impl TimeSeries {
@@ -219,10 +252,8 @@ impl TimeSeries {
             c("dissipated_energy", "J", &self.dissipated_energy),
             c("energy_residual", "J", &self.energy_residual),
         ];
-        if self.slider_crank {
-            let four_bar_only = ["theta4", "omega4", "w_coupler_mid", "w_rocker_mid"];
-            cols.retain(|c| !four_bar_only.contains(&c.name));
-        }
+        let omitted = self.set.omitted();
+        cols.retain(|c| !omitted.contains(&c.name));
         for (name, unit, values) in &self.extra {
             cols.push(Column { name, unit, values });
         }

@@ -26,6 +26,136 @@ pub struct Scenario {
     pub simulation: SimulationSpec,
     #[serde(default)]
     pub analysis: AnalysisSpec,
+    /// `mechanism.type = "custom"`: the moving bodies, in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bodies: Vec<BodySpec>,
+    /// `mechanism.type = "custom"`: the joints between the bodies and the ground.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub joints: Vec<JointDescription>,
+}
+
+/// A custom mechanism's body: a bar (rigid, or a flexible beam between its two chord
+/// ends) or a rigid slider block.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Name, as used in joints, keys and output columns.
+    pub name: String,
+    /// Bar or block.
+    #[serde(rename = "type", default)]
+    pub kind: BodyType,
+    /// Bar: chord length `L` (m); its frame runs from `(0, 0)` to `(L, 0)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    /// Mass (kg): a bar's centre of mass at mid-chord, a block's at its pin.
+    pub mass: f64,
+    /// Bar: centroidal moment of inertia (kg m²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia: Option<f64>,
+    /// Flexible bar: bending stiffness `E I` (N m²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flexural_rigidity: Option<f64>,
+    /// Bar: number of pinned–pinned assumed modes (0 = rigid).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub modes: usize,
+    /// Flexible bar: modal damping ratio `ζ`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modal_damping: Option<f64>,
+    /// The body's angle (a bar, rad) or guide coordinate (a block, m) at t = 0, roughly:
+    /// where Newton's method on the loop equations starts, and so the assembly branch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<f64>,
+}
+
+impl BodySpec {
+    /// A bar's keys as a link's (0 for a key not given).
+    pub fn as_link(&self) -> LinkSpec {
+        LinkSpec {
+            length: self.length.unwrap_or(0.0),
+            mass: self.mass,
+            inertia: self.inertia.unwrap_or(0.0),
+            flexural_rigidity: self.flexural_rigidity.unwrap_or(0.0),
+            modes: self.modes,
+            modal_damping: self.modal_damping.unwrap_or(0.0),
+        }
+    }
+
+    /// Set a bar's keys from a link's (a flexible key that stays 0 stays unset).
+    pub fn set_link(&mut self, link: &LinkSpec) {
+        let given = |old: Option<f64>, new: f64| (old.is_some() || new != 0.0).then_some(new);
+        self.length = given(self.length, link.length);
+        self.mass = link.mass;
+        self.inertia = given(self.inertia, link.inertia);
+        self.flexural_rigidity = given(self.flexural_rigidity, link.flexural_rigidity);
+        self.modes = link.modes;
+        self.modal_damping = given(self.modal_damping, link.modal_damping);
+    }
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+/// Kinds of a custom mechanism's bodies.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BodyType {
+    /// A bar between two joint points (a link).
+    #[default]
+    Bar,
+    /// A rigid slider block on a prismatic joint.
+    Block,
+}
+
+/// A custom mechanism's joint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointDescription {
+    /// Name, as used in `mechanism.drive`, `joint.at` and output columns.
+    pub name: String,
+    /// Revolute or prismatic.
+    #[serde(rename = "type", default)]
+    pub kind: JointType,
+    /// Revolute: the pin's point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub journal: Option<AnchorSpec>,
+    /// Revolute: the bearing's point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bearing: Option<AnchorSpec>,
+    /// Prismatic: the block it guides.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<String>,
+    /// Prismatic: a point of the guide line (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<[f64; 2]>,
+    /// Prismatic: direction of the guide line (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle: Option<f64>,
+    /// Prismatic: distance of the block's pin from the line, to its left (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<f64>,
+}
+
+/// Kinds of a custom mechanism's joints.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum JointType {
+    /// A pin in a bearing.
+    #[default]
+    Revolute,
+    /// A block on a ground line.
+    Prismatic,
+}
+
+/// A point of a body, in the body's frame, or of the ground.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnchorSpec {
+    /// A body's name, or `"ground"`.
+    pub body: String,
+    /// The point (m): in the body's frame (a bar's chord runs from `[0, 0]` to `[L, 0]`),
+    /// or in the ground's.
+    pub point: [f64; 2],
 }
 
 /// What a run derives from its solution: the Poincaré section.
@@ -63,6 +193,10 @@ pub struct MechanismSpec {
     /// Slider-crank: direction of the guide line (rad).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub guide_angle: Option<f64>,
+    /// Custom: the driven joint, by name (a revolute joint between the ground and a bar);
+    /// the first joint when not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drive: Option<String>,
 }
 
 /// The built-in mechanisms.
@@ -74,6 +208,8 @@ pub enum MechanismType {
     FourBar,
     /// Crank, connecting rod and a slider on a ground guide.
     SliderCrank,
+    /// Any planar linkage with one degree of freedom: `[[bodies]]` and `[[joints]]`.
+    Custom,
 }
 
 impl MechanismType {
@@ -87,6 +223,15 @@ impl MechanismType {
         match self {
             MechanismType::FourBar => "four-bar",
             MechanismType::SliderCrank => "slider-crank",
+            MechanismType::Custom => "custom",
+        }
+    }
+
+    /// The mechanism in a sentence: "four-bar", "slider-crank", "custom mechanism".
+    pub fn noun(&self) -> &'static str {
+        match self {
+            MechanismType::Custom => "custom mechanism",
+            other => other.word(),
         }
     }
 
@@ -95,6 +240,7 @@ impl MechanismType {
         match self {
             MechanismType::FourBar => &LINK_NAMES,
             MechanismType::SliderCrank => &SLIDER_CRANK_BODIES,
+            MechanismType::Custom => &["those of [[bodies]]"],
         }
     }
 }
@@ -457,6 +603,7 @@ impl Default for Scenario {
                 assembly: Assembly::Open,
                 offset: None,
                 guide_angle: None,
+                drive: None,
             },
             links: LinksSpec {
                 crank: link(0.111, 2.1, 0.002),
@@ -520,6 +667,8 @@ impl Default for Scenario {
                 integrator: IntegratorChoice::Auto,
             },
             analysis: AnalysisSpec::default(),
+            bodies: Vec::new(),
+            joints: Vec::new(),
         }
     }
 }
@@ -575,17 +724,73 @@ impl Scenario {
         s
     }
 
+    /// The custom mechanism's template: a Watt six-bar, the paper's four-bar whose rocker
+    /// (a ternary link, its third point D at (0.093, 0.06) m in its frame) drives a second
+    /// dyad D–E–O6 (a 0.25 m link and a 0.2 m output rocker pivoted at O6 = (0.45, 0) m),
+    /// rigid bodies and ideal joints, the paper's motor at constant speed. The dyad's bars
+    /// are assumed uniform steel-like bars of the paper's proportions: masses 2.0 and
+    /// 1.6 kg, centroidal inertias m L²/12 (0.0104, 0.00533 kg m²).
+    pub fn six_bar() -> Self {
+        let bar = |name: &str, length: f64, mass: f64, inertia: f64, start: Option<f64>| BodySpec {
+            name: name.into(),
+            kind: BodyType::Bar,
+            length: Some(length),
+            mass,
+            inertia: Some(inertia),
+            flexural_rigidity: None,
+            modes: 0,
+            modal_damping: None,
+            start,
+        };
+        let at = |body: &str, x: f64, y: f64| AnchorSpec {
+            body: body.into(),
+            point: [x, y],
+        };
+        let pin = |name: &str, journal: AnchorSpec, bearing: AnchorSpec| JointDescription {
+            name: name.into(),
+            kind: JointType::Revolute,
+            journal: Some(journal),
+            bearing: Some(bearing),
+            body: None,
+            origin: None,
+            angle: None,
+            offset: None,
+        };
+        let mut s = Scenario::default();
+        s.mechanism.kind = MechanismType::Custom;
+        s.bodies = vec![
+            bar("crank", 0.111, 2.1, 0.002, None),
+            bar("coupler", 0.295, 5.54, 0.04, Some(0.48)),
+            bar("rocker", 0.186, 3.6, 0.01, Some(0.82)),
+            bar("link", 0.25, 2.0, 0.0104, Some(0.34)),
+            bar("output", 0.2, 1.6, 0.00533, Some(1.31)),
+        ];
+        s.joints = vec![
+            pin("O2", at("crank", 0.0, 0.0), at("ground", 0.0, 0.0)),
+            pin("A", at("crank", 0.111, 0.0), at("coupler", 0.0, 0.0)),
+            pin("C", at("coupler", 0.295, 0.0), at("rocker", 0.186, 0.0)),
+            pin("O4", at("rocker", 0.0, 0.0), at("ground", 0.246, 0.0)),
+            pin("D", at("rocker", 0.093, 0.06), at("link", 0.0, 0.0)),
+            pin("E", at("link", 0.25, 0.0), at("output", 0.2, 0.0)),
+            pin("O6", at("output", 0.0, 0.0), at("ground", 0.45, 0.0)),
+        ];
+        s
+    }
+
     /// The template of a mechanism type.
     pub fn template(kind: MechanismType) -> Self {
         match kind {
             MechanismType::FourBar => Scenario::default(),
             MechanismType::SliderCrank => Scenario::slider_crank(),
+            MechanismType::Custom => Scenario::six_bar(),
         }
     }
 
     /// Apply `f` to every link of the mechanism (not to a slider block).
     pub fn set_all_links(&mut self, mut f: impl FnMut(&mut LinkSpec)) {
-        f(&mut self.links.crank);
+        if self.mechanism.kind != MechanismType::Custom {
+            f(&mut self.links.crank);
+        }
         match self.mechanism.kind {
             MechanismType::FourBar => {
                 f(&mut self.links.coupler);
@@ -594,6 +799,13 @@ impl Scenario {
             MechanismType::SliderCrank => {
                 if let Some(rod) = &mut self.links.rod {
                     f(rod);
+                }
+            }
+            MechanismType::Custom => {
+                for body in self.bodies.iter_mut().filter(|b| b.kind == BodyType::Bar) {
+                    let mut link = body.as_link();
+                    f(&mut link);
+                    body.set_link(&link);
                 }
             }
         }
@@ -643,9 +855,9 @@ pub fn fields() -> Vec<FieldDoc> {
         ),
         optional(f(
             "mechanism.type",
-            "\"four-bar\" | \"slider-crank\"",
+            "\"four-bar\" | \"slider-crank\" | \"custom\"",
             "-",
-            "the mechanism: the four-bar (crank, coupler, rocker; the default) or the slider-crank (crank, rod, slider; its own defaults, the clearance benchmark of Flores and Ambrósio: docs/mechanisms.md)",
+            "the mechanism: the four-bar (crank, coupler, rocker; the default), the slider-crank (crank, rod, slider; its own defaults, the clearance benchmark of Flores and Ambrósio) or a custom linkage of [[bodies]] and [[joints]] (its defaults: a Watt six-bar); docs/mechanisms.md",
         )),
         f(
             "mechanism.ground_length",
@@ -676,6 +888,12 @@ pub fn fields() -> Vec<FieldDoc> {
             "rad",
             "φ",
             "slider-crank: direction of the guide line (within ±1e6 rad)",
+        )),
+        optional(f(
+            "mechanism.drive",
+            "joint name",
+            "-",
+            "custom: the driven joint, a revolute joint between the ground and a bar (its angle is θ2); the first joint when not set",
         )),
     ];
     for link in ["crank", "coupler", "rocker", "rod"] {
@@ -912,5 +1130,40 @@ pub fn fields() -> Vec<FieldDoc> {
             )
         },
     ]);
+    out.extend(custom_fields().into_iter().map(optional));
     out
+}
+
+/// The keys of a custom mechanism's `[[bodies]]` and `[[joints]]` tables. In a file each
+/// is a key of one table of the array; `--set bodies.<body>.mass=…` sets it in the table
+/// of that name.
+fn custom_fields() -> Vec<FieldDoc> {
+    let f = |key: &str, unit, symbol, doc| FieldDoc {
+        key: key.to_string(),
+        unit,
+        symbol,
+        doc,
+        optional: true,
+    };
+    vec![
+        f("bodies", "[[bodies]] tables", "-", "custom: the moving bodies, in order (their columns follow that order)"),
+        f("bodies.<body>.name", "name", "-", "custom: the body's name, unique, not \"ground\" (used by the joints, initial.modal.<body> and the columns)"),
+        f("bodies.<body>.type", "\"bar\" | \"block\"", "-", "custom: a bar between two joint points (the default; rigid or flexible) or a rigid slider block on a prismatic joint"),
+        f("bodies.<body>.length", "m", "L_j", "custom bar: chord length (> 0); the bar's frame runs from its origin [0, 0] to [L, 0], the joint points are given in it"),
+        f("bodies.<body>.mass", "kg", "m_j", "custom: mass (> 0): a bar's spread uniformly with its centre at mid-chord [L/2, 0], a block's at its pin [0, 0]"),
+        f("bodies.<body>.inertia", "kg m²", "I_j", "custom bar: centroidal moment of inertia (> 0)"),
+        f("bodies.<body>.flexural_rigidity", "N m²", "EI_j", "custom bar with modes > 0: bending stiffness (> 0); a flexible bar's joints must sit at its chord ends [0, 0] and [L, 0], where its pinned–pinned modes vanish"),
+        f("bodies.<body>.modes", "-", "S", "custom bar: pinned–pinned assumed modes, 0 = rigid (the default; ≤ 50)"),
+        f("bodies.<body>.modal_damping", "-", "ζ", "custom bar: modal damping ratio of every mode (≥ 0; 0 when not set)"),
+        f("bodies.<body>.start", "rad, or m", "-", "custom: the body's angle (a bar: direction of its chord) or guide coordinate (a block) at t = 0, roughly; Newton's method on the loop equations starts there, so it picks the assembly branch. Every body but the driven one needs it"),
+        f("joints", "[[joints]] tables", "-", "custom: the joints, in order (the spanning tree is searched from mechanism.drive, then the other ground joints, in this order)"),
+        f("joints.<joint>.name", "name", "-", "custom: the joint's name, unique (used by mechanism.drive, joint.at and the columns <name>_force_x, <name>_force_y)"),
+        f("joints.<joint>.type", "\"revolute\" | \"prismatic\"", "-", "custom: a pin in a bearing (the default) or a block on a ground line"),
+        f("joints.<joint>.journal", "{ body, point }", "-", "custom revolute: the pin, a point of a body (body = its name, point = [x, y] m in its frame) or of the ground (body = \"ground\")"),
+        f("joints.<joint>.bearing", "{ body, point }", "-", "custom revolute: the bearing (the hole), on another body or the ground; with clearance its centre sits at the pin's plus the eccentricity"),
+        f("joints.<joint>.body", "name", "-", "custom prismatic: the block it guides"),
+        f("joints.<joint>.origin", "m, [x, y]", "-", "custom prismatic: a point of the guide line"),
+        f("joints.<joint>.angle", "rad", "φ", "custom prismatic: direction of the guide line (0 when not set)"),
+        f("joints.<joint>.offset", "m", "e", "custom prismatic: distance of the block's pin from the line, to its left (0 when not set)"),
+    ]
 }

@@ -48,10 +48,10 @@ use crate::integration::{
 };
 use crate::joint::{ContactState, JointLoad, JointModel};
 use crate::kinematics::KinematicsError;
-use crate::mechanism::Template;
+use crate::mechanism::{BodyKind, Connection, Template};
 use crate::model::{stiffness_ratio, Model, RIGID_STIFFNESS_RATIO};
 use crate::output::{
-    quantiles, ClearanceLinkSummary, ContactSummary, EnergySummary, FreeDriveSummary,
+    quantiles, ClearanceLinkSummary, ColumnSet, ContactSummary, EnergySummary, FreeDriveSummary,
     LinkFrequency, SignalStats, SolverSummary, Summary, TimeSeries,
 };
 use crate::scenario::{DriveMode, DriveStart, InitialDeflection, IntegratorChoice};
@@ -496,13 +496,15 @@ impl<'m> Recorder<'m> {
                     .push((format!("q_{name}_{}", i + 1), Vec::new()));
             }
         }
-        if let Template::SliderCrank { .. } = model.mechanism.template {
-            series.slider_crank = true;
-            series.extra = SLIDER_CRANK_COLUMNS
-                .iter()
-                .map(|(name, unit)| (name.to_string(), *unit, Vec::new()))
-                .collect();
-        }
+        series.set = match model.mechanism.template {
+            Template::FourBar(_) => ColumnSet::FourBar,
+            Template::SliderCrank { .. } => ColumnSet::SliderCrank,
+            Template::Custom => ColumnSet::Custom,
+        };
+        series.extra = mechanism_columns(model)
+            .into_iter()
+            .map(|(name, unit)| (name, unit, Vec::new()))
+            .collect();
         let mut section = series.clone();
         let joint: &[&str] = match model.joint {
             JointModel::Ideal => &[],
@@ -565,7 +567,7 @@ impl<'m> Recorder<'m> {
             drive_energy: 0.0,
             controller_integral: None,
             joint_force: eom.joint_force_on_coupler(x, &self.full_accel),
-            slider: slider_state(eom, &self.full_accel),
+            extra: mechanism_values(eom, x, &self.full_accel),
             joint_angle: matches!(model.joint, JointModel::ClearanceLink(_)).then(|| x[1]),
             journal: matches!(model.joint, JointModel::Contact(_)).then(|| Journal {
                 eccentricity: [x[1], x[2]],
@@ -732,11 +734,16 @@ impl FillContext<'_> {
         s.t.push(sample.t);
         s.theta2.push(angles[0]);
         s.omega2.push(kin.rates[0]);
-        s.theta3.push(angles[1]);
-        s.omega3.push(kin.rates[1]);
-        if sample.slider.is_none() {
+        if s.set != ColumnSet::Custom {
+            s.theta3.push(angles[1]);
+            s.omega3.push(kin.rates[1]);
+            s.w_crank_mid.push(sample.deflections[0]);
+        }
+        if s.set == ColumnSet::FourBar {
             s.theta4.push(angles[2]);
             s.omega4.push(kin.rates[2]);
+            s.w_coupler_mid.push(sample.deflections[1]);
+            s.w_rocker_mid.push(sample.deflections[2]);
         }
         s.torque.push(sample.torque);
         s.current.push(sample.current);
@@ -762,21 +769,8 @@ impl FillContext<'_> {
             s.in_contact.push(if j.in_contact { 1.0 } else { 0.0 });
             s.impacts.push(self.impacts as f64);
         }
-        s.w_crank_mid.push(sample.deflections[0]);
-        if let Some(slider) = sample.slider {
-            let values = [
-                sample.deflections[1],
-                slider[0],
-                slider[1],
-                slider[2],
-                slider[3],
-            ];
-            for ((_, _, column), v) in s.extra.iter_mut().zip(values) {
-                column.push(v);
-            }
-        } else {
-            s.w_coupler_mid.push(sample.deflections[1]);
-            s.w_rocker_mid.push(sample.deflections[2]);
+        for ((_, _, column), v) in s.extra.iter_mut().zip(&sample.extra) {
+            column.push(*v);
         }
         s.kinetic_energy.push(sample.energies.kinetic);
         s.elastic_energy.push(sample.energies.elastic);
@@ -804,22 +798,116 @@ const SLIDER_CRANK_COLUMNS: [(&str, &str); 5] = [
     ("guide_force", "N"),
 ];
 
-/// A slider-crank's slider at the last assembly with generalised accelerations `a`: its
-/// position along the guide, velocity, acceleration, and the guide's force on it along
-/// the guide's normal.
-fn slider_state(eom: &mut EquationsOfMotion, a: &[f64]) -> Option<[f64; 4]> {
-    let Template::SliderCrank { guide_angle, .. } = eom.model().mechanism.template else {
-        return None;
-    };
-    let (e, n) = crate::link::frame(guide_angle);
-    let frame = &eom.frames()[SLIDER];
+/// The mechanism's own columns (name, unit), after the common ones: the slider-crank's
+/// [`SLIDER_CRANK_COLUMNS`]; a custom mechanism's per body in body order (a bar other
+/// than the driven one: `theta_<name>`, `omega_<name>`; a flexible bar: `w_<name>_mid`; a
+/// block: `<name>_position`, `<name>_velocity`, `<name>_acceleration` along its guide),
+/// then per joint its point `<name>_x`, `<name>_y` (a revolute joint's pin, a prismatic
+/// joint's block) and `<name>_force_x`, `<name>_force_y` (the journal side's force on the
+/// bearing side; a prismatic joint's: the guide's force on its block).
+fn mechanism_columns(model: &Model) -> Vec<(String, &'static str)> {
+    let mechanism = &model.mechanism;
+    match mechanism.template {
+        Template::FourBar(_) => Vec::new(),
+        Template::SliderCrank { .. } => SLIDER_CRANK_COLUMNS
+            .iter()
+            .map(|(name, unit)| (name.to_string(), *unit))
+            .collect(),
+        Template::Custom => {
+            let topology = &mechanism.topology;
+            let driven = topology.driven_body();
+            let mut columns = Vec::new();
+            for (j, (body, link)) in topology.bodies.iter().zip(&mechanism.bodies).enumerate() {
+                let name = &body.name;
+                match body.kind {
+                    BodyKind::Bar { .. } => {
+                        if j != driven {
+                            columns.push((format!("theta_{name}"), "rad"));
+                            columns.push((format!("omega_{name}"), "rad/s"));
+                        }
+                        if link.modes() > 0 {
+                            columns.push((format!("w_{name}_mid"), "m"));
+                        }
+                    }
+                    BodyKind::Block => {
+                        columns.push((format!("{name}_position"), "m"));
+                        columns.push((format!("{name}_velocity"), "m/s"));
+                        columns.push((format!("{name}_acceleration"), "m/s²"));
+                    }
+                }
+            }
+            for joint in &topology.joints {
+                let name = &joint.name;
+                columns.push((format!("{name}_x"), "m"));
+                columns.push((format!("{name}_y"), "m"));
+                columns.push((format!("{name}_force_x"), "N"));
+                columns.push((format!("{name}_force_y"), "N"));
+            }
+            columns
+        }
+    }
+}
+
+/// The values of [`mechanism_columns`] at the last assembly, with generalised
+/// coordinates `x` and accelerations `a` (the joint forces of the last
+/// [`EquationsOfMotion::joint_forces`]).
+fn mechanism_values(eom: &mut EquationsOfMotion, x: &[f64], a: &[f64]) -> Vec<f64> {
+    let model = eom.model();
+    let mechanism = &model.mechanism;
+    match mechanism.template {
+        Template::FourBar(_) => Vec::new(),
+        Template::SliderCrank { guide_angle, .. } => {
+            let (e, n) = crate::link::frame(guide_angle);
+            let [position, velocity, acceleration] = slide(&eom.frames()[SLIDER], e, a);
+            let guide = eom.joint_forces_at(GUIDE);
+            vec![
+                eom.mid_span_deflection(1, x),
+                position,
+                velocity,
+                acceleration,
+                n.dot(&guide),
+            ]
+        }
+        Template::Custom => {
+            let topology = &mechanism.topology;
+            let driven = topology.driven_body();
+            let mut values = Vec::new();
+            for (j, (body, link)) in topology.bodies.iter().zip(&mechanism.bodies).enumerate() {
+                let frame = &eom.frames()[j];
+                match body.kind {
+                    BodyKind::Bar { .. } => {
+                        if j != driven {
+                            values.push(frame.axis.y.atan2(frame.axis.x));
+                            values.push(frame.rate);
+                        }
+                        if link.modes() > 0 {
+                            values.push(eom.mid_span_deflection(j, x));
+                        }
+                    }
+                    BodyKind::Block => values.extend(slide(frame, frame.axis, a)),
+                }
+            }
+            for (k, joint) in topology.joints.iter().enumerate() {
+                let p = match joint.connection {
+                    Connection::Revolute { journal, .. } => eom.linkage.anchor(&journal),
+                    Connection::Prismatic { body, .. } => eom.frames()[body].origin,
+                };
+                let f = eom.joint_forces_at(k);
+                values.extend([p.x, p.y, f.x, f.y]);
+            }
+            values
+        }
+    }
+}
+
+/// A block's guide coordinate, its rate and its acceleration along the guide direction
+/// `e`, for generalised accelerations `a`.
+fn slide(frame: &crate::kinematics::BodyFrame, e: nalgebra::Vector2<f64>, a: &[f64]) -> [f64; 3] {
     let mut acceleration = frame.convective.xy();
     for (k, column) in frame.jacobian.iter().enumerate() {
         acceleration += column.xy() * a[k];
     }
-    let (position, velocity) = (frame.slide[0], frame.slide[1]);
-    let guide = eom.joint_forces_at(GUIDE);
-    Some([position, velocity, e.dot(&acceleration), n.dot(&guide)])
+    [frame.slide[0], frame.slide[1], e.dot(&acceleration)]
 }
 
 /// The slider-crank's slider body and its guide joint.
@@ -841,8 +929,8 @@ struct Sample {
     deflections: Vec<f64>,
     energies: Energies,
     joint_force: nalgebra::Vector2<f64>,
-    /// A slider-crank's slider: position, velocity, acceleration, guide force.
-    slider: Option<[f64; 4]>,
+    /// The mechanism's own columns' values ([`mechanism_columns`]).
+    extra: Vec<f64>,
     joint_angle: Option<f64>,
     journal: Option<Journal>,
     /// Energy stored in the motor: `½ L i² + ½ n² J θ̇2²` (free crank only) (J).
@@ -1307,9 +1395,10 @@ fn deflection_warnings(model: &Model, s: &TimeSeries) -> Vec<String> {
                 format!(
                     "the {name}'s mid-span deflection reaches {largest:.3e} m, {:.1} % of its \
                      {} m length: beyond the small-deflection beam model (a few %); raise \
-                     links.{name}.flexural_rigidity or read the results as qualitative",
+                     {}.flexural_rigidity or read the results as qualitative",
                     100.0 * ratio,
-                    link.length
+                    link.length,
+                    model.mechanism.body_key(model.body_index(name)),
                 )
             })
         })
@@ -1330,11 +1419,12 @@ fn stiffness_warnings(model: &Model) -> Vec<String> {
                 format!(
                     "the {name}'s first mode ({:.3e} Hz) is {:.3e} times faster than the crank: its \
                      flexibility changes the current by about {:.0e} of it, below what 64-bit \
-                     floating point resolves; set links.{name}.modes = 0 (rigid) for the same \
+                     floating point resolves; set {}.modes = 0 (rigid) for the same \
                      result at a fraction of the cost",
                     link.natural_frequencies()[0] / (2.0 * PI),
                     ratio,
                     ratio.powi(-2),
+                    model.mechanism.body_key(model.body_index(name)),
                 )
             })
         })

@@ -12,6 +12,19 @@ pub fn linkdyn(args: &[&str]) -> Output {
         .expect("run linkdyn")
 }
 
+/// `linkdyn run ARGS --quiet --out OUT`, which must succeed: its time series and its
+/// `summary.json`.
+pub fn run_into(args: &[&str], out: &Path) -> (Series, serde_json::Value) {
+    let mut all = vec!["run"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--quiet", "--out", out.to_str().unwrap()]);
+    let o = linkdyn(&all);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    (Series::read(out), summary)
+}
+
 /// An empty temporary folder of this process, named `prefix-name` (not yet created).
 pub fn temp_dir(prefix: &str, name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("{prefix}-{}-{name}", std::process::id()));
