@@ -50,6 +50,39 @@ impl Motor {
         torque_rate / (self.gear_ratio * self.torque_constant)
     }
 
+    /// Torque the motor applies to the crank through the gearbox at current `i` and crank
+    /// rate `θ̇2`, before its rotor's inertia: `n Km i − n TL − n² B θ̇2` (N m).
+    pub fn shaft_torque(&self, current: f64, omega: f64) -> f64 {
+        let n = self.gear_ratio;
+        n * self.torque_constant * current - n * self.load_torque - n * n * self.damping * omega
+    }
+
+    /// The rotor and gearbox inertia seen at the crank, `n² J` (kg m²).
+    pub fn reflected_inertia(&self) -> f64 {
+        self.gear_ratio * self.gear_ratio * self.inertia
+    }
+
+    /// The armature circuit: `di/dt = (V − R i − n Kg θ̇2)/L` (A/s; `L > 0`, a free crank).
+    pub fn current_rate(&self, voltage: f64, current: f64, omega: f64) -> f64 {
+        (voltage - self.resistance * current - self.gear_ratio * self.emf_constant * omega)
+            / self.inductance
+    }
+
+    /// Power the motor loses between its terminals and the crank: copper, viscous damping,
+    /// load torque, and `n (Kg − Km) i θ̇2` (zero when the constants agree, as in SI) (W).
+    pub fn losses(&self, current: f64, omega: f64) -> f64 {
+        let n = self.gear_ratio;
+        self.resistance * current * current
+            + n * n * self.damping * omega * omega
+            + n * self.load_torque * omega
+            + n * (self.emf_constant - self.torque_constant) * current * omega
+    }
+
+    /// Energy stored in the motor, `½ L i² + ½ n² J θ̇2²` (J).
+    pub fn stored_energy(&self, current: f64, omega: f64) -> f64 {
+        0.5 * self.inductance * current * current + 0.5 * self.reflected_inertia() * omega * omega
+    }
+
     /// Supply voltage `V = R i + L di/dt + n Kg θ̇2` (V).
     pub fn voltage(&self, current: f64, current_rate: f64, omega: f64) -> f64 {
         self.resistance * current

@@ -1,0 +1,152 @@
+//! The energy balance: the input work, the dissipated energy and the throughput as
+//! quadratures along the run (the collocation formula of each step, or Gauss–Legendre and
+//! Hermite rules on the samples), and the residual `r(t)`.
+
+use super::*;
+
+/// Quadratures carried along the run: input work, dissipated energy, throughput (J).
+pub(super) type Work = [f64; 3];
+
+/// `∫₀^θ ℓ_i(s) ds` for the Lagrange basis on the Radau nodes.
+pub(super) fn collocation_weights(theta: f64) -> [f64; 3] {
+    let c = RADAU_C;
+    let mut w = [0.0; 3];
+    for i in 0..3 {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        let den = (c[i] - c[j]) * (c[i] - c[k]);
+        w[i] =
+            (theta.powi(3) / 3.0 - (c[j] + c[k]) * theta * theta / 2.0 + c[j] * c[k] * theta) / den;
+    }
+    w
+}
+
+/// The quadratures of a run sampled at its output times: the two-point Hermite rule on
+/// each output interval, `∫ p dt ≈ h (p₀ + p₁)/2 + h² (ṗ₀ − ṗ₁)/12` (error `h⁵ p⁗/720`:
+/// below 1e-12 relative for a crank-frequency signal at the default output step), with
+/// `ṗ = τ̇ θ̇2` from the flow derivative of each sample; the trapezoid for the dissipation,
+/// and for |p| across a sign change.
+///
+/// In the momentum form (the exponential integrator's runs, whose modes ring far above the
+/// output rate) the input work is `ω (Δp_θ + ∫ g dt)`, `g = τ − dp_θ/dt`
+/// ([`ConstantSpeed::crank_momentum`]): the modal accelerations, which carry the ringing
+/// into τ, are integrated exactly by the momentum's difference, and the Hermite rule
+/// integrates the slow rest `g`, with `ġ` from the backward three-point difference of the
+/// samples (the trapezoid on the first interval).
+#[derive(Default)]
+pub(super) struct HermiteWork {
+    pub(super) total: Work,
+    pub(super) previous: Option<(f64, [f64; 3], f64)>,
+    /// Momentum form: p_θ(0), ∫ g dt, and the last samples `(t, g, ġ)`, newest first.
+    pub(super) momentum_start: f64,
+    pub(super) momentum_integral: f64,
+    pub(super) recent: Vec<(f64, f64, f64)>,
+    pub(super) momentum_form: bool,
+}
+
+impl HermiteWork {
+    pub(super) fn momentum_form() -> Self {
+        HermiteWork {
+            momentum_form: true,
+            ..HermiteWork::default()
+        }
+    }
+
+    pub(super) fn add(&mut self, t: f64, sample: &Sample) {
+        let (p, p_rate) = sample.powers();
+        if let Some((t0, p0, r0)) = self.previous {
+            let h = t - t0;
+            let same_sign = p0[0].signum() == p[0].signum();
+            let slopes = [
+                r0 - p_rate,
+                0.0,
+                if same_sign {
+                    p0[0].signum() * (r0 - p_rate)
+                } else {
+                    0.0
+                },
+            ];
+            for q in 0..3 {
+                self.total[q] += 0.5 * h * (p0[q] + p[q]) + h * h / 12.0 * slopes[q];
+            }
+            // |P| ≥ 0: a Hermite correction that would make an interval's throughput
+            // negative (or halve it) means the power is not resolved by the samples (a
+            // mode ringing far faster than the output step); the trapezoid is kept.
+            let trapezoid = 0.5 * h * (p0[2] + p[2]);
+            if (h * h / 12.0 * slopes[2]).abs() > 0.5 * trapezoid {
+                self.total[2] -= h * h / 12.0 * slopes[2];
+            }
+        }
+        if self.momentum_form {
+            self.add_momentum_form(t, sample);
+        }
+        self.previous = Some((t, p, p_rate));
+    }
+
+    pub(super) fn add_momentum_form(&mut self, t: f64, sample: &Sample) {
+        let g = sample.torque - sample.momentum_rate;
+        let slope = match self.recent.as_slice() {
+            [] => {
+                self.momentum_start = sample.crank_momentum;
+                0.0
+            }
+            [(t1, g1, _)] => (g - g1) / (t - t1),
+            [(t1, g1, _), (t2, g2, _), ..] => {
+                // Second-order backward difference on a possibly uneven grid.
+                let (h1, h2) = (t - t1, t1 - t2);
+                g * (2.0 * h1 + h2) / (h1 * (h1 + h2)) - g1 * (h1 + h2) / (h1 * h2)
+                    + g2 * h1 / (h2 * (h1 + h2))
+            }
+        };
+        if let Some(&(t1, g1, s1)) = self.recent.first() {
+            let h = t - t1;
+            let correction = if self.recent.len() >= 2 {
+                h * h / 12.0 * (s1 - slope)
+            } else {
+                0.0
+            };
+            self.momentum_integral += 0.5 * h * (g1 + g) + correction;
+        }
+        self.recent.insert(0, (t, g, slope));
+        self.recent.truncate(2);
+        let omega = sample.kinematics.rates[0];
+        self.total[0] =
+            omega * (sample.crank_momentum - self.momentum_start + self.momentum_integral);
+    }
+}
+
+/// Powers (input, dissipated, |input|) of the solver's last few right-hand-side
+/// evaluations, by time. The energy quadrature of a step needs them at its three stages:
+/// the solver evaluated there in its last Newton iteration (at the iterate before the
+/// final correction, which the Newton test keeps far below the step's error tolerance)
+/// and, for the last stage, at the new state itself. Reusing them saves three evaluations
+/// per step, a third of all.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct PowerHistory {
+    pub(super) entries: [(f64, [f64; 3]); 8],
+    pub(super) next: usize,
+}
+
+impl Default for PowerHistory {
+    fn default() -> Self {
+        PowerHistory {
+            entries: [(f64::NAN, [0.0; 3]); 8],
+            next: 0,
+        }
+    }
+}
+
+impl PowerHistory {
+    pub(super) fn record(&mut self, t: f64, powers: [f64; 3]) {
+        self.entries[self.next] = (t, powers);
+        self.next = (self.next + 1) % self.entries.len();
+    }
+
+    /// The most recent entry at exactly `t`.
+    pub(super) fn find(&self, t: f64) -> Option<[f64; 3]> {
+        let n = self.entries.len();
+        (1..=n)
+            .map(|k| self.entries[(self.next + n - k) % n])
+            .find(|(te, _)| *te == t)
+            .map(|(_, p)| p)
+    }
+}

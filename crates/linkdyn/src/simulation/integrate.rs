@@ -1,0 +1,510 @@
+//! The run loops: the algebraic rigid case, the exponential integrator for the modes,
+//! and the Radau IIA loop with its events (contact onsets and releases, Poincaré
+//! crossings) and its step-limit diagnosis.
+
+use super::*;
+
+/// Rigid links, ideal joint: τ is algebraic in t. The quadratures use the two-point
+/// Hermite rule on each output interval ([`HermiteWork`]).
+pub(super) fn integrate_algebraic(
+    sys: &mut ConstantSpeed,
+    recorder: &mut Recorder,
+    times: &[f64],
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<SolverSummary, SimulationError> {
+    let mut work = HermiteWork::default();
+    let end = *times.last().unwrap_or(&0.0);
+    for (k, &t) in times.iter().enumerate() {
+        let sample = recorder.measure(sys, t, &[], &[])?;
+        work.add(t, &sample);
+        recorder.push(&sample, work.total);
+        if k % 256 == 0 && end > 0.0 {
+            report(progress, t, end)?;
+        }
+    }
+    Ok(SolverSummary::default())
+}
+
+/// Step of the exponential integrator at a crank speed `omega` and tolerance `rtol`: the
+/// method is exact for the modes' oscillation and of order four in the crank-driven loads,
+/// so `h = c (rtol / 1e-8)^{1/4} / |ω|` with `c` = [`EXPONENTIAL_STEP`] (0.24 ms at one
+/// revolution per second and the default rtol); no bound for a crank at rest.
+pub fn exponential_step(rtol: f64, omega: f64) -> f64 {
+    if omega == 0.0 {
+        f64::INFINITY
+    } else {
+        EXPONENTIAL_STEP * (rtol / 1e-8).powf(0.25) / omega.abs()
+    }
+}
+
+/// See [`exponential_step`]: crank radians per step at rtol = 1e-8.
+pub const EXPONENTIAL_STEP: f64 = 1.5e-3;
+
+/// Flexible links, ideal joint, prescribed crank: every free coordinate is a modal one and
+/// the modes are linear oscillators with slowly varying frequencies, integrated by the
+/// exponential method ETDRK4 ([`Etdrk4`]), which propagates their free vibration exactly:
+/// every mode is resolved, at fixed steps set by the crank ([`exponential_step`]), landing
+/// on every output time. Quadratures as [`integrate_algebraic`].
+pub(super) fn integrate_oscillators(
+    sys: ConstantSpeed,
+    recorder: &mut Recorder,
+    times: &[f64],
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<SolverSummary, SimulationError> {
+    let mut sys = sys;
+    let (y, ydot) = initial_state(&mut sys)?;
+    let model = sys.eom.model();
+    let h_max = exponential_step(model.simulation.rtol, model.drive.speed)
+        .min(model.simulation.max_step.unwrap_or(f64::INFINITY));
+    let x0 = DVector::from_iterator(2 * y.len(), y.into_iter().chain(ydot));
+    let ny = sys.free_coordinates();
+    // The steps are fixed: a run that would exceed simulation.max_steps fails before it
+    // starts, at the time the limit would be reached.
+    let substeps = |span: f64| (span / h_max).ceil().max(1.0) as usize;
+    let mut planned = 0;
+    let mut previous = 0.0;
+    for &ts in times {
+        if ts > previous {
+            planned += substeps(ts - previous);
+            if planned > model.simulation.max_steps {
+                return Err(SimulationError::StepLimit {
+                    t: ts,
+                    max_steps: model.simulation.max_steps,
+                    reason: format!(
+                        "the exponential integrator's fixed step h = {h_max:.3e} s (set by \
+                         drive.speed and simulation.rtol, or simulation.max_step) needs about \
+                         {:.0} steps over the run: raise simulation.max_steps, loosen \
+                         simulation.rtol or shorten the run (checked before integrating)",
+                        model.simulation.duration / h_max
+                    ),
+                    impacts: 0,
+                });
+            }
+            previous = ts;
+        }
+    }
+    let mut revolutions = RevolutionCounter::new(model.drive.speed);
+    let mut solver = Etdrk4::new(sys, 0.0, x0)?;
+    let mut work = HermiteWork::momentum_form();
+    let end = *times.last().unwrap_or(&0.0);
+    let mut t = 0.0;
+    for (k, &ts) in times.iter().enumerate() {
+        let span = ts - t;
+        if span > 0.0 {
+            let substeps = substeps(span);
+            for _ in 0..substeps {
+                revolutions.step(solver.step(span / substeps as f64)?);
+            }
+            t = ts;
+        }
+        let state = solver.state().clone();
+        let (y, ydot) = state.as_slice().split_at(ny);
+        let sample = recorder.measure(solver.system_mut(), ts, y, ydot)?;
+        work.add(ts, &sample);
+        recorder.push(&sample, work.total);
+        if k % 256 == 0 && end > 0.0 {
+            report(progress, ts, end)?;
+        }
+    }
+    let mut summary = SolverSummary::from(solver.stats());
+    summary.steps_per_revolution = revolutions.counts;
+    Ok(summary)
+}
+
+/// Accepted steps per crank revolution, by the time a step ends.
+pub(super) struct RevolutionCounter {
+    pub(super) period: f64,
+    pub(super) counts: Vec<usize>,
+}
+
+impl RevolutionCounter {
+    pub(super) fn new(crank_speed: f64) -> Self {
+        RevolutionCounter {
+            period: 2.0 * PI / crank_speed.abs(),
+            counts: Vec::new(),
+        }
+    }
+
+    /// Count a step that ends at `t` (no count for a crank at rest).
+    pub(super) fn step(&mut self, t: f64) {
+        if self.period.is_finite() {
+            // A step ending exactly on a revolution belongs to the revolution it closes.
+            let k = ((t / self.period).ceil() as usize).max(1) - 1;
+            if self.counts.len() <= k {
+                self.counts.resize(k + 1, 0);
+            }
+            self.counts[k] += 1;
+        }
+    }
+}
+
+/// Largest step for which the dense output keeps the tolerance: the collocation
+/// polynomial is exact at the step points but only of stage order 3 inside a step, where
+/// its error on the slow, crank-driven motion grows like `(h ω)⁴`. Stiff links turn a
+/// relative error in `q` into the same relative error in the elastic forces that carry
+/// the joint loads, so the bound is `h ≤ 0.5 rtol^{1/4} / |ω|` (2.5 ms at one
+/// revolution per second and rtol = 1e-6). No bound when the crank is still.
+pub fn dense_output_step_bound(rtol: f64, crank_speed: f64) -> f64 {
+    if crank_speed == 0.0 {
+        f64::INFINITY
+    } else {
+        0.5 * rtol.powf(0.25) / crank_speed.abs()
+    }
+}
+
+/// What the run loop needs from a system it integrates: the prescribed crank
+/// ([`ConstantSpeed`]) and the free crank ([`FreeCrank`]).
+pub(super) trait RunSystem: OdeSystem {
+    /// The model.
+    fn run_model(&self) -> &Model;
+    /// The initial state `X(0)`.
+    fn initial(&mut self) -> Result<DVector<f64>, SimulationError>;
+    /// Natural scale of each state component.
+    fn scale(&self) -> DVector<f64>;
+    /// The equations of motion (their buffers hold the last evaluation).
+    fn eom(&self) -> &EquationsOfMotion<'_>;
+    /// Offsets from a generalised coordinate's index in `x` to its position and its rate in
+    /// the state `X`.
+    fn coordinate_offsets(&self) -> (isize, isize);
+    /// Quadrature integrands at a state: input power, dissipated power, |input power| (W).
+    fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<[f64; 3], KinematicsError>;
+    /// The quadrature integrands of the solver's most recent right-hand-side evaluation at
+    /// time `t`, if one of the last few was there ([`PowerHistory`]).
+    fn recorded_powers(&self, t: f64) -> Option<[f64; 3]>;
+    /// Every output at a state.
+    fn sample(
+        &mut self,
+        recorder: &mut Recorder,
+        t: f64,
+        state: &DVector<f64>,
+    ) -> Result<Sample, SimulationError>;
+    /// Indices in the state of εx (εy follows) and of its rate ε̇x (ε̇y follows).
+    fn eccentricity_indices(&self) -> (usize, usize);
+    /// Eccentricity ε and its rate in a state (contact joint).
+    fn eccentricity(
+        &self,
+        state: &DVector<f64>,
+    ) -> (nalgebra::Vector2<f64>, nalgebra::Vector2<f64>) {
+        let (p, r) = self.eccentricity_indices();
+        (
+            nalgebra::Vector2::new(state[p], state[p + 1]),
+            nalgebra::Vector2::new(state[r], state[r + 1]),
+        )
+    }
+    /// The contact state of the joint.
+    fn contact_mut(&mut self) -> &mut ContactState;
+    /// Whether the journal is in contact.
+    fn in_contact(&self) -> bool;
+}
+
+/// Toggle the contact state at an event, with the eccentricity and its rate there: an
+/// onset records the approach speed `δ̇⁻ = u·ε̇` (at least the model's floor).
+pub(super) fn switch_contact<S: RunSystem>(sys: &mut S, state: &DVector<f64>) -> bool {
+    let (eps, rate) = sys.eccentricity(state);
+    let floor = match &sys.run_model().joint {
+        JointModel::Contact(c) => c.min_approach_speed,
+        _ => return false,
+    };
+    let contact = sys.contact_mut();
+    contact.active = !contact.active;
+    if contact.active {
+        contact.approach_speed = eps.normalize().dot(&rate).max(floor);
+    }
+    contact.active
+}
+
+/// Integrate a system with Radau IIA, sampling the outputs and the quadratures, and
+/// locating the contact events. The modes are resolved or quasi-static by the model's
+/// [`StructuralPlan`]: resolved ones bound the step, quasi-static ones leave the error test.
+pub(super) fn integrate_dynamic<S: RunSystem>(
+    mut sys: S,
+    recorder: &mut Recorder,
+    times: &[f64],
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<(SolverSummary, Option<ModeMonitor>), SimulationError> {
+    let x0 = sys.initial()?;
+    let model = sys.run_model();
+    let settings = &model.simulation;
+    let plan = StructuralPlan::new(model);
+    let (position_offset, rate_offset) = sys.coordinate_offsets();
+    let dimension = sys.dimension();
+    let mode_bound = plan.step_bound(settings.duration);
+    let options = RadauOptions {
+        rtol: settings.rtol,
+        atol: settings.atol,
+        scale: Some(sys.scale()),
+        max_step: dense_output_step_bound(settings.rtol, model.drive.speed)
+            .min(mode_bound)
+            .min(settings.max_step.unwrap_or(f64::INFINITY)),
+        max_steps: settings.max_steps,
+        error_weights: Some(plan.error_weights(dimension, position_offset, rate_offset)),
+        jacobian_reuse: JACOBIAN_REUSE,
+        ..RadauOptions::default()
+    };
+    let step_limit_reason = step_limit_reason(model, &plan, mode_bound, options.max_step);
+    let end = *times.last().unwrap_or(&0.0);
+    let mut monitor = ModeMonitor::new(&plan);
+    let mut revolutions = RevolutionCounter::new(model.drive.speed);
+    let model_gear_km = model.motor.gear_ratio * model.motor.torque_constant;
+    let free = model.drive.is_free();
+    let starts_on_section =
+        free && section_level(model.simulation.poincare_angle, x0[0]).fract() == 0.0;
+    let mut solver = Radau5::new(sys, 0.0, x0.clone(), options)?;
+    let mut work: Work = [0.0; 3];
+    let sample = solver.system_mut().sample(recorder, 0.0, &x0)?;
+    recorder.push(&sample, work);
+    if starts_on_section {
+        recorder.push_section(&sample, work);
+    }
+    let b = radau_b();
+    let mut next = 1;
+    let mut dense = x0.clone();
+    let mut start = x0.clone();
+    let mut start_rate = solver.derivative().clone();
+    while next < times.len() {
+        let t_new = solver.step(end).map_err(|e| match e {
+            SolverError::TooManySteps { t, max_steps } => SimulationError::StepLimit {
+                t,
+                max_steps,
+                reason: step_limit_reason.clone(),
+                impacts: recorder.impacts,
+            },
+            e => SimulationError::Solver(e),
+        })?;
+        let t_old = solver.t_previous();
+        let h = t_new - t_old;
+        revolutions.step(t_new);
+        let current_scale = 1.0 / model_gear_km;
+        let mass = &solver.system().eom().mass;
+        monitor.step(
+            h,
+            |k| start[(k as isize + position_offset) as usize],
+            |k| start_rate[(k as isize + rate_offset) as usize],
+            |k| mass[(0, k)] * current_scale,
+        );
+        // Stage powers of this step. The solver evaluated the right-hand side at every
+        // stage in its last Newton iteration and at the new state: their powers are
+        // reused where recorded, and evaluated (from a copy of the stage) where not.
+        let mut g = [[0.0; 3]; 3];
+        for i in 0..3 {
+            let ts = solver.stages()[i].0;
+            g[i] = match solver.system().recorded_powers(ts) {
+                Some(p) => p,
+                None => {
+                    let ys = solver.stages()[i].1.clone();
+                    solver
+                        .system_mut()
+                        .powers_at(ts, &ys)
+                        .map_err(|source| SimulationError::Kinematics { t: ts, source })?
+                }
+            };
+        }
+        // A contact onset or separation inside the step ends it there.
+        let event = locate_event(&solver, t_old, t_new);
+        let t_cut = event.unwrap_or(t_new);
+        while next < times.len() && times[next] <= t_cut {
+            let ts = times[next];
+            let w = collocation_weights((ts - t_old) / h);
+            let mut sample_work = work;
+            for q in 0..3 {
+                sample_work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
+            }
+            solver.interpolate(ts, &mut dense);
+            let sample = solver.system_mut().sample(recorder, ts, &dense)?;
+            recorder.push(&sample, sample_work);
+            next += 1;
+        }
+        if free {
+            section_crossings(
+                &mut solver,
+                recorder,
+                t_old,
+                t_cut,
+                start[0],
+                work,
+                &mut dense,
+            )?;
+        }
+        let w = if event.is_some() {
+            collocation_weights((t_cut - t_old) / h)
+        } else {
+            b
+        };
+        for q in 0..3 {
+            work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
+        }
+        if let Some(t_event) = event {
+            solver.interpolate(t_event, &mut dense);
+            if switch_contact(solver.system_mut(), &dense) {
+                recorder.impacts += 1;
+            }
+            solver.restart(t_event, dense.clone(), None)?;
+        }
+        start.copy_from(solver.state());
+        start_rate.copy_from(solver.derivative());
+        report(progress, t_cut, end)?;
+    }
+    let mut summary = SolverSummary::from(solver.stats());
+    summary.steps_per_revolution = revolutions.counts;
+    Ok((summary, Some(monitor)))
+}
+
+/// `(θ2 − θ_P)/2π` for the section angle `section_angle`: whole at the section, its floor
+/// counts the crossings.
+pub(super) fn section_level(section_angle: f64, theta: f64) -> f64 {
+    let level = (theta - section_angle) / (2.0 * PI);
+    if (level - level.round()).abs() < 1e-12 {
+        level.round()
+    } else {
+        level
+    }
+}
+
+/// A free crank's crossings of the section angle in `(t_old, t_new]`: each level the
+/// crank angle passes (either way) is bisected on the step's collocation polynomial to
+/// round-off, and the outputs there go to the section (the work at the step start: the
+/// section's energy columns are approximate, its state exact).
+pub(super) fn section_crossings<S: RunSystem>(
+    solver: &mut Radau5<S>,
+    recorder: &mut Recorder,
+    t_old: f64,
+    t_new: f64,
+    theta_old: f64,
+    work: Work,
+    dense: &mut DVector<f64>,
+) -> Result<(), SimulationError> {
+    let section_angle = solver.system().run_model().simulation.poincare_angle;
+    let theta_new = solver.interpolate_component(t_new, 0);
+    let (a, b) = (
+        section_level(section_angle, theta_old),
+        section_level(section_angle, theta_new),
+    );
+    let (lo, hi) = (a.min(b), a.max(b));
+    // A crank that passes more levels in one step than a run may hold is not resolved
+    // by the step: nothing is recorded (the section stays bounded).
+    if hi - lo > crate::model::MAX_REVOLUTIONS
+        || recorder.section.len() as f64 >= crate::model::MAX_REVOLUTIONS
+    {
+        return Ok(());
+    }
+    // Levels in (lo, hi], whole numbers: a crossing at the step's start was recorded by
+    // the previous step.
+    let mut level = lo.floor() + 1.0;
+    while level <= hi {
+        let target = section_angle + 2.0 * PI * level;
+        let rising = theta_new >= theta_old;
+        let (mut l, mut r) = (t_old, t_new);
+        for _ in 0..100 {
+            let m = 0.5 * (l + r);
+            if m <= l || m >= r {
+                break;
+            }
+            if (solver.interpolate_component(m, 0) >= target) == rising {
+                r = m;
+            } else {
+                l = m;
+            }
+        }
+        solver.interpolate(r, dense);
+        let sample = solver.system_mut().sample(recorder, r, dense)?;
+        recorder.push_section(&sample, work);
+        level += 1.0;
+    }
+    Ok(())
+}
+
+/// The runs' Jacobian reuse threshold: a finite-difference Jacobian costs one right-hand
+/// side per state component (up to 25), a step about four, so it is kept while Newton's
+/// method contracts by 0.01 or better (RADAU5's THET, 0.001 by default, raised as Hairer
+/// and Wanner advise for expensive Jacobians). Measured on 20 revolutions of the contact
+/// model with quasi-static modes (docs/model.md): 2.36 s at 0.001, 1.99 s at 0.01, 1.74 s
+/// at 0.03 with 15 % more steps, 1.86 s at 0.1.
+pub(super) const JACOBIAN_REUSE: f64 = 0.02;
+
+/// What bounds the step of a run, for the message of a run that runs out of steps.
+pub(super) fn step_limit_reason(
+    model: &Model,
+    plan: &StructuralPlan,
+    mode_bound: f64,
+    max_step: f64,
+) -> String {
+    let duration = model.simulation.duration;
+    match plan.limiting_mode(duration) {
+        Some(m) if mode_bound <= max_step => format!(
+            "the step is bounded to {mode_bound:.3e} s to resolve {} over the {duration} s run \
+             ({:.0} steps at least): lower simulation.mode_cutoff below {:.0} Hz to treat it \
+             quasi-statically, shorten the run, or raise simulation.max_steps",
+            m.label(),
+            duration / mode_bound,
+            m.omega / (2.0 * PI)
+        ),
+        _ if matches!(model.joint, JointModel::Contact(_)) => "the contact events (each impact \
+             restarts the integrator with small steps) and the error control: raise \
+             simulation.max_steps or loosen simulation.rtol"
+            .to_string(),
+        _ => "the error control: loosen simulation.rtol, or raise simulation.max_steps".to_string(),
+    }
+}
+
+/// The first contact onset (free flight) or separation (in contact) in `(t_old, t_new]`:
+/// the penetration `δ = |ε| − c` is scanned at 32 points of the step's collocation
+/// polynomial and the first change of side is bisected to round-off. The returned time is
+/// on the new side. `None` for other joints or when nothing happens.
+pub(super) fn locate_event<S: RunSystem>(
+    solver: &Radau5<S>,
+    t_old: f64,
+    t_new: f64,
+) -> Option<f64> {
+    let sys = solver.system();
+    let clearance = match &sys.run_model().joint {
+        JointModel::Contact(c) => c.clearance,
+        _ => return None,
+    };
+    let active = sys.in_contact();
+    let (ex, _) = sys.eccentricity_indices();
+    let crossed = |t: f64| {
+        let eps = nalgebra::Vector2::new(
+            solver.interpolate_component(t, ex),
+            solver.interpolate_component(t, ex + 1),
+        );
+        let delta = eps.norm() - clearance;
+        if active {
+            delta <= 0.0
+        } else {
+            delta > 0.0
+        }
+    };
+    // Skip the scan where no crossing can be: the step's polynomial stays within `reach`
+    // of the end state, and |ε| ± reach keeps to one side of the wall (exact: the scan
+    // would find nothing there either).
+    let reach = solver
+        .component_reach(ex)
+        .hypot(solver.component_reach(ex + 1));
+    let end = solver.state();
+    let radius = end[ex].hypot(end[ex + 1]);
+    if (active && radius - reach > clearance) || (!active && radius + reach < clearance) {
+        return None;
+    }
+    const SCAN: usize = 32;
+    let mut lo = t_old;
+    for k in 1..=SCAN {
+        let t = t_old + (t_new - t_old) * k as f64 / SCAN as f64;
+        if crossed(t) {
+            let mut hi = t;
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                if crossed(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return Some(hi);
+        }
+        lo = t;
+    }
+    None
+}

@@ -1,0 +1,365 @@
+//! A run: the initial state, the integration and the sampling of the outputs.
+//!
+//! # Constant crank speed
+//!
+//! The crank is prescribed, `θ2 = θ2(0) + ω t`, `θ̇2 = ω`, `θ̈2 = 0`. With
+//! `x = (θ2, y)` the rows of `M ẍ = Q + τ e_θ2` without θ2 give the motion of the other
+//! coordinates and the θ2 row gives the drive torque:
+//!
+//! ```text
+//! M_yy ÿ = Q_y,        τ = M_θy ÿ − Q_θ
+//! ```
+//!
+//! The first-order state `X = (y, ẏ)` is integrated by the Radau IIA method of
+//! [`crate::integration`]; with rigid links and an ideal joint `y` is empty and τ is an
+//! algebraic function of time, evaluated at each sample without integrating.
+//!
+//! # Current and voltage
+//!
+//! `i = (τ + n TL + n² B ω)/(n Km)` and `V = R i + L di/dt + n Kg ω`. The current rate is
+//! `di/dt = τ̇/(n Km)`, and `τ̇` is the derivative of τ along the flow: a central difference
+//! of the torque function over the states `X + s Ẋ` at `t + s`. With stiff modes it is the
+//! fourth-order rule, `s ∈ {±h, ±2h}`, `h = 10⁻³/ω_max` (`ω_max` the largest rate: crank,
+//! joint or highest mode) with a floor of a 10⁻⁶ rad crank shift: the modes enter the
+//! differenced path polynomially, so only the crank's and the joint's rates bound the step
+//! (see `DerivativeRule`). With rigid links the second-order rule at its optimal step is
+//! as accurate (≈ 2e-10) for half the evaluations.
+//!
+//! # Initial state
+//!
+//! - quasi-static: `y(0)` solves `ÿ(0, y, ẏ) = 0` (every generalised force on `y` balanced
+//!   with zero accelerations; Newton's method) and `ẏ(0)` is the rate of that solution,
+//!   a central difference of the balanced `y` at `t = ±h_qs`, `h_qs = 10⁻⁴` of a crank
+//!   period, iterated twice so that the velocity-dependent terms use the final `ẏ`;
+//! - undeformed: `y = 0`, `ẏ = 0`.
+//!
+//! # Energy
+//!
+//! The input work `∫ τ θ̇2 dt`, the dissipated energy and the throughput `∫ |τ θ̇2| dt` are
+//! quadratures integrated with the collocation formula of each accepted step (the stage
+//! values; the Radau IIA weights at the step end, the collocation polynomial at samples
+//! inside a step). For the algebraic rigid case they use 4-point Gauss–Legendre on each
+//! output interval.
+
+use crate::analysis::dominant_frequency;
+use crate::dynamics::{Energies, EquationsOfMotion};
+use crate::integration::{
+    radau_b, Etdrk4, OdeSystem, OscillatorSystem, Radau5, RadauOptions, SolverError, Time, RADAU_C,
+};
+use crate::joint::{ContactState, JointLoad, JointModel};
+use crate::kinematics::KinematicsError;
+use crate::mechanism::{BodyKind, Connection, Template};
+use crate::model::{stiffness_ratio, Model, RIGID_STIFFNESS_RATIO};
+use crate::output::{
+    quantiles, ClearanceLinkSummary, ColumnSet, ContactSummary, EnergySummary, FreeDriveSummary,
+    LinkFrequency, SignalStats, SolverSummary, Summary, TimeSeries,
+};
+use crate::scenario::{DriveMode, DriveStart, InitialDeflection, IntegratorChoice};
+use crate::structural::{ModeMonitor, StructuralPlan};
+use nalgebra::{DMatrix, DVector};
+use std::f64::consts::PI;
+use std::fmt;
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+mod constant_speed;
+mod energy;
+mod free_crank;
+mod initial;
+mod integrate;
+mod record;
+mod summary;
+
+pub use constant_speed::ConstantSpeed;
+use constant_speed::*;
+use energy::*;
+pub use free_crank::FreeCrank;
+use initial::*;
+use integrate::*;
+pub use integrate::{dense_output_step_bound, exponential_step, EXPONENTIAL_STEP};
+use record::*;
+pub use summary::MAX_DEFLECTION_RATIO;
+use summary::*;
+
+/// Why a run failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimulationError {
+    /// The loop could not be solved at time `t`.
+    Kinematics { t: f64, source: KinematicsError },
+    /// The integrator failed (its message names the time).
+    Solver(SolverError),
+    /// The quasi-static start did not converge.
+    QuasiStatic { t: f64, reason: String },
+    /// An output became NaN or infinite (the first such column and sample time): the
+    /// run's scales are beyond what f64 carries.
+    NonFinite { column: String, t: f64 },
+    /// The integrator used up `simulation.max_steps` at time `t`; `reason` says what set
+    /// the step size and which key would help.
+    StepLimit {
+        t: f64,
+        max_steps: usize,
+        reason: String,
+        impacts: usize,
+    },
+    /// The caller cancelled the run at time `t` ([`simulate_cancellable`]).
+    Cancelled { t: f64 },
+}
+
+impl SimulationError {
+    /// The simulated time at which the run failed, where one is known.
+    pub fn time(&self) -> Option<f64> {
+        match self {
+            SimulationError::Kinematics { t, .. }
+            | SimulationError::QuasiStatic { t, .. }
+            | SimulationError::NonFinite { t, .. }
+            | SimulationError::StepLimit { t, .. }
+            | SimulationError::Cancelled { t } => Some(*t),
+            SimulationError::Solver(e) => e.time(),
+        }
+    }
+}
+
+impl fmt::Display for SimulationError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimulationError::Kinematics { t, source } => {
+                write!(f, "at t = {}: {source}", Time(*t))
+            }
+            SimulationError::Solver(e) => write!(f, "integrator failed: {e}"),
+            SimulationError::NonFinite { column, t } => write!(
+                f,
+                "the output `{column}` is not finite at t = {}: the scenario's values are \
+                 beyond what 64-bit floating point carries (check their scales)",
+                Time(*t)
+            ),
+            SimulationError::StepLimit {
+                t,
+                max_steps,
+                reason,
+                impacts,
+            } => {
+                write!(
+                    f,
+                    "integrator failed: simulation.max_steps = {max_steps} steps used up at t = {}",
+                    Time(*t)
+                )?;
+                if *impacts > 0 {
+                    write!(f, " ({impacts} impacts so far)")?;
+                }
+                write!(f, "; {reason}")
+            }
+            SimulationError::Cancelled { t } => write!(f, "cancelled at t = {}", Time(*t)),
+            SimulationError::QuasiStatic { t, reason } => write!(
+                f,
+                "quasi-static start failed at t = {}: {reason}; try initial.deflection = \"undeformed\"",
+                Time(*t)
+            ),
+        }
+    }
+}
+
+impl std::error::Error for SimulationError {}
+
+/// Tell `progress` that the run is at `t` of `end`; its [`ControlFlow::Break`] cancels.
+fn report(
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    t: f64,
+    end: f64,
+) -> Result<(), SimulationError> {
+    match progress(t / end) {
+        ControlFlow::Continue(()) => Ok(()),
+        ControlFlow::Break(()) => Err(SimulationError::Cancelled { t }),
+    }
+}
+
+impl From<SolverError> for SimulationError {
+    fn from(e: SolverError) -> Self {
+        SimulationError::Solver(e)
+    }
+}
+
+/// The result of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Run {
+    /// Sampled outputs.
+    pub series: TimeSeries,
+    /// Summary statistics.
+    pub summary: Summary,
+    /// The Poincaré section after the transient: every output column at each crossing
+    /// of `analysis.poincare_angle` (see [`crate::poincare`]).
+    pub poincare: TimeSeries,
+}
+
+/// Run a model from t = 0 to its end time. `progress` receives the fraction done.
+pub fn simulate(model: &Model, progress: &mut dyn FnMut(f64)) -> Result<Run, SimulationError> {
+    simulate_cancellable(model, &mut |fraction| {
+        progress(fraction);
+        ControlFlow::Continue(())
+    })
+}
+
+/// [`simulate`], stopped with [`SimulationError::Cancelled`] as soon as `progress`
+/// answers [`ControlFlow::Break`]. It is asked at every step of the implicit integrator
+/// and every 256 samples of the others (a few milliseconds at most).
+pub fn simulate_cancellable(
+    model: &Model,
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<Run, SimulationError> {
+    let clock = Instant::now();
+    let method = Method::of(model);
+    // Only the Radau IIA runs condense their quasi-static modes.
+    let condensed;
+    let model = if method == Method::Radau {
+        condensed = StructuralPlan::new(model).condensed(model);
+        &condensed
+    } else {
+        model
+    };
+    let rigid_model = model.ideal_rigid_counterpart();
+    let sys = ConstantSpeed::new(model);
+    let mut recorder = Recorder::new(model, &rigid_model, &sys);
+    let settings = &model.simulation;
+    let outputs = output_times(settings.duration, settings.output_step);
+    recorder.series.reserve(outputs.len());
+    let times = if model.drive.is_free() {
+        outputs
+    } else {
+        let (times, roles) = schedule(&outputs, &section_times(model));
+        recorder.roles = roles;
+        times
+    };
+
+    let (solver_summary, monitor) = match method {
+        Method::Algebraic => {
+            let mut sys = sys;
+            let summary = integrate_algebraic(&mut sys, &mut recorder, &times, progress)?;
+            (summary, None)
+        }
+        Method::Exponential => (
+            integrate_oscillators(sys, &mut recorder, &times, progress)?,
+            None,
+        ),
+        Method::Radau if model.drive.is_free() => {
+            integrate_dynamic(FreeCrank::new(model), &mut recorder, &times, progress)?
+        }
+        Method::Radau => integrate_dynamic(sys, &mut recorder, &times, progress)?,
+    };
+    let _ = progress(1.0);
+    check_finite(&recorder.series)?;
+    let mut solver_summary = solver_summary;
+    solver_summary.method = method.name().to_string();
+    let summary = summarize(
+        model,
+        method,
+        &recorder.series,
+        recorder.throughput,
+        solver_summary,
+        monitor,
+        recorder.impacts,
+        clock.elapsed().as_secs_f64(),
+    );
+    let mut summary = summary;
+    let poincare = after_transient(model, recorder.section);
+    check_finite(&poincare)?;
+    summary.response = response(&recorder.series, &poincare);
+    // The whole run: the summary's statistics and the section's class included.
+    summary.wall_time_s = clock.elapsed().as_secs_f64();
+    Ok(Run {
+        series: recorder.series,
+        summary,
+        poincare,
+    })
+}
+
+/// The section without its first `analysis.discard_cycles` crossings.
+fn after_transient(model: &Model, section: TimeSeries) -> TimeSeries {
+    let skip = (model.simulation.discard_cycles.ceil() as usize).min(section.len());
+    section.rows_from(skip)
+}
+
+/// The section's state coordinates (crank rate, current, joint coordinates, modal
+/// coordinates), each scaled by its range over the run, classified.
+fn response(series: &TimeSeries, section: &TimeSeries) -> Option<crate::poincare::Response> {
+    if section.is_empty() {
+        return None;
+    }
+    let mut names = vec!["omega2", "current", "alpha2", "ex", "ey"];
+    names.extend(series.modal.iter().map(|(n, _)| n.as_str()));
+    let coordinates: Vec<(&[f64], f64)> = names
+        .iter()
+        .filter_map(|name| {
+            let values = section.column(name)?;
+            let all = series.column(name)?;
+            let (lo, hi) = all
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                    (l.min(*v), h.max(*v))
+                });
+            (!values.is_empty() && hi > lo).then_some((values, hi - lo))
+        })
+        .collect();
+    let points: Vec<Vec<f64>> = (0..section.len())
+        .map(|i| coordinates.iter().map(|(v, range)| v[i] / range).collect())
+        .collect();
+    Some(crate::poincare::classify(&points))
+}
+
+/// How a run is integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Rigid links, ideal joint, prescribed crank: no state, the outputs are algebraic in t.
+    Algebraic,
+    /// Flexible links, ideal joint, prescribed crank: the modes are linear oscillators,
+    /// integrated exactly by ETDRK4 (every mode resolved).
+    Exponential,
+    /// Everything else: Radau IIA, with the modes resolved or quasi-static by the
+    /// [`StructuralPlan`].
+    Radau,
+}
+
+impl Method {
+    /// `"algebraic"`, `"exponential"` or `"radau"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Algebraic => "algebraic",
+            Method::Exponential => "exponential",
+            Method::Radau => "radau",
+        }
+    }
+
+    /// The method of a model.
+    pub fn of(model: &Model) -> Method {
+        if model.drive.is_free() {
+            Method::Radau
+        } else if model.is_ideal_rigid() {
+            Method::Algebraic
+        } else if model.joint.coordinates() == 0
+            && model.simulation.integrator == IntegratorChoice::Auto
+        {
+            Method::Exponential
+        } else {
+            Method::Radau
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::PowerHistory;
+
+    #[test]
+    fn power_history_finds_the_newest_entry_at_a_time() {
+        let mut h = PowerHistory::default();
+        assert_eq!(h.find(0.0), None);
+        for k in 0..20 {
+            // Two evaluations at each time, the second newer.
+            h.record(k as f64, [k as f64, 0.0, 0.0]);
+            h.record(k as f64, [k as f64 + 0.5, 0.0, 0.0]);
+        }
+        // Eight entries kept: times 16..19, the newer of each pair found.
+        assert_eq!(h.find(19.0), Some([19.5, 0.0, 0.0]));
+        assert_eq!(h.find(16.0), Some([16.5, 0.0, 0.0]));
+        assert_eq!(h.find(15.0), None);
+        assert_eq!(h.find(f64::NAN), None);
+    }
+}

@@ -1,0 +1,622 @@
+//! Sampling a run: the schedule of output and section times, and the recorder that
+//! turns an evaluated system into a row of the time series.
+
+use super::*;
+
+/// Appends samples to a time series.
+pub(super) struct Recorder<'m> {
+    pub(super) series: TimeSeries,
+    /// Rigid counterpart for the reference current (none when the model is rigid).
+    pub(super) rigid: Option<ConstantSpeed<'m>>,
+    pub(super) derivative: DerivativeRule,
+    pub(super) initial_energy: Option<f64>,
+    pub(super) throughput: f64,
+    pub(super) modal_values: Vec<f64>,
+    /// Rates of the joint's and the modal coordinates of the last sample.
+    pub(super) rate_values: Vec<f64>,
+    pub(super) full_accel: Vec<f64>,
+    /// Contact onsets after t = 0.
+    pub(super) impacts: usize,
+    /// Armature resistance, for the copper loss (Ω).
+    pub(super) resistance: f64,
+    /// What each pushed sample is, in push order (outputs only when empty).
+    pub(super) roles: Vec<Role>,
+    pub(super) pushed: usize,
+    /// The Poincaré section: the outputs at each crossing of the section angle.
+    pub(super) section: TimeSeries,
+}
+
+/// What a sample of the schedule is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Role {
+    pub(super) output: bool,
+    pub(super) section: bool,
+}
+
+impl<'m> Recorder<'m> {
+    pub(super) fn new(model: &Model, rigid_model: &'m Model, system: &ConstantSpeed) -> Self {
+        let mut series = TimeSeries::default();
+        for (name, link) in model.body_names().zip(model.links()) {
+            for i in 0..link.modes() {
+                series
+                    .modal
+                    .push((format!("q_{name}_{}", i + 1), Vec::new()));
+            }
+        }
+        series.set = match model.mechanism.template {
+            Template::FourBar(_) => ColumnSet::FourBar,
+            Template::SliderCrank { .. } => ColumnSet::SliderCrank,
+            Template::Custom => ColumnSet::Custom,
+        };
+        series.extra = mechanism_columns(model)
+            .into_iter()
+            .map(|(name, unit)| (name, unit, Vec::new()))
+            .collect();
+        let mut section = series.clone();
+        let joint: &[&str] = match model.joint {
+            JointModel::Ideal => &[],
+            JointModel::ClearanceLink(_) => &["alpha2"],
+            JointModel::Contact(_) => &["ex", "ey"],
+        };
+        section.rates = joint
+            .iter()
+            .map(|n| n.to_string())
+            .chain(series.modal.iter().map(|(n, _)| n.clone()))
+            .map(|n| (format!("{n}_rate"), Vec::new()))
+            .collect();
+        Recorder {
+            section,
+            roles: Vec::new(),
+            pushed: 0,
+            series,
+            rigid: (!model.is_ideal_rigid() || model.drive.is_free())
+                .then(|| ConstantSpeed::new(rigid_model)),
+            derivative: system.derivative_rule(),
+            initial_energy: None,
+            throughput: 0.0,
+            modal_values: Vec::new(),
+            rate_values: Vec::new(),
+            full_accel: Vec::new(),
+            impacts: 0,
+            resistance: model.motor.resistance,
+        }
+    }
+
+    /// The mechanism's part of a sample from an evaluated system (`eom` holds the state
+    /// `x, v`; `self.full_accel` holds `ẍ`). The modal coordinates go to `self.modal_values`.
+    pub(super) fn mechanism_part(
+        &mut self,
+        eom: &mut EquationsOfMotion,
+        x: &[f64],
+        v: &[f64],
+        t: f64,
+    ) -> Sample {
+        let model = eom.model();
+        self.modal_values.clear();
+        self.modal_values
+            .extend_from_slice(&x[1 + eom.layout().joint..]);
+        self.rate_values.clear();
+        self.rate_values.extend_from_slice(&v[1..]);
+        Sample {
+            t,
+            kinematics: Pose::of(eom, x[0]),
+            torque: 0.0,
+            torque_rate: 0.0,
+            crank_momentum: 0.0,
+            momentum_rate: 0.0,
+            current: 0.0,
+            voltage: 0.0,
+            current_rigid: 0.0,
+            deflections: (0..model.links().len())
+                .map(|j| eom.mid_span_deflection(j, x))
+                .collect(),
+            energies: eom.energies_of_last(x, v),
+            drive_energy: 0.0,
+            controller_integral: None,
+            joint_force: eom.joint_force_on_coupler(x, &self.full_accel),
+            extra: mechanism_values(eom, x, &self.full_accel),
+            joint_angle: matches!(model.joint, JointModel::ClearanceLink(_)).then(|| x[1]),
+            journal: matches!(model.joint, JointModel::Contact(_)).then(|| Journal {
+                eccentricity: [x[1], x[2]],
+                load: eom.joint_load,
+                in_contact: eom.contact.active,
+            }),
+        }
+    }
+
+    /// The current rigid links with an ideal joint need at constant speed at this crank
+    /// angle (at the time the prescribed crank reaches it).
+    pub(super) fn reference_current(
+        &mut self,
+        model: &Model,
+        crank_angle: f64,
+        t: f64,
+    ) -> Result<Option<f64>, SimulationError> {
+        let Some(rigid) = &mut self.rigid else {
+            return Ok(None);
+        };
+        let drive = &model.drive;
+        let t_ref = if drive.speed == 0.0 {
+            t
+        } else {
+            (crank_angle - drive.initial_angle) / drive.speed
+        };
+        rigid
+            .evaluate(t_ref, &[], &[])
+            .map_err(|source| SimulationError::Kinematics { t, source })?;
+        Ok(Some(model.motor.current_for_torque(
+            rigid.torque,
+            drive.speed,
+            0.0,
+        )))
+    }
+
+    /// Evaluate every output of the prescribed-crank system at `(t, y, ẏ)`.
+    pub(super) fn measure(
+        &mut self,
+        sys: &mut ConstantSpeed,
+        t: f64,
+        y: &[f64],
+        ydot: &[f64],
+    ) -> Result<Sample, SimulationError> {
+        let kin_err = |source| SimulationError::Kinematics { t, source };
+        let model = sys.eom.model();
+        let omega = model.drive.speed;
+        sys.evaluate(t, y, ydot).map_err(kin_err)?;
+        self.full_accel.clear();
+        self.full_accel.push(0.0);
+        self.full_accel.extend_from_slice(&sys.accel);
+        let mut sample = self.mechanism_part(&mut sys.eom, &sys.x, &sys.v, t);
+        sample.torque = sys.torque;
+        sample.crank_momentum = sys.crank_momentum();
+        // τ̇ and ṗ_θ along the flow (this moves the system's buffers off the sample state).
+        (sample.torque_rate, sample.momentum_rate) = if omega == 0.0 && y.is_empty() {
+            (0.0, 0.0)
+        } else {
+            sys.torque_rate_from_evaluated(t, y, ydot, &self.derivative)
+                .map_err(kin_err)?
+        };
+        let motor = &model.motor;
+        sample.current = motor.current_for_torque(sample.torque, omega, 0.0);
+        sample.voltage = motor.voltage(
+            sample.current,
+            motor.current_rate_for_torque_rate(sample.torque_rate),
+            omega,
+        );
+        sample.current_rigid = self
+            .reference_current(model, sample.kinematics.crank_angle, t)?
+            .unwrap_or(sample.current);
+        Ok(sample)
+    }
+
+    /// Evaluate every output of the free-crank system at state `X`.
+    pub(super) fn measure_free(
+        &mut self,
+        sys: &mut FreeCrank,
+        t: f64,
+        state: &DVector<f64>,
+    ) -> Result<Sample, SimulationError> {
+        sys.evaluate(t, state.as_slice())
+            .map_err(|source| SimulationError::Kinematics { t, source })?;
+        self.full_accel.clear();
+        self.full_accel.extend_from_slice(&sys.accel);
+        let n = sys.accel.len();
+        let (x, v) = state.as_slice()[..2 * n].split_at(n);
+        let mut sample = self.mechanism_part(&mut sys.eom, x, v, t);
+        let model = sys.eom.model();
+        sample.torque = sys.torque;
+        sample.current = state[2 * n];
+        sample.voltage = sys.voltage;
+        sample.drive_energy = sys.drive_energy(state.as_slice());
+        sample.controller_integral = sys.closed_loop.then(|| state[2 * n + 1]);
+        sample.current_rigid = self
+            .reference_current(model, x[0], t)?
+            .unwrap_or(sample.current);
+        Ok(sample)
+    }
+
+    /// Append a measured sample with the quadratures up to its time.
+    /// Record a sample of the schedule: an output, a section point, or both.
+    pub(super) fn push(&mut self, sample: &Sample, work: Work) {
+        let role = self.roles.get(self.pushed).copied().unwrap_or(Role {
+            output: true,
+            section: false,
+        });
+        self.pushed += 1;
+        let energy = sample.energies.mechanical() + sample.drive_energy;
+        let e0 = *self.initial_energy.get_or_insert(energy);
+        if role.output {
+            self.throughput = work[2];
+            let (context, outputs, _) = self.split();
+            context.fill(outputs, sample, work, energy - e0);
+        }
+        if role.section {
+            self.push_section(sample, work);
+        }
+    }
+
+    /// Record a crossing of the section angle found between samples (a free crank).
+    pub(super) fn push_section(&mut self, sample: &Sample, work: Work) {
+        let energy = sample.energies.mechanical() + sample.drive_energy;
+        let e0 = *self.initial_energy.get_or_insert(energy);
+        let (context, _, section) = self.split();
+        context.fill(section, sample, work, energy - e0);
+    }
+
+    /// What [`FillContext::fill`] needs of the recorder, borrowed apart from the two
+    /// series it fills: the outputs and the Poincaré section.
+    pub(super) fn split(&mut self) -> (FillContext<'_>, &mut TimeSeries, &mut TimeSeries) {
+        let Recorder {
+            series,
+            section,
+            impacts,
+            resistance,
+            modal_values,
+            rate_values,
+            ..
+        } = self;
+        let context = FillContext {
+            impacts: *impacts,
+            resistance: *resistance,
+            modal_values,
+            rate_values,
+        };
+        (context, series, section)
+    }
+}
+
+/// The recorder's state a sample's row is made with.
+pub(super) struct FillContext<'a> {
+    pub(super) impacts: usize,
+    pub(super) resistance: f64,
+    pub(super) modal_values: &'a [f64],
+    pub(super) rate_values: &'a [f64],
+}
+
+impl FillContext<'_> {
+    /// Append a sample's outputs to `s` (`gained`: the energy change since t = 0).
+    pub(super) fn fill(&self, s: &mut TimeSeries, sample: &Sample, work: Work, gained: f64) {
+        let kin = &sample.kinematics;
+        let angles = &kin.angles;
+        s.t.push(sample.t);
+        s.theta2.push(angles[0]);
+        s.omega2.push(kin.rates[0]);
+        if s.set != ColumnSet::Custom {
+            s.theta3.push(angles[1]);
+            s.omega3.push(kin.rates[1]);
+            s.w_crank_mid.push(sample.deflections[0]);
+        }
+        if s.set == ColumnSet::FourBar {
+            s.theta4.push(angles[2]);
+            s.omega4.push(kin.rates[2]);
+            s.w_coupler_mid.push(sample.deflections[1]);
+            s.w_rocker_mid.push(sample.deflections[2]);
+        }
+        s.torque.push(sample.torque);
+        s.current.push(sample.current);
+        s.voltage.push(sample.voltage);
+        s.electrical_power.push(sample.voltage * sample.current);
+        s.copper_loss
+            .push(self.resistance * sample.current * sample.current);
+        if let Some(integral) = sample.controller_integral {
+            s.controller_integral.push(integral);
+        }
+        s.current_rigid.push(sample.current_rigid);
+        s.joint_force_x.push(sample.joint_force.x);
+        s.joint_force_y.push(sample.joint_force.y);
+        if let Some(alpha) = sample.joint_angle {
+            s.alpha2.push(alpha);
+        }
+        if let Some(j) = &sample.journal {
+            s.ex.push(j.eccentricity[0]);
+            s.ey.push(j.eccentricity[1]);
+            s.penetration.push(j.load.penetration);
+            s.contact_force.push(j.load.normal_force);
+            s.friction_force.push(j.load.friction_force);
+            s.in_contact.push(if j.in_contact { 1.0 } else { 0.0 });
+            s.impacts.push(self.impacts as f64);
+        }
+        for ((_, _, column), v) in s.extra.iter_mut().zip(&sample.extra) {
+            column.push(*v);
+        }
+        s.kinetic_energy.push(sample.energies.kinetic);
+        s.elastic_energy.push(sample.energies.elastic);
+        s.gravitational_energy.push(sample.energies.gravitational);
+        s.input_work.push(work[0]);
+        s.dissipated_energy.push(work[1]);
+        s.energy_residual.push(work[0] - work[1] - gained);
+        for ((_, col), q) in s.modal.iter_mut().zip(self.modal_values) {
+            col.push(*q);
+        }
+        if s.rates.len() == self.rate_values.len() {
+            for ((_, col), r) in s.rates.iter_mut().zip(self.rate_values) {
+                col.push(*r);
+            }
+        }
+    }
+}
+
+/// The slider-crank's own columns, in order.
+pub(super) const SLIDER_CRANK_COLUMNS: [(&str, &str); 5] = [
+    ("w_rod_mid", "m"),
+    ("slider_position", "m"),
+    ("slider_velocity", "m/s"),
+    ("slider_acceleration", "m/s²"),
+    ("guide_force", "N"),
+];
+
+/// The mechanism's own columns (name, unit), after the common ones: the slider-crank's
+/// [`SLIDER_CRANK_COLUMNS`]; a custom mechanism's per body in body order (a bar other
+/// than the driven one: `theta_<name>`, `omega_<name>`; a flexible bar: `w_<name>_mid`; a
+/// block: `<name>_position`, `<name>_velocity`, `<name>_acceleration` along its guide),
+/// then per joint its point `<name>_x`, `<name>_y` (a revolute joint's pin, a prismatic
+/// joint's block) and `<name>_force_x`, `<name>_force_y` (the journal side's force on the
+/// bearing side; a prismatic joint's: the guide's force on its block).
+pub(super) fn mechanism_columns(model: &Model) -> Vec<(String, &'static str)> {
+    let mechanism = &model.mechanism;
+    match mechanism.template {
+        Template::FourBar(_) => Vec::new(),
+        Template::SliderCrank { .. } => SLIDER_CRANK_COLUMNS
+            .iter()
+            .map(|(name, unit)| (name.to_string(), *unit))
+            .collect(),
+        Template::Custom => {
+            let topology = &mechanism.topology;
+            let driven = topology.driven_body();
+            let mut columns = Vec::new();
+            for (j, (body, link)) in topology.bodies.iter().zip(&mechanism.bodies).enumerate() {
+                let name = &body.name;
+                match body.kind {
+                    BodyKind::Bar { .. } => {
+                        if j != driven {
+                            columns.push((format!("theta_{name}"), "rad"));
+                            columns.push((format!("omega_{name}"), "rad/s"));
+                        }
+                        if link.modes() > 0 {
+                            columns.push((format!("w_{name}_mid"), "m"));
+                        }
+                    }
+                    BodyKind::Block => {
+                        columns.push((format!("{name}_position"), "m"));
+                        columns.push((format!("{name}_velocity"), "m/s"));
+                        columns.push((format!("{name}_acceleration"), "m/s²"));
+                    }
+                }
+            }
+            for joint in &topology.joints {
+                let name = &joint.name;
+                columns.push((format!("{name}_x"), "m"));
+                columns.push((format!("{name}_y"), "m"));
+                columns.push((format!("{name}_force_x"), "N"));
+                columns.push((format!("{name}_force_y"), "N"));
+            }
+            columns
+        }
+    }
+}
+
+/// The values of [`mechanism_columns`] at the last assembly, with generalised
+/// coordinates `x` and accelerations `a` (the joint forces of the last
+/// [`EquationsOfMotion::joint_forces`]).
+pub(super) fn mechanism_values(eom: &mut EquationsOfMotion, x: &[f64], a: &[f64]) -> Vec<f64> {
+    let model = eom.model();
+    let mechanism = &model.mechanism;
+    match mechanism.template {
+        Template::FourBar(_) => Vec::new(),
+        Template::SliderCrank { guide_angle, .. } => {
+            let (e, n) = crate::link::frame(guide_angle);
+            let [position, velocity, acceleration] = slide(&eom.frames()[SLIDER], e, a);
+            let guide = eom.joint_forces_at(GUIDE);
+            vec![
+                eom.mid_span_deflection(1, x),
+                position,
+                velocity,
+                acceleration,
+                n.dot(&guide),
+            ]
+        }
+        Template::Custom => {
+            let topology = &mechanism.topology;
+            let driven = topology.driven_body();
+            let mut values = Vec::new();
+            for (j, (body, link)) in topology.bodies.iter().zip(&mechanism.bodies).enumerate() {
+                let frame = &eom.frames()[j];
+                match body.kind {
+                    BodyKind::Bar { .. } => {
+                        if j != driven {
+                            values.push(frame.axis.y.atan2(frame.axis.x));
+                            values.push(frame.rate);
+                        }
+                        if link.modes() > 0 {
+                            values.push(eom.mid_span_deflection(j, x));
+                        }
+                    }
+                    BodyKind::Block => values.extend(slide(frame, frame.axis, a)),
+                }
+            }
+            for (k, joint) in topology.joints.iter().enumerate() {
+                let p = match joint.connection {
+                    Connection::Revolute { journal, .. } => eom.linkage.anchor(&journal),
+                    Connection::Prismatic { body, .. } => eom.frames()[body].origin,
+                };
+                let f = eom.joint_forces_at(k);
+                values.extend([p.x, p.y, f.x, f.y]);
+            }
+            values
+        }
+    }
+}
+
+/// A block's guide coordinate, its rate and its acceleration along the guide direction
+/// `e`, for generalised accelerations `a`.
+pub(super) fn slide(
+    frame: &crate::kinematics::BodyFrame,
+    e: nalgebra::Vector2<f64>,
+    a: &[f64],
+) -> [f64; 3] {
+    let mut acceleration = frame.convective.xy();
+    for (k, column) in frame.jacobian.iter().enumerate() {
+        acceleration += column.xy() * a[k];
+    }
+    [frame.slide[0], frame.slide[1], e.dot(&acceleration)]
+}
+
+/// The slider-crank's slider body and its guide joint.
+pub(super) const SLIDER: usize = 2;
+pub(super) const GUIDE: usize = 3;
+
+/// Instantaneous outputs at one output time.
+pub(super) struct Sample {
+    pub(super) t: f64,
+    pub(super) kinematics: Pose,
+    pub(super) torque: f64,
+    pub(super) torque_rate: f64,
+    /// Crank momentum p_θ and its rate along the flow (prescribed crank only).
+    pub(super) crank_momentum: f64,
+    pub(super) momentum_rate: f64,
+    pub(super) current: f64,
+    pub(super) voltage: f64,
+    pub(super) current_rigid: f64,
+    pub(super) deflections: Vec<f64>,
+    pub(super) energies: Energies,
+    pub(super) joint_force: nalgebra::Vector2<f64>,
+    /// The mechanism's own columns' values ([`mechanism_columns`]).
+    pub(super) extra: Vec<f64>,
+    pub(super) joint_angle: Option<f64>,
+    pub(super) journal: Option<Journal>,
+    /// Energy stored in the motor: `½ L i² + ½ n² J θ̇2²` (free crank only) (J).
+    pub(super) drive_energy: f64,
+    /// PI integral state (closed loop only) (V).
+    pub(super) controller_integral: Option<f64>,
+}
+
+/// The bodies' angles and rates at a sample.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Pose {
+    /// Crank angle θ2 as given (rad).
+    pub(super) crank_angle: f64,
+    /// Body angles, θ2 first as given, the others in (−π, π] (rad).
+    pub(super) angles: Vec<f64>,
+    /// Body rates (rad/s).
+    pub(super) rates: Vec<f64>,
+}
+
+impl Pose {
+    pub(super) fn of(eom: &EquationsOfMotion, crank_angle: f64) -> Pose {
+        let frames = eom.frames();
+        Pose {
+            crank_angle,
+            angles: frames
+                .iter()
+                .enumerate()
+                .map(|(j, f)| {
+                    if eom.is_crank(j) {
+                        crank_angle
+                    } else {
+                        f.axis.y.atan2(f.axis.x)
+                    }
+                })
+                .collect(),
+            rates: frames.iter().map(|f| f.rate).collect(),
+        }
+    }
+}
+
+/// The contact joint's journal at a sample.
+pub(super) struct Journal {
+    pub(super) eccentricity: [f64; 2],
+    pub(super) load: JointLoad,
+    pub(super) in_contact: bool,
+}
+
+impl Sample {
+    /// Input power, dissipated power, |input power| and the rate of the input power.
+    pub(super) fn powers(&self) -> ([f64; 3], f64) {
+        let omega = self.kinematics.rates[0];
+        let p = self.torque * omega;
+        (
+            [p, self.energies.dissipation, p.abs()],
+            self.torque_rate * omega,
+        )
+    }
+}
+
+/// Output times `0, Δt, 2Δt, …` and the end time.
+pub(super) fn output_times(duration: f64, step: f64) -> Vec<f64> {
+    let n = (duration / step * (1.0 + 1e-12)).floor() as usize;
+    let mut times: Vec<f64> = (0..=n).map(|k| k as f64 * step).collect();
+    if duration - times[n] > 1e-9 * step {
+        times.push(duration);
+    }
+    times
+}
+
+/// The instants a prescribed crank passes the section angle θ_P (mod 2π) in `[0, T]`:
+/// `θ2(0) + ω t = θ_P + 2π k`, every period `2π/|ω|` from the first (none at rest).
+pub(super) fn section_times(model: &Model) -> Vec<f64> {
+    let omega = model.drive.speed;
+    if omega == 0.0 {
+        return Vec::new();
+    }
+    let period = 2.0 * PI / omega.abs();
+    let offset = (model.simulation.poincare_angle - model.drive.initial_angle) / omega;
+    let mut first = offset.rem_euclid(period);
+    if period - first < 1e-12 * period {
+        first = 0.0;
+    }
+    let end = model.simulation.duration * (1.0 + 1e-12);
+    (0..)
+        .map(|k| first + k as f64 * period)
+        .take_while(|t| *t <= end)
+        .collect()
+}
+
+/// The merged, sorted instants of the outputs and the section, with the role of each (an
+/// instant within 1e-12 of the span of both is one sample with both roles).
+pub(super) fn schedule(outputs: &[f64], sections: &[f64]) -> (Vec<f64>, Vec<Role>) {
+    let span = outputs.last().copied().unwrap_or(0.0).max(1.0);
+    let (mut i, mut j) = (0, 0);
+    let mut times = Vec::with_capacity(outputs.len() + sections.len());
+    let mut roles = Vec::with_capacity(times.capacity());
+    while i < outputs.len() || j < sections.len() {
+        let (o, p) = (outputs.get(i).copied(), sections.get(j).copied());
+        let role = match (o, p) {
+            (Some(a), Some(b)) if (a - b).abs() <= 1e-12 * span => {
+                i += 1;
+                j += 1;
+                times.push(a);
+                Role {
+                    output: true,
+                    section: true,
+                }
+            }
+            (Some(a), Some(b)) if a < b => {
+                i += 1;
+                times.push(a);
+                Role {
+                    output: true,
+                    section: false,
+                }
+            }
+            (Some(a), None) => {
+                i += 1;
+                times.push(a);
+                Role {
+                    output: true,
+                    section: false,
+                }
+            }
+            (_, Some(b)) => {
+                j += 1;
+                times.push(b);
+                Role {
+                    output: false,
+                    section: true,
+                }
+            }
+            (None, None) => unreachable!("the loop runs while one is left"),
+        };
+        roles.push(role);
+    }
+    (times, roles)
+}
