@@ -195,3 +195,26 @@ def test_the_viewer_of_a_run_is_the_clis_page(cli, tmp_path):
     shown = view._repr_html_()
     assert shown.startswith("<iframe srcdoc=") and "<script" not in shown  # escaped
     assert "linkdynViewer" in view.html and "MB page" in repr(view)
+
+
+def test_a_custom_mechanism_from_a_dict_equals_its_file(cli, tmp_path):
+    """`[[bodies]]` and `[[joints]]` as lists of dicts: the same run as the shipped example
+    file and as the CLI, and `set=` reaches one body by its name."""
+    import tomllib
+
+    example = ROOT / "examples" / "six-bar.toml"
+    as_dict = tomllib.loads(example.read_text())
+    short = {"simulation.cycles": 0.05}
+    from_dict = linkdyn.run(as_dict, set=short)
+    from_file = linkdyn.run(example, set=short)
+    assert from_dict.scenario == from_file.scenario
+    assert without_wall_time(from_dict.summary) == without_wall_time(from_file.summary)
+    assert_same_columns(from_dict.timeseries, {k: v.tolist() for k, v in from_file.timeseries.items()})
+    out = tmp_path / "cli"
+    cli("run", str(example), "--quiet", "--out", str(out), "--set", "simulation.cycles=0.05")
+    assert_same_columns(from_file.timeseries, read_csv(out / "timeseries.csv"))
+    assert [b["name"] for b in from_file.scenario["bodies"]] == [
+        "crank", "coupler", "rocker", "link", "output"]
+    heavier = linkdyn.run(example, set={**short, "bodies.output.mass": 16.0})
+    assert heavier.scenario["bodies"][4]["mass"] == 16.0
+    assert "theta_output" in heavier.timeseries and "E_force_x" in heavier.timeseries

@@ -164,3 +164,32 @@ fn the_six_bar_example_runs_and_closes_its_energy_balance() {
     assert!(page.contains("custom mechanism"), "the page's title");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A sweep varies one body's key by name; each row is the run of that mechanism.
+#[test]
+fn a_sweep_varies_a_custom_body_by_name() {
+    let dir = temp_dir("sweep");
+    let o = linkdyn(&[
+        "sweep",
+        "--set",
+        "mechanism.type=custom",
+        "--set",
+        "simulation.cycles=0.5",
+        "--vary",
+        "bodies.output.mass=[1.6,16.0]",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2);
+    assert!(rows.iter().all(|r| r[at("status")] == "ok"), "{csv}");
+    let peak = |r: &Vec<&str>| r[at("torque.max")].parse::<f64>().unwrap();
+    assert!(peak(&rows[1]) > 1.05 * peak(&rows[0]), "{csv}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

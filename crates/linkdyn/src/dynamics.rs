@@ -18,7 +18,7 @@
 //! guide and does not turn. Only the kinematic block (θ2 and the joint coordinates)
 //! couples bodies; the modal blocks are the bodies' own.
 
-use crate::joint::{ContactState, JointLoad, JointModel};
+use crate::joint::{ContactState, JointInput, JointLoad};
 use crate::kinematics::{BodyFrame, Eccentricity, KinematicsError, Linkage, MAX_KINEMATIC};
 use crate::link::{Link, LinkMotion};
 use crate::mechanism::TreeCoordinate;
@@ -285,71 +285,40 @@ impl<'m> EquationsOfMotion<'m> {
         }
     }
 
-    /// Add the joint's generalised forces to [`Self::force`] (after the kinematics).
+    /// Add the joint's generalised forces to [`Self::force`] (after the kinematics): the
+    /// law's forces on its own coordinates, then its moments on the journal body's chord
+    /// and on the end sections (bearing first).
     fn apply_joint(&mut self, x: &[f64], v: &[f64]) -> JointLoad {
+        let law = self.model.joint.law();
+        let n = law.coordinates();
+        if n == 0 {
+            return JointLoad::default();
+        }
         let journal = self.model.mechanism.joint_bodies(self.model.joint_at).0;
-        match &self.model.joint {
-            JointModel::Ideal => JointLoad::default(),
-            JointModel::ClearanceLink(link) => {
-                // The link swings relative to the body that carries the pin.
-                let pin_rate = journal.map_or(0.0, |b| self.frames()[b].rate);
-                let torque = link.damping * (v[1] - pin_rate);
-                self.force[1] -= torque;
-                if let Some(b) = journal {
-                    for k in 0..self.layout.kinematic() {
-                        self.force[k] += torque * self.linkage.frames()[b].jacobian[k].z;
-                    }
-                }
-                JointLoad {
-                    dissipation: torque * (v[1] - pin_rate),
-                    ..JointLoad::default()
-                }
-            }
-            JointModel::Contact(contact) => {
-                let eps = Vector2::new(x[1], x[2]);
-                let eps_rate = Vector2::new(v[1], v[2]);
-                let r = eps.norm();
-                let penetration = r - contact.clearance;
-                if !self.contact.active || penetration <= 0.0 || r == 0.0 {
-                    return JointLoad {
-                        penetration,
-                        ..JointLoad::default()
-                    };
-                }
-                let u = eps / r;
-                let t = Vector2::new(-u.y, u.x);
-                let rate = u.dot(&eps_rate);
-                let normal = contact.normal_force(penetration, rate, self.contact.approach_speed);
-                // Sliding speed of the bearing's surface over the journal's at the contact
-                // point: v_t = t·ε̇ − R_b ω_b + R_j ω_j, ω the rates of the end sections.
-                let rb = contact.journal_radius + contact.clearance;
-                let rj = contact.journal_radius;
-                let (sliding, friction) = if contact.friction == 0.0 {
-                    (0.0, 0.0)
-                } else {
-                    let sliding = t.dot(&eps_rate) - rb * self.section_rate(1, v)
-                        + rj * self.section_rate(0, v);
-                    (sliding, contact.friction_force(sliding, normal))
-                };
-                self.force[1] += -normal * u.x + friction * t.x;
-                self.force[2] += -normal * u.y + friction * t.y;
-                if friction != 0.0 {
-                    self.add_section_force(1, -friction * rb);
-                    self.add_section_force(0, friction * rj);
-                }
-                let elastic = contact.elastic_force(penetration);
-                JointLoad {
-                    penetration,
-                    normal_force: normal,
-                    friction_force: friction,
-                    sliding_speed: sliding,
-                    dissipation: (normal - elastic) * rate - friction * sliding,
-                    potential: contact.contact_energy(penetration),
-                    coupler_moment: -rb * friction,
-                    journal_moment: rj * friction,
+        let section_rate = |side: usize| self.section_rate(side, v);
+        let input = JointInput {
+            coordinates: &x[1..1 + n],
+            rates: &v[1..1 + n],
+            journal_rate: journal.map_or(0.0, |b| self.frames()[b].rate),
+            section_rate: &section_rate,
+            contact: &self.contact,
+        };
+        let mut forces = [0.0; 2];
+        forces[..n].copy_from_slice(&self.force.as_slice()[1..1 + n]);
+        let out = law.apply(&input, &mut forces[..n]);
+        self.force.as_mut_slice()[1..1 + n].copy_from_slice(&forces[..n]);
+        if out.chord_moment != 0.0 {
+            if let Some(b) = journal {
+                for k in 0..self.layout.kinematic() {
+                    self.force[k] += out.chord_moment * self.linkage.frames()[b].jacobian[k].z;
                 }
             }
         }
+        if out.section_moments != [0.0; 2] {
+            self.add_section_force(1, out.section_moments[1]);
+            self.add_section_force(0, out.section_moments[0]);
+        }
+        out.load
     }
 
     /// Energies and dissipated power at `(x, ẋ)` (solves the kinematics itself; the joint's

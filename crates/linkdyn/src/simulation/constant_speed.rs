@@ -134,10 +134,7 @@ impl<'m> ConstantSpeed<'m> {
         let layout = self.eom.layout();
         // Joint angles in radians, eccentricities in units of the clearance; their rates
         // in those units per radian of crank.
-        let position = match &self.eom.model().joint {
-            JointModel::Contact(c) => c.clearance,
-            _ => 1.0,
-        };
+        let position = self.eom.model().joint.law().coordinate_scale();
         for k in 0..layout.joint {
             scale[k] = position;
             scale[ny + k] = position * self.eom.model().drive.speed.abs().max(1.0);
@@ -169,11 +166,7 @@ impl<'m> ConstantSpeed<'m> {
     pub(super) fn non_modal_rate(&self) -> f64 {
         let model = self.eom.model();
         let mass = model.bearing_mass();
-        let joint = match &model.joint {
-            JointModel::Ideal => 0.0,
-            JointModel::ClearanceLink(l) => (9.81 / l.clearance).sqrt(),
-            JointModel::Contact(c) => c.natural_rate(mass),
-        };
+        let joint = model.joint.law().natural_rate(mass);
         model.drive.speed.abs().max(joint).max(1.0)
     }
 

@@ -53,11 +53,7 @@ impl<'m> Recorder<'m> {
             .map(|(name, unit)| (name, unit, Vec::new()))
             .collect();
         let mut section = series.clone();
-        let joint: &[&str] = match model.joint {
-            JointModel::Ideal => &[],
-            JointModel::ClearanceLink(_) => &["alpha2"],
-            JointModel::Contact(_) => &["ex", "ey"],
-        };
+        let joint = model.joint.law().coordinate_names();
         section.rates = joint
             .iter()
             .map(|n| n.to_string())

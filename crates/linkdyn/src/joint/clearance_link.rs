@@ -1,0 +1,68 @@
+//! The clearance link (after Earles and Wu): pin and bearing stay in contact, so
+//! `ε = c e(α2)` with the radial clearance `c` fixed and `α2` a generalised coordinate.
+//! The massless link transmits force only along itself; its dissipation is
+//! `D = ½ C_α (α̇2 − θ̇_j)²` (relative to the journal body's chord), giving
+//! `Q_α = −C_α (α̇2 − θ̇_j)` and the opposite moment on the journal body:
+//!
+//! ```text
+//! ε̇ = c α̇2 n(α2),     ε̈ = c α̈2 n(α2) − c α̇2² e(α2)
+//! ```
+
+use super::{JointInput, JointLaw, JointLoad, JointOutput};
+use crate::kinematics::Eccentricity;
+use crate::link::frame;
+
+/// The clearance-link model of a worn joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClearanceLink {
+    /// Radial clearance `c = r2` (m): the length of the clearance link.
+    pub clearance: f64,
+    /// Damping of the link's swing relative to the crank `C_α` (N m s).
+    pub damping: f64,
+    /// Given `α2(0)` (rad); by default the stable quasi-static root.
+    pub initial_angle: Option<f64>,
+    /// Given `α̇2(0)` (rad/s); by default the crank rate.
+    pub initial_rate: Option<f64>,
+}
+
+impl JointLaw for ClearanceLink {
+    fn coordinates(&self) -> usize {
+        1
+    }
+    fn coordinate_names(&self) -> &'static [&'static str] {
+        &["alpha2"]
+    }
+    fn coordinate_scale(&self) -> f64 {
+        1.0
+    }
+    fn max_eccentricity(&self) -> f64 {
+        self.clearance
+    }
+    fn eccentricity(&self, coords: &[f64], rates: &[f64]) -> Eccentricity {
+        let (e, n) = frame(coords[0]);
+        let c = self.clearance;
+        Eccentricity {
+            offset: e * c,
+            jacobian: [n * c, Default::default()],
+            convective: -e * (c * rates[0] * rates[0]),
+        }
+    }
+    /// The link as a pendulum of length `c` under 1 g: `sqrt(g / c)`.
+    fn natural_rate(&self, _bearing_mass: f64) -> f64 {
+        (9.81 / self.clearance).sqrt()
+    }
+    fn apply(&self, input: &JointInput, forces: &mut [f64]) -> JointOutput {
+        // The link swings relative to the body that carries the pin.
+        let relative = input.rates[0] - input.journal_rate;
+        let torque = self.damping * relative;
+        forces[0] -= torque;
+        JointOutput {
+            load: JointLoad {
+                dissipation: torque * relative,
+                ..JointLoad::default()
+            },
+            chord_moment: torque,
+            section_moments: [0.0; 2],
+        }
+    }
+}

@@ -1,0 +1,189 @@
+//! **Contact** (free flight, impact and contact, after Flores, Ambrósio and Lankarani):
+//! `ε = (εx, εy)` has two free coordinates. With journal radius `R_j` and bearing radius
+//! `R_b = R_j + c` the penetration is `δ = |ε| − c`; for `δ > 0` a normal force `F_n`
+//! acts along `u = ε/|ε|`, on the coupler as `−F_n u` and on the crank as `+F_n u`:
+//!
+//! ```text
+//! F_n = max(0, K δ^{3/2} (1 + D δ̇/δ̇⁻)),   δ̇ = u·ε̇,
+//! K = 4 / (3 (σ_i + σ_j)) · √(R_j R_b / (R_b − R_j)),   σ = (1 − ν²)/E
+//! D = 3 (1 − c_e²)/4 (Lankarani–Nikravesh), 8 (1 − c_e)/(5 c_e) (Flores),
+//!     3 (1 − c_e)/2 (Hunt–Crossley)
+//! ```
+//!
+//! `δ̇⁻` is the approach speed when the contact began (held for the whole contact, and
+//! at least `c |ω|` so that a contact that starts at rest is not given unbounded
+//! damping). The clamp at zero keeps the contact from pulling. Friction acts along the
+//! tangent `t = u⊥` against the sliding speed of the surfaces at the contact point,
+//! `v_t = t·ε̇ − R_b ω_b + R_j θ̇2` (ω_b the rate of the coupler's end section at B):
+//! `F_t = −μ c_d(v_t) F_n sign(v_t)`, with Ambrósio's dynamic correction
+//! `c_d = 0` below `v0`, `1` above `v1` and a cubic smoothstep between.
+
+use super::{JointInput, JointLaw, JointLoad, JointOutput};
+use crate::kinematics::Eccentricity;
+use nalgebra::Vector2;
+
+/// The continuous contact-force law of a journal bearing with clearance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactJoint {
+    /// Radial clearance `c = R_b − R_j` (m).
+    pub clearance: f64,
+    /// Journal (pin) radius `R_j` (m).
+    pub journal_radius: f64,
+    /// Generalised Hertz stiffness `K` (N/m^1.5).
+    pub stiffness: f64,
+    /// Hysteresis damping factor `D` of the chosen law.
+    pub hysteresis: f64,
+    /// Coefficient of restitution `c_e`.
+    pub restitution: f64,
+    /// Friction coefficient `μ`.
+    pub friction: f64,
+    /// Sliding speed below which friction vanishes, `v0` (m/s).
+    pub friction_v0: f64,
+    /// Sliding speed above which friction is fully developed, `v1` (m/s).
+    pub friction_v1: f64,
+    /// Smallest approach speed used for `δ̇⁻` (m/s).
+    pub min_approach_speed: f64,
+    /// Start the journal pressed against the bearing along the joint force (else centred).
+    pub start_in_contact: bool,
+}
+
+/// Whether the journal is in a contact, and the approach speed when it began.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactState {
+    /// In contact (between an onset and a separation event).
+    pub active: bool,
+    /// `δ̇⁻` of the present contact (m/s).
+    pub approach_speed: f64,
+}
+
+impl ContactJoint {
+    /// Generalised Hertz stiffness for journal radius `rj`, clearance `c`, and one material
+    /// (Young's modulus `e`, Poisson ratio `nu`) for pin and bearing.
+    pub fn hertz_stiffness(rj: f64, c: f64, e: f64, nu: f64) -> f64 {
+        let sigma = (1.0 - nu * nu) / e;
+        let rb = rj + c;
+        4.0 / (3.0 * 2.0 * sigma) * (rj * rb / (rb - rj)).sqrt()
+    }
+
+    /// The journal's own rate on the contact (rad/s): the linearised Hertz spring at 1 % of
+    /// the clearance's penetration, `sqrt(1.5 K sqrt(0.01 c) / m)`, carrying the coupler's
+    /// mass `m`.
+    pub fn natural_rate(&self, coupler_mass: f64) -> f64 {
+        (1.5 * self.stiffness * (0.01 * self.clearance).sqrt() / coupler_mass).sqrt()
+    }
+
+    /// Elastic (Hertz) part of the normal force `K δ^{3/2}` (N; 0 out of contact).
+    pub fn elastic_force(&self, penetration: f64) -> f64 {
+        if penetration <= 0.0 {
+            0.0
+        } else {
+            self.stiffness * penetration * penetration.sqrt()
+        }
+    }
+
+    /// Normal force `F_n(δ, δ̇)` during a contact with approach speed `approach` (N).
+    pub fn normal_force(&self, penetration: f64, rate: f64, approach: f64) -> f64 {
+        let elastic = self.elastic_force(penetration);
+        (elastic * (1.0 + self.hysteresis * rate / approach)).max(0.0)
+    }
+
+    /// Elastic contact energy `2/5 K δ^{5/2}` (J).
+    pub fn contact_energy(&self, penetration: f64) -> f64 {
+        if penetration <= 0.0 {
+            0.0
+        } else {
+            0.4 * self.stiffness * penetration * penetration * penetration.sqrt()
+        }
+    }
+
+    /// Ambrósio's dynamic friction correction `c_d(v)`.
+    pub fn friction_correction(&self, sliding: f64) -> f64 {
+        let v = sliding.abs();
+        if v <= self.friction_v0 {
+            0.0
+        } else if v >= self.friction_v1 {
+            1.0
+        } else {
+            let x = (v - self.friction_v0) / (self.friction_v1 - self.friction_v0);
+            x * x * (3.0 - 2.0 * x)
+        }
+    }
+
+    /// Friction force along the tangent for sliding speed `sliding` and normal force `normal` (N).
+    pub fn friction_force(&self, sliding: f64, normal: f64) -> f64 {
+        -self.friction * self.friction_correction(sliding) * normal * sliding.signum()
+    }
+}
+
+impl JointLaw for ContactJoint {
+    fn coordinates(&self) -> usize {
+        2
+    }
+    fn coordinate_names(&self) -> &'static [&'static str] {
+        &["ex", "ey"]
+    }
+    fn coordinate_scale(&self) -> f64 {
+        self.clearance
+    }
+    /// The journal may go a few penetrations past the clearance.
+    fn max_eccentricity(&self) -> f64 {
+        1.1 * self.clearance
+    }
+    fn eccentricity(&self, coords: &[f64], _rates: &[f64]) -> Eccentricity {
+        Eccentricity {
+            offset: Vector2::new(coords[0], coords[1]),
+            jacobian: [Vector2::x(), Vector2::y()],
+            convective: Vector2::zeros(),
+        }
+    }
+    fn natural_rate(&self, bearing_mass: f64) -> f64 {
+        ContactJoint::natural_rate(self, bearing_mass)
+    }
+    fn apply(&self, input: &JointInput, forces: &mut [f64]) -> JointOutput {
+        let eps = Vector2::new(input.coordinates[0], input.coordinates[1]);
+        let eps_rate = Vector2::new(input.rates[0], input.rates[1]);
+        let r = eps.norm();
+        let penetration = r - self.clearance;
+        if !input.contact.active || penetration <= 0.0 || r == 0.0 {
+            return JointOutput {
+                load: JointLoad {
+                    penetration,
+                    ..JointLoad::default()
+                },
+                ..JointOutput::default()
+            };
+        }
+        let u = eps / r;
+        let t = Vector2::new(-u.y, u.x);
+        let rate = u.dot(&eps_rate);
+        let normal = self.normal_force(penetration, rate, input.contact.approach_speed);
+        // Sliding speed of the bearing's surface over the journal's at the contact point:
+        // v_t = t·ε̇ − R_b ω_b + R_j ω_j, ω the rates of the end sections.
+        let rb = self.journal_radius + self.clearance;
+        let rj = self.journal_radius;
+        let (sliding, friction) = if self.friction == 0.0 {
+            (0.0, 0.0)
+        } else {
+            let sliding =
+                t.dot(&eps_rate) - rb * (input.section_rate)(1) + rj * (input.section_rate)(0);
+            (sliding, self.friction_force(sliding, normal))
+        };
+        forces[0] += -normal * u.x + friction * t.x;
+        forces[1] += -normal * u.y + friction * t.y;
+        let elastic = self.elastic_force(penetration);
+        JointOutput {
+            load: JointLoad {
+                penetration,
+                normal_force: normal,
+                friction_force: friction,
+                sliding_speed: sliding,
+                dissipation: (normal - elastic) * rate - friction * sliding,
+                potential: self.contact_energy(penetration),
+                coupler_moment: -rb * friction,
+                journal_moment: rj * friction,
+            },
+            chord_moment: 0.0,
+            section_moments: [friction * rj, -friction * rb],
+        }
+    }
+}

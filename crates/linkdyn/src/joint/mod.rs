@@ -1,0 +1,239 @@
+//! The joint with clearance (the four-bar's crank–coupler joint A by default).
+//!
+//! The joint sets the eccentricity `ε = B − A` between the crank's pin centre A and the
+//! coupler's bearing centre B, the joint coordinates it adds to the generalised
+//! coordinates, and the generalised forces it applies.
+//!
+//! - **Ideal** revolute joint: `ε = 0`, no coordinates.
+//! - **Clearance link** (after Earles and Wu): pin and bearing stay in contact, so
+//!   `ε = c e(α2)` with the radial clearance `c` fixed and `α2` a generalised coordinate.
+//!   The massless link transmits force only along itself; its dissipation is
+//!   `D = ½ C_α (α̇2 − θ̇2)²` (relative to the crank that carries the pin), giving the
+//!   generalised forces `Q_α = −C_α (α̇2 − θ̇2)` and `Q_θ2 = +C_α (α̇2 − θ̇2)`:
+//!
+//!   ```text
+//!   ε̇ = c α̇2 n(α2),     ε̈ = c α̈2 n(α2) − c α̇2² e(α2)
+//!   ```
+//!
+//! - **Contact** (free flight, impact and contact, after Flores, Ambrósio and Lankarani):
+//!   `ε = (εx, εy)` has two free coordinates. With journal radius `R_j` and bearing radius
+//!   `R_b = R_j + c` the penetration is `δ = |ε| − c`; for `δ > 0` a normal force `F_n`
+//!   acts along `u = ε/|ε|`, on the coupler as `−F_n u` and on the crank as `+F_n u`:
+//!
+//!   ```text
+//!   F_n = max(0, K δ^{3/2} (1 + D δ̇/δ̇⁻)),   δ̇ = u·ε̇,
+//!   K = 4 / (3 (σ_i + σ_j)) · √(R_j R_b / (R_b − R_j)),   σ = (1 − ν²)/E
+//!   D = 3 (1 − c_e²)/4 (Lankarani–Nikravesh), 8 (1 − c_e)/(5 c_e) (Flores),
+//!       3 (1 − c_e)/2 (Hunt–Crossley)
+//!   ```
+//!
+//!   `δ̇⁻` is the approach speed when the contact began (held for the whole contact, and
+//!   at least `c |ω|` so that a contact that starts at rest is not given unbounded
+//!   damping). The clamp at zero keeps the contact from pulling. Friction acts along the
+//!   tangent `t = u⊥` against the sliding speed of the surfaces at the contact point,
+//!   `v_t = t·ε̇ − R_b ω_b + R_j θ̇2` (ω_b the rate of the coupler's end section at B):
+//!   `F_t = −μ c_d(v_t) F_n sign(v_t)`, with Ambrósio's dynamic correction
+//!   `c_d = 0` below `v0`, `1` above `v1` and a cubic smoothstep between.
+//!
+//! Each law is one file behind the [`JointLaw`] trait: [`ideal`], [`clearance_link`] and
+//! [`contact`] own their coordinates, their eccentricity, their scales and their
+//! generalised forces; [`JointModel`] picks one.
+
+use crate::kinematics::Eccentricity;
+
+pub mod clearance_link;
+pub mod contact;
+pub mod ideal;
+
+pub use clearance_link::ClearanceLink;
+pub use contact::{ContactJoint, ContactState};
+pub use ideal::IdealJoint;
+
+/// What a joint law needs of the mechanism to apply its forces: its own coordinates and
+/// rates, the rate of the journal body's chord, the rates of the two end sections (journal
+/// 0, bearing 1: the chord rate plus the modes' slope rates, for friction), and the contact
+/// state.
+pub struct JointInput<'a> {
+    /// The joint's coordinates.
+    pub coordinates: &'a [f64],
+    /// Their rates.
+    pub rates: &'a [f64],
+    /// Rate of the journal body's chord (rad/s; 0 for the ground).
+    pub journal_rate: f64,
+    /// Rate of end section 0 (journal) or 1 (bearing) (rad/s).
+    pub section_rate: &'a dyn Fn(usize) -> f64,
+    /// In contact or not, and the approach speed (contact law).
+    pub contact: &'a ContactState,
+}
+
+/// What a joint law applies besides the forces on its own coordinates: a moment on the
+/// journal body's chord (through its angle's partial velocities) and moments on the two
+/// end sections (journal, bearing; through their rates' partial velocities, modes
+/// included).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointOutput {
+    /// What the joint does at this instant.
+    pub load: JointLoad,
+    /// Moment on the journal body's chord (N m).
+    pub chord_moment: f64,
+    /// Moments on the end sections, journal and bearing (N m).
+    pub section_moments: [f64; 2],
+}
+
+/// A model of a revolute joint: how far and how the bearing's centre may sit off the
+/// journal's (`ε`), with which coordinates, and what forces the joint applies.
+pub trait JointLaw {
+    /// Number of generalised coordinates the joint adds.
+    fn coordinates(&self) -> usize;
+    /// Their names, as columns (`alpha2`; `ex`, `ey`).
+    fn coordinate_names(&self) -> &'static [&'static str];
+    /// The natural scale of each coordinate, for error weights (rad or m).
+    fn coordinate_scale(&self) -> f64;
+    /// Largest `|ε|` the joint allows (m).
+    fn max_eccentricity(&self) -> f64;
+    /// Eccentricity, its Jacobian and convective acceleration for joint coordinates
+    /// `coords` and their rates `rates`.
+    fn eccentricity(&self, coords: &[f64], rates: &[f64]) -> Eccentricity;
+    /// The joint's own fastest rate with `bearing_mass` riding on it (rad/s; 0 for none).
+    fn natural_rate(&self, bearing_mass: f64) -> f64;
+    /// The generalised forces on the joint's coordinates, added to `forces` (one per
+    /// coordinate), and the moments it applies to the bodies.
+    fn apply(&self, input: &JointInput, forces: &mut [f64]) -> JointOutput;
+}
+
+/// The joint's model: one of the laws.
+#[derive(Clone, Debug, PartialEq)]
+pub enum JointModel {
+    /// Ideal revolute joint: `ε = 0`.
+    Ideal,
+    /// Constant-contact clearance link with the angle `α2` as coordinate.
+    ClearanceLink(ClearanceLink),
+    /// Journal-bearing contact with the eccentricity `ε` as coordinates.
+    Contact(ContactJoint),
+}
+
+impl JointModel {
+    /// The law.
+    pub fn law(&self) -> &dyn JointLaw {
+        match self {
+            JointModel::Ideal => &IdealJoint,
+            JointModel::ClearanceLink(link) => link,
+            JointModel::Contact(contact) => contact,
+        }
+    }
+
+    /// Number of generalised coordinates the joint adds.
+    pub fn coordinates(&self) -> usize {
+        self.law().coordinates()
+    }
+
+    /// Largest `|ε|` the joint allows (m): how far the bearing may be from the journal.
+    pub fn max_eccentricity(&self) -> f64 {
+        self.law().max_eccentricity()
+    }
+
+    /// Eccentricity, its Jacobian and convective acceleration for joint coordinates
+    /// `coords` and their rates `rates`.
+    pub fn eccentricity(&self, coords: &[f64], rates: &[f64]) -> Eccentricity {
+        self.law().eccentricity(coords, rates)
+    }
+}
+
+/// What the joint does at one instant (zero for the ideal joint).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointLoad {
+    /// Penetration `δ = |ε| − c` (m; negative in free flight). Contact model only.
+    pub penetration: f64,
+    /// Normal contact force `F_n` (N).
+    pub normal_force: f64,
+    /// Friction force along the tangent `F_t` (N).
+    pub friction_force: f64,
+    /// Sliding speed `v_t` at the contact point (m/s).
+    pub sliding_speed: f64,
+    /// Power dissipated in the joint: link damping, contact hysteresis, friction (W).
+    pub dissipation: f64,
+    /// Elastic contact energy (J).
+    pub potential: f64,
+    /// Moment of the joint forces on the bearing's body (the four-bar's coupler) about the
+    /// bearing centre (N m): the friction force acts at the contact point, `R_b` from it.
+    pub coupler_moment: f64,
+    /// Moment of the joint forces on the journal's body about the journal centre (N m):
+    /// the friction force at `R_j`.
+    pub journal_moment: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn input<'a>(
+        coordinates: &'a [f64],
+        rates: &'a [f64],
+        section: &'a dyn Fn(usize) -> f64,
+        contact: &'a ContactState,
+    ) -> JointInput<'a> {
+        JointInput {
+            coordinates,
+            rates,
+            journal_rate: 2.0,
+            section_rate: section,
+            contact,
+        }
+    }
+
+    /// The clearance link's damping dissipates, `C_α (α̇2 − θ̇_j)² ≥ 0`, and applies equal
+    /// and opposite moments to the link and the journal's body.
+    #[test]
+    fn the_clearance_link_dissipates_and_balances_its_moment() {
+        let link = ClearanceLink {
+            clearance: 2e-4,
+            damping: 1e-4,
+            initial_angle: None,
+            initial_rate: None,
+        };
+        let idle = ContactState::default();
+        for rate in [-50.0, 0.0, 2.0, 7.5] {
+            let mut f = [0.0];
+            let out = link.apply(&input(&[0.3], &[rate], &|_| 0.0, &idle), &mut f);
+            assert!(out.load.dissipation >= 0.0);
+            assert_eq!(f[0], -out.chord_moment);
+            assert_eq!(out.load.dissipation, -f[0] * (rate - 2.0));
+        }
+    }
+
+    /// Out of contact the contact law applies nothing; in contact it pushes the journal
+    /// back along `−ε/|ε|`, and friction opposes the sliding (its power `−F_t v_t ≥ 0`).
+    #[test]
+    fn the_contact_law_pushes_back_and_friction_opposes_sliding() {
+        let contact = ContactJoint {
+            clearance: 1e-4,
+            journal_radius: 0.01,
+            stiffness: ContactJoint::hertz_stiffness(0.01, 1e-4, 2.07e11, 0.3),
+            hysteresis: 0.1425,
+            restitution: 0.9,
+            friction: 0.1,
+            friction_v0: 1e-4,
+            friction_v1: 1e-3,
+            min_approach_speed: 1e-4,
+            start_in_contact: false,
+        };
+        let free = ContactState::default();
+        let mut f = [0.0; 2];
+        let out = contact.apply(&input(&[1.2e-4, 0.0], &[0.0, 0.0], &|_| 0.0, &free), &mut f);
+        assert_eq!(f, [0.0; 2]);
+        assert!(out.load.penetration > 0.0 && out.load.normal_force == 0.0);
+        let on = ContactState {
+            active: true,
+            approach_speed: 0.01,
+        };
+        for slide in [-0.1, -1e-5, 0.05] {
+            let mut f = [0.0; 2];
+            let eps = [0.0, 1.001e-4];
+            let out = contact.apply(&input(&eps, &[slide, 0.0], &|_| 0.0, &on), &mut f);
+            assert!(out.load.normal_force > 0.0);
+            assert!(f[1] < 0.0, "pushes the journal back along −ε");
+            assert!(-out.load.friction_force * out.load.sliding_speed >= 0.0);
+            assert!(out.load.dissipation >= 0.0);
+        }
+    }
+}
