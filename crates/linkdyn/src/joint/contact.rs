@@ -139,6 +139,20 @@ impl JointLaw for ContactJoint {
     fn natural_rate(&self, bearing_mass: f64) -> f64 {
         ContactJoint::natural_rate(self, bearing_mass)
     }
+    /// The penetration `|ε| − c`: positive in contact.
+    fn event_level(&self, coords: &[f64]) -> Option<f64> {
+        Some(Vector2::new(coords[0], coords[1]).norm() - self.clearance)
+    }
+    /// A contact begins with the approach speed `u·ε̇` (at least the floor), or ends.
+    fn switch(&self, state: &mut ContactState, coords: &[f64], rates: &[f64]) -> bool {
+        state.active = !state.active;
+        if state.active {
+            let eps = Vector2::new(coords[0], coords[1]);
+            let rate = Vector2::new(rates[0], rates[1]);
+            state.approach_speed = eps.normalize().dot(&rate).max(self.min_approach_speed);
+        }
+        state.active
+    }
     fn apply(&self, input: &JointInput, forces: &mut [f64]) -> JointOutput {
         let eps = Vector2::new(input.coordinates[0], input.coordinates[1]);
         let eps_rate = Vector2::new(input.rates[0], input.rates[1]);

@@ -99,6 +99,17 @@ pub trait JointLaw {
     /// The generalised forces on the joint's coordinates, added to `forces` (one per
     /// coordinate), and the moments it applies to the bodies.
     fn apply(&self, input: &JointInput, forces: &mut [f64]) -> JointOutput;
+    /// The level whose sign change is an event of the law (a contact's onset or release)
+    /// at joint coordinates `coords`: a distance, so at most as far from its value at
+    /// one state as the coordinates move; `None` for a law without events.
+    fn event_level(&self, _coords: &[f64]) -> Option<f64> {
+        None
+    }
+    /// At an event of the law: switch `state` (in contact or free flight, with the
+    /// approach speed from the rates); whether it is now in contact.
+    fn switch(&self, _state: &mut ContactState, _coords: &[f64], _rates: &[f64]) -> bool {
+        false
+    }
 }
 
 /// The joint's model: one of the laws.
@@ -235,5 +246,17 @@ mod tests {
             assert!(-out.load.friction_force * out.load.sliding_speed >= 0.0);
             assert!(out.load.dissipation >= 0.0);
         }
+        // Its events: the level is the penetration; an onset records the approach speed
+        // (at least the floor), a release ends the contact; the other laws have none.
+        let level = contact.event_level(&[0.0, 1.001e-4]).unwrap();
+        assert!((level - 1e-7).abs() < 1e-18);
+        let mut state = ContactState::default();
+        assert!(contact.switch(&mut state, &[0.0, 1e-4], &[0.0, 0.5]));
+        assert_eq!(state.approach_speed, 0.5);
+        assert!(!contact.switch(&mut state, &[0.0, 1e-4], &[0.0, -0.5]));
+        assert!(contact.switch(&mut state, &[0.0, 1e-4], &[0.0, 1e-9]));
+        assert_eq!(state.approach_speed, contact.min_approach_speed);
+        assert_eq!(IdealJoint.event_level(&[]), None);
+        assert!(!IdealJoint.switch(&mut state, &[], &[]));
     }
 }

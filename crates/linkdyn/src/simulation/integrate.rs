@@ -197,20 +197,15 @@ pub(super) trait RunSystem: OdeSystem {
     fn in_contact(&self) -> bool;
 }
 
-/// Toggle the contact state at an event, with the eccentricity and its rate there: an
-/// onset records the approach speed `δ̇⁻ = u·ε̇` (at least the model's floor).
+/// At an event, switch the joint law's state with the eccentricity and its rate there (a
+/// contact's onset records its approach speed; see [`crate::joint::JointLaw::switch`]).
 pub(super) fn switch_contact<S: RunSystem>(sys: &mut S, state: &DVector<f64>) -> bool {
     let (eps, rate) = sys.eccentricity(state);
-    let floor = match &sys.run_model().joint {
-        JointModel::Contact(c) => c.min_approach_speed,
-        _ => return false,
-    };
-    let contact = sys.contact_mut();
-    contact.active = !contact.active;
-    if contact.active {
-        contact.approach_speed = eps.normalize().dot(&rate).max(floor);
-    }
-    contact.active
+    // The law is cloned: the system's contact state changes while its model is borrowed.
+    let joint = sys.run_model().joint.clone();
+    joint
+        .law()
+        .switch(sys.contact_mut(), &[eps.x, eps.y], &[rate.x, rate.y])
 }
 
 /// Integrate a system with Radau IIA, sampling the outputs and the quadratures, and
@@ -456,33 +451,30 @@ pub(super) fn locate_event<S: RunSystem>(
     t_new: f64,
 ) -> Option<f64> {
     let sys = solver.system();
-    let clearance = match &sys.run_model().joint {
-        JointModel::Contact(c) => c.clearance,
-        _ => return None,
-    };
-    let active = sys.in_contact();
+    let law = sys.run_model().joint.law();
     let (ex, _) = sys.eccentricity_indices();
+    let end = solver.state();
+    let level_at_end = law.event_level(&[end[ex], end[ex + 1]])?;
+    let active = sys.in_contact();
     let crossed = |t: f64| {
-        let eps = nalgebra::Vector2::new(
+        let coords = [
             solver.interpolate_component(t, ex),
             solver.interpolate_component(t, ex + 1),
-        );
-        let delta = eps.norm() - clearance;
+        ];
+        let level = law.event_level(&coords).unwrap_or(0.0);
         if active {
-            delta <= 0.0
+            level <= 0.0
         } else {
-            delta > 0.0
+            level > 0.0
         }
     };
     // Skip the scan where no crossing can be: the step's polynomial stays within `reach`
-    // of the end state, and |ε| ± reach keeps to one side of the wall (exact: the scan
-    // would find nothing there either).
+    // of the end state, and the level (a distance) within `reach` of its end value keeps
+    // to one side of zero (exact: the scan would find nothing there either).
     let reach = solver
         .component_reach(ex)
         .hypot(solver.component_reach(ex + 1));
-    let end = solver.state();
-    let radius = end[ex].hypot(end[ex + 1]);
-    if (active && radius - reach > clearance) || (!active && radius + reach < clearance) {
+    if (active && level_at_end > reach) || (!active && level_at_end < -reach) {
         return None;
     }
     const SCAN: usize = 32;
