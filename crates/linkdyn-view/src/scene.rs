@@ -535,21 +535,10 @@ pub fn custom<V: AsRef<[f64]>>(
     let keep = frames(t.len(), max_frames.max(2));
     let joint = &scenario.joint;
     let (ex, ey) = eccentricity(&c, joint, t.len())?;
-    let at = scenario.joint.at.clone().unwrap_or_else(|| {
-        // The model's default: the first revolute joint besides the drive.
-        let drive = scenario.mechanism.drive.as_deref();
-        scenario
-            .joints
-            .iter()
-            .enumerate()
-            .find(|(k, j)| {
-                j.kind == JointType::Revolute
-                    && Some(j.name.as_str()) != drive
-                    && !(drive.is_none() && *k == 0)
-            })
-            .map(|(_, j)| j.name.clone())
-            .unwrap_or_default()
-    });
+    // The joint the joint keys model, as the model resolves it (its default included).
+    let model = linkdyn::model::Model::new(scenario)
+        .map_err(|e| SceneError(format!("the run's scenario: {e}")))?;
+    let at = model.mechanism.topology.joints[model.joint_at].name.clone();
     let mut joints = Vec::new();
     // Per joint: where its journal side and its bearing side are drawn.
     let mut sides = Vec::new();
