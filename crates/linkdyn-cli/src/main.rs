@@ -249,9 +249,19 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
                 .unwrap_or_default()
         ));
     }
-    if let Some(c) = &s.contact {
+    let contacts = s.contact.iter().map(|c| ("", c)).chain(
+        s.other_contacts
+            .iter()
+            .map(|j| (j.joint.as_str(), &j.contact)),
+    );
+    for (joint, c) in contacts {
+        let at = if joint.is_empty() {
+            String::new()
+        } else {
+            format!(" at {joint}")
+        };
         say(&format!(
-            "  contact: {} impacts, in contact {:.1} % of the samples, max penetration {:.3e} m, max contact force {:.1} N",
+            "  contact{at}: {} impacts, in contact {:.1} % of the samples, max penetration {:.3e} m, max contact force {:.1} N",
             c.impacts,
             100.0 * c.contact_fraction,
             c.max_penetration,

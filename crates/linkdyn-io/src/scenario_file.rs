@@ -242,6 +242,28 @@ fn insert(table: &mut Table, path: &str, value: Value) -> Result<(), String> {
     Ok(())
 }
 
+/// A `[clearances.<joint>]` table starts as the template's `[joint]` without `at`, so
+/// that each key a file leaves out takes the template's default.
+fn seed_clearance(table: &mut Table, key: &str, template_joint: Option<&Value>) {
+    let mut parts = key.split('.');
+    let (Some("clearances"), Some(name)) = (parts.next(), parts.next()) else {
+        return;
+    };
+    let Some(Value::Table(joint)) = template_joint else {
+        return;
+    };
+    let clearances = table
+        .entry("clearances")
+        .or_insert_with(|| Value::Table(Table::new()));
+    if let Value::Table(clearances) = clearances {
+        if !clearances.contains_key(name) {
+            let mut seeded = joint.clone();
+            seeded.remove("at");
+            clearances.insert(name.to_string(), Value::Table(seeded));
+        }
+    }
+}
+
 /// Set `path` (dotted) in `table`, creating intermediate tables.
 fn insert_path(table: &mut Table, path: &str, value: Value) {
     let mut parts: Vec<&str> = path.split('.').collect();
@@ -362,6 +384,7 @@ pub fn parse_scenario(text: &str, origin: &str, sets: &[String]) -> Result<Scena
     }
     let kind = mechanism_type(&user_leaves, &set_leaves)?;
     let mut table = template_table(kind);
+    let template_joint = table.get("joint").cloned();
     let all = user_leaves
         .into_iter()
         .map(|(k, v)| (k, v, file_origin.clone()))
@@ -375,6 +398,7 @@ pub fn parse_scenario(text: &str, origin: &str, sets: &[String]) -> Result<Scena
                 bodies: kind.bodies().join(", "),
             });
         }
+        seed_clearance(&mut table, &key, template_joint.as_ref());
         insert(&mut table, &key, value).map_err(|message| IoError::BadValue {
             key: key.clone(),
             message: format!("{message} ({from})"),
@@ -449,6 +473,11 @@ pub fn commented_template(kind: MechanismType) -> String {
             lists.push((doc, default));
             continue;
         }
+        if doc.key == "clearances" {
+            // The head of the per-joint tables: a pattern, shown as a comment above them.
+            out.push_str(&format!("\n# {} [{}]\n", doc.doc, doc.unit));
+            continue;
+        }
         let (table, name) = doc.key.rsplit_once('.').unwrap_or(("", doc.key.as_str()));
         if table != section {
             // A table per body (`initial.modal.<body>`) is shown commented: it is a
@@ -462,6 +491,9 @@ pub fn commented_template(kind: MechanismType) -> String {
             doc.doc, doc.unit, doc.symbol
         ));
         match default {
+            Some(v) if table.contains('<') => {
+                out.push_str(&format!("# {name} = {}\n", toml_value(&v)))
+            }
             Some(v) => out.push_str(&format!("{name} = {}\n", toml_value(&v))),
             None => out.push_str(&format!("# {name} = (not set)\n")),
         }
@@ -530,12 +562,16 @@ pub fn template_keys(kind: MechanismType) -> Vec<KeyDoc> {
     leaves("", &template_table(kind), &mut base_leaves);
     fields()
         .into_iter()
-        .map(|field| KeyDoc {
-            default: base_leaves
-                .iter()
-                .find(|(k, _)| *k == field.key)
-                .map(|(_, v)| v.clone()),
-            field,
+        .map(|field| {
+            // A `[clearances.<joint>]` key defaults to the template's `joint.*` value.
+            let key = field.key.replacen("clearances.<joint>.", "joint.", 1);
+            KeyDoc {
+                default: base_leaves
+                    .iter()
+                    .find(|(k, _)| *k == key)
+                    .map(|(_, v)| v.clone()),
+                field,
+            }
         })
         .collect()
 }

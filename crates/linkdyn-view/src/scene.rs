@@ -538,7 +538,9 @@ pub fn custom<V: AsRef<[f64]>>(
     // The joint the joint keys model, as the model resolves it (its default included).
     let model = linkdyn::model::Model::new(scenario)
         .map_err(|e| SceneError(format!("the run's scenario: {e}")))?;
-    let at = model.mechanism.topology.joints[model.joint_at].name.clone();
+    let at = model.mechanism.topology.joints[model.joint_at()]
+        .name
+        .clone();
     let mut joints = Vec::new();
     // Per joint: where its journal side and its bearing side are drawn.
     let mut sides = Vec::new();

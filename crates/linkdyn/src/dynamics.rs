@@ -28,8 +28,12 @@ use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 /// Where each group of generalised coordinates sits in `x`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct CoordinateLayout {
-    /// Joint coordinates (after θ2).
+    /// Number of joint coordinates, all joint laws together (after θ2).
     pub joint: usize,
+    /// Start of each joint law's coordinates in `x`, in the model's order.
+    pub joint_start: Vec<usize>,
+    /// Number of coordinates of each joint law.
+    pub joint_count: Vec<usize>,
     /// Start of each body's modal block, in body order.
     pub modal_start: Vec<usize>,
     /// Number of modes of each body.
@@ -39,9 +43,16 @@ pub struct CoordinateLayout {
 }
 
 impl CoordinateLayout {
-    /// Layout for a joint with `joint` coordinates and bodies with these mode counts.
-    pub fn new(joint: usize, modes: &[usize]) -> Self {
-        let mut start = 1 + joint;
+    /// Layout for joint laws with `joints` coordinates each and bodies with these mode
+    /// counts.
+    pub fn new(joints: &[usize], modes: &[usize]) -> Self {
+        let mut joint_start = Vec::with_capacity(joints.len());
+        let mut start = 1;
+        for n in joints {
+            joint_start.push(start);
+            start += n;
+        }
+        let joint = start - 1;
         let mut modal_start = Vec::with_capacity(modes.len());
         for s in modes {
             modal_start.push(start);
@@ -49,6 +60,8 @@ impl CoordinateLayout {
         }
         CoordinateLayout {
             joint,
+            joint_start,
+            joint_count: joints.to_vec(),
             modal_start,
             modal_count: modes.to_vec(),
             len: start,
@@ -58,6 +71,11 @@ impl CoordinateLayout {
     /// Number of kinematic coordinates `z = (θ2, joint…)`.
     pub fn kinematic(&self) -> usize {
         1 + self.joint
+    }
+
+    /// Range of joint law `site`'s coordinates in `x`.
+    pub fn joint_range(&self, site: usize) -> std::ops::Range<usize> {
+        self.joint_start[site]..self.joint_start[site] + self.joint_count[site]
     }
 
     /// Range of body `j`'s modal coordinates in `x`.
@@ -89,6 +107,9 @@ impl Energies {
     }
 }
 
+/// A joint's end section on a body: the body, and each of its modes' slope there.
+type EndSection = (usize, Vec<f64>);
+
 /// Assembles `M(x)` and `Q(x, ẋ)`; holds the work buffers, so build one per solver.
 pub struct EquationsOfMotion<'m> {
     model: &'m Model,
@@ -99,15 +120,15 @@ pub struct EquationsOfMotion<'m> {
     pub force: DVector<f64>,
     /// The loop-closure solver, with the bodies' frames of the last assembly.
     pub linkage: Linkage,
-    /// Contact state of a contact joint (set by the simulation at events).
-    pub contact: ContactState,
-    /// What the joint did in the last assembly.
-    pub joint_load: JointLoad,
+    /// Contact state of each joint law (set by the simulation at events).
+    pub contacts: Vec<ContactState>,
+    /// What each joint law did in the last assembly.
+    pub joint_loads: Vec<JointLoad>,
     eccentricities: Vec<Eccentricity>,
     link_force: Vec<Vec<f64>>,
-    /// The joint's journal and bearing bodies, with each mode's slope at their joint
+    /// Each joint law's journal and bearing bodies, with each mode's slope at their joint
     /// points (the rotation of the end sections the friction acts on).
-    sections: [Option<(usize, Vec<f64>)>; 2],
+    sections: Vec<[Option<EndSection>; 2]>,
     residuals: Vec<Vector3<f64>>,
     moments: Vec<f64>,
 }
@@ -134,13 +155,16 @@ impl<'m> EquationsOfMotion<'m> {
     pub fn new(model: &'m Model) -> Self {
         let mech = &model.mechanism;
         let modes: Vec<usize> = mech.bodies.iter().map(Link::modes).collect();
-        let layout = CoordinateLayout::new(model.joint.coordinates(), &modes);
+        let sites = &model.joint_laws;
+        let counts: Vec<usize> = sites.iter().map(|s| s.law.coordinates()).collect();
+        let layout = CoordinateLayout::new(&counts, &modes);
         let n = layout.len;
         let joints = mech.topology.joints.len();
-        let mut coordinates = vec![0; joints];
-        coordinates[model.joint_at] = model.joint.coordinates();
-        let (journal, bearing) = mech.joint_bodies(model.joint_at);
-        let (s_journal, s_bearing) = mech.joint_chord_points(model.joint_at);
+        // Each joint's coordinates in z, in the joint laws' order.
+        let mut offsets = vec![(0, 0); joints];
+        for (k, (site, &count)) in sites.iter().zip(&counts).enumerate() {
+            offsets[site.at] = (layout.joint_start[k], count);
+        }
         let section = |body: Option<usize>, s: Option<f64>| {
             let (b, s) = (body?, s?);
             let link = &mech.bodies[b];
@@ -149,10 +173,17 @@ impl<'m> EquationsOfMotion<'m> {
                 (0..link.modes()).map(|i| mode_slope(link, i, s)).collect(),
             ))
         };
-        let sections = [section(journal, s_journal), section(bearing, s_bearing)];
-        let linkage = Linkage::new(
+        let sections = sites
+            .iter()
+            .map(|site| {
+                let (journal, bearing) = mech.joint_bodies(site.at);
+                let (s_journal, s_bearing) = mech.joint_chord_points(site.at);
+                [section(journal, s_journal), section(bearing, s_bearing)]
+            })
+            .collect();
+        let linkage = Linkage::with_offsets(
             mech.topology.clone(),
-            &coordinates,
+            offsets,
             mech.start.clone(),
             model.drive.initial_angle,
         );
@@ -161,8 +192,8 @@ impl<'m> EquationsOfMotion<'m> {
             mass: DMatrix::zeros(n, n),
             force: DVector::zeros(n),
             linkage,
-            contact: ContactState::default(),
-            joint_load: JointLoad::default(),
+            contacts: vec![ContactState::default(); sites.len()],
+            joint_loads: vec![JointLoad::default(); sites.len()],
             eccentricities: vec![Eccentricity::default(); joints],
             link_force: modes.iter().map(|s| vec![0.0; 3 + s]).collect(),
             sections,
@@ -190,8 +221,12 @@ impl<'m> EquationsOfMotion<'m> {
     /// Solve the loop kinematics at `(x, ẋ)`.
     pub fn solve_kinematics(&mut self, x: &[f64], v: &[f64]) -> Result<(), KinematicsError> {
         let nz = self.layout.kinematic();
-        self.eccentricities[self.model.joint_at] =
-            self.model.joint.eccentricity(&x[1..nz], &v[1..nz]);
+        for (site, joint) in self.model.joint_laws.iter().enumerate() {
+            let r = self.layout.joint_range(site);
+            if !r.is_empty() {
+                self.eccentricities[joint.at] = joint.law.eccentricity(&x[r.clone()], &v[r]);
+            }
+        }
         self.linkage
             .solve_into(x[0], &self.eccentricities, &v[..nz])
     }
@@ -251,14 +286,16 @@ impl<'m> EquationsOfMotion<'m> {
                 self.force[qi] = f[3 + i] - row.dot(&frame.convective);
             }
         }
-        self.joint_load = self.apply_joint(x, v);
+        for site in 0..self.joint_loads.len() {
+            self.joint_loads[site] = self.apply_joint(site, x, v);
+        }
         Ok(())
     }
 
-    /// Rate of the joint's end section `side` (0 journal, 1 bearing): its body's chord
-    /// rate plus the slope rate of its modes (0 for the ground).
-    fn section_rate(&self, side: usize, v: &[f64]) -> f64 {
-        let Some((b, slopes)) = &self.sections[side] else {
+    /// Rate of joint law `site`'s end section `side` (0 journal, 1 bearing): its body's
+    /// chord rate plus the slope rate of its modes (0 for the ground).
+    fn section_rate(&self, site: usize, side: usize, v: &[f64]) -> f64 {
+        let Some((b, slopes)) = &self.sections[site][side] else {
             return 0.0;
         };
         self.frames()[*b].rate
@@ -270,10 +307,10 @@ impl<'m> EquationsOfMotion<'m> {
                 .sum::<f64>()
     }
 
-    /// Add `gain` times the partial velocities of the end section `side`'s rate to the
-    /// generalised forces.
-    fn add_section_force(&mut self, side: usize, gain: f64) {
-        let Some((b, slopes)) = &self.sections[side] else {
+    /// Add `gain` times the partial velocities of joint law `site`'s end section `side`'s
+    /// rate to the generalised forces.
+    fn add_section_force(&mut self, site: usize, side: usize, gain: f64) {
+        let Some((b, slopes)) = &self.sections[site][side] else {
             return;
         };
         let nz = self.layout.kinematic();
@@ -285,28 +322,30 @@ impl<'m> EquationsOfMotion<'m> {
         }
     }
 
-    /// Add the joint's generalised forces to [`Self::force`] (after the kinematics): the
-    /// law's forces on its own coordinates, then its moments on the journal body's chord
-    /// and on the end sections (bearing first).
-    fn apply_joint(&mut self, x: &[f64], v: &[f64]) -> JointLoad {
-        let law = self.model.joint.law();
-        let n = law.coordinates();
+    /// Add joint law `site`'s generalised forces to [`Self::force`] (after the
+    /// kinematics): the law's forces on its own coordinates, then its moments on the
+    /// journal body's chord and on the end sections (bearing first).
+    fn apply_joint(&mut self, site: usize, x: &[f64], v: &[f64]) -> JointLoad {
+        let joint = &self.model.joint_laws[site];
+        let law = joint.law.law();
+        let r = self.layout.joint_range(site);
+        let n = r.len();
         if n == 0 {
             return JointLoad::default();
         }
-        let journal = self.model.mechanism.joint_bodies(self.model.joint_at).0;
-        let section_rate = |side: usize| self.section_rate(side, v);
+        let journal = self.model.mechanism.joint_bodies(joint.at).0;
+        let section_rate = |side: usize| self.section_rate(site, side, v);
         let input = JointInput {
-            coordinates: &x[1..1 + n],
-            rates: &v[1..1 + n],
+            coordinates: &x[r.clone()],
+            rates: &v[r.clone()],
             journal_rate: journal.map_or(0.0, |b| self.frames()[b].rate),
             section_rate: &section_rate,
-            contact: &self.contact,
+            contact: &self.contacts[site],
         };
         let mut forces = [0.0; 2];
-        forces[..n].copy_from_slice(&self.force.as_slice()[1..1 + n]);
+        forces[..n].copy_from_slice(&self.force.as_slice()[r.clone()]);
         let out = law.apply(&input, &mut forces[..n]);
-        self.force.as_mut_slice()[1..1 + n].copy_from_slice(&forces[..n]);
+        self.force.as_mut_slice()[r].copy_from_slice(&forces[..n]);
         if out.chord_moment != 0.0 {
             if let Some(b) = journal {
                 for k in 0..self.layout.kinematic() {
@@ -315,8 +354,8 @@ impl<'m> EquationsOfMotion<'m> {
             }
         }
         if out.section_moments != [0.0; 2] {
-            self.add_section_force(1, out.section_moments[1]);
-            self.add_section_force(0, out.section_moments[0]);
+            self.add_section_force(site, 1, out.section_moments[1]);
+            self.add_section_force(site, 0, out.section_moments[0]);
         }
         out.load
     }
@@ -340,8 +379,10 @@ impl<'m> EquationsOfMotion<'m> {
             e.gravitational += link.gravitational_energy(&motion, model.gravity);
             e.dissipation += link.damping_power(motion.modal_rates);
         }
-        e.dissipation += self.joint_load.dissipation;
-        e.contact = self.joint_load.potential;
+        for load in &self.joint_loads {
+            e.dissipation += load.dissipation;
+            e.contact += load.potential;
+        }
         e
     }
 
@@ -413,7 +454,7 @@ impl<'m> EquationsOfMotion<'m> {
             .enumerate()
             .map(|(j, link)| link.damping_power(&v[self.layout.modal(j)]))
             .sum::<f64>()
-            + self.joint_load.dissipation
+            + self.joint_loads.iter().map(|l| l.dissipation).sum::<f64>()
     }
 
     /// Residual of body `j`'s rigid equations in its own coordinates,
@@ -451,12 +492,14 @@ impl<'m> EquationsOfMotion<'m> {
         residuals.extend((0..nb).map(|j| self.body_residual(j, x, a)));
         self.moments.clear();
         self.moments.resize(nb, 0.0);
-        let (journal, bearing) = self.model.mechanism.joint_bodies(self.model.joint_at);
-        if let Some(b) = bearing {
-            self.moments[b] += self.joint_load.coupler_moment;
-        }
-        if let Some(b) = journal {
-            self.moments[b] += self.joint_load.journal_moment;
+        for (joint, load) in self.model.joint_laws.iter().zip(&self.joint_loads) {
+            let (journal, bearing) = self.model.mechanism.joint_bodies(joint.at);
+            if let Some(b) = bearing {
+                self.moments[b] += load.coupler_moment;
+            }
+            if let Some(b) = journal {
+                self.moments[b] += load.journal_moment;
+            }
         }
         self.residuals = residuals;
         self.linkage.joint_forces(&self.residuals, &self.moments)
@@ -470,7 +513,7 @@ impl<'m> EquationsOfMotion<'m> {
     /// Force that the journal's body applies to the bearing's body at the model's joint
     /// (for the four-bar: the crank on the coupler at A) (N).
     pub fn joint_force_on_coupler(&mut self, x: &[f64], a: &[f64]) -> Vector2<f64> {
-        let at = self.model.joint_at;
+        let at = self.model.joint_at();
         self.joint_forces(x, a)[at]
     }
 

@@ -417,6 +417,7 @@ impl Linkage {
     /// A solver for `topology`, whose joints have the given numbers of coordinates,
     /// assembled at the dependent coordinates `start` at crank angle `crank_angle` (a point
     /// of the branch to follow: Newton's method refines it at the first solve).
+    /// The joints' coordinates follow θ2 in the joints' order.
     pub fn new(
         topology: Topology,
         joint_coordinates: &[usize],
@@ -429,6 +430,19 @@ impl Linkage {
             offsets.push((nz, n));
             nz += n;
         }
+        Linkage::with_offsets(topology, offsets, start, crank_angle)
+    }
+
+    /// A solver whose joint `k` has `offsets[k].1` coordinates starting at `offsets[k].0`
+    /// in `z = (θ2, …)` (in any order of the joints; a joint without coordinates has a
+    /// count of 0), assembled as [`Linkage::new`].
+    pub fn with_offsets(
+        topology: Topology,
+        offsets: Vec<(usize, usize)>,
+        start: Vec<f64>,
+        crank_angle: f64,
+    ) -> Linkage {
+        let nz = 1 + offsets.iter().map(|(_, n)| n).sum::<usize>();
         let nb = topology.bodies.len();
         let nu = topology.dependent();
         let nxi = nz + nu;
@@ -483,7 +497,11 @@ impl Linkage {
             dyad: None,
         };
         let centred = vec![Eccentricity::default(); joints];
-        let drive_fixed = joint_coordinates.get(linkage.topology.drive) == Some(&0);
+        let drive_fixed = linkage
+            .joint_coordinates
+            .get(linkage.topology.drive)
+            .map(|c| c.1)
+            == Some(0);
         if let Some(mut dyad) = Dyad::find(&linkage.topology).filter(|_| drive_fixed) {
             // The branch of the start.
             linkage.positions(crank_angle, &centred);

@@ -508,6 +508,16 @@ pub struct ContactSummary {
     pub contact_force_quantiles: [f64; 3],
 }
 
+/// The contact summary of a joint with clearance other than the one `joint.*` models.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointContactSummary {
+    /// The joint's name (its columns' prefix).
+    pub joint: String,
+    /// Its impacts and peaks.
+    #[serde(flatten)]
+    pub contact: ContactSummary,
+}
+
 /// The 50, 90 and 99 % quantiles of `values` (nearest rank; NaN for none).
 pub fn quantiles(values: &[f64]) -> [f64; 3] {
     let mut sorted: Vec<f64> = values.to_vec();
@@ -566,6 +576,9 @@ pub struct Summary {
     pub clearance_link: Option<ClearanceLinkSummary>,
     /// Contact joint: impacts and peaks.
     pub contact: Option<ContactSummary>,
+    /// The contact joints of `[clearances.<joint>]`: each one's impacts and peaks.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub other_contacts: Vec<JointContactSummary>,
     /// Free crank (closed-loop or voltage drive): speed ripple, saturation, settling.
     pub drive: Option<FreeDriveSummary>,
     /// The response read from the Poincaré section (none without section points).

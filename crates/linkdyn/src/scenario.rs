@@ -9,6 +9,7 @@
 //! of the key check of `--set`.
 
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// A complete run description. Every field is required when deserialising; file loaders
 /// merge the user's keys over [`Scenario::default`].
@@ -32,6 +33,10 @@ pub struct Scenario {
     /// `mechanism.type = "custom"`: the joints between the bodies and the ground.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub joints: Vec<JointDescription>,
+    /// Clearance at further revolute joints, by the joint's name, each with the keys of
+    /// [`JointSpec`] but `at` (`joint.*` models one joint; these the others).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub clearances: BTreeMap<String, JointSpec>,
 }
 
 /// A custom mechanism's body: a bar (rigid, or a flexible beam between its two chord
@@ -669,6 +674,7 @@ impl Default for Scenario {
             analysis: AnalysisSpec::default(),
             bodies: Vec::new(),
             joints: Vec::new(),
+            clearances: BTreeMap::new(),
         }
     }
 }
@@ -1130,8 +1136,31 @@ pub fn fields() -> Vec<FieldDoc> {
             )
         },
     ]);
+    let clearances = clearance_fields(&out);
+    out.extend(clearances);
     out.extend(custom_fields().into_iter().map(optional));
     out
+}
+
+/// The keys of a `[clearances.<joint>]` table: those of `joint.*` but `joint.at`, each
+/// documented as its `joint.*` key.
+fn clearance_fields(docs: &[FieldDoc]) -> Vec<FieldDoc> {
+    let head = FieldDoc {
+        key: "clearances".into(),
+        unit: "tables by joint name",
+        symbol: "-",
+        doc: "clearance at further revolute joints at once: [clearances.<joint>] (e.g. [clearances.C]) takes the joint.* keys but joint.at, each left out at its template default (not the file's joint.* value); not the drive's joint nor joint.at's; columns <joint>_<column> (C_ex, C_contact_force, C_alpha, …); up to 4 joints with clearance in all",
+        optional: true,
+    };
+    let keys = docs
+        .iter()
+        .filter(|d| d.key.starts_with("joint.") && d.key != "joint.at")
+        .map(|d| FieldDoc {
+            key: d.key.replacen("joint.", "clearances.<joint>.", 1),
+            optional: true,
+            ..d.clone()
+        });
+    std::iter::once(head).chain(keys).collect()
 }
 
 /// The keys of a custom mechanism's `[[bodies]]` and `[[joints]]` tables. In a file each

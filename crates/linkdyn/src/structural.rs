@@ -160,7 +160,7 @@ impl StructuralPlan {
             .simulation
             .mode_cutoff
             .unwrap_or_else(|| automatic_cutoff_hz(&omegas, model.simulation.duration));
-        let layout_start = 1 + model.joint.coordinates();
+        let layout_start = 1 + model.joint_coordinates();
         let mut modes = Vec::new();
         let mut coordinate = layout_start;
         for (j, (link, name)) in model.links().iter().zip(model.body_names()).enumerate() {

@@ -18,7 +18,7 @@ fn contact_joint(law: ContactLaw, restitution: f64) -> ContactJoint {
     let mut s = contact(Scenario::rigid());
     s.joint.contact_law = law;
     s.joint.restitution = restitution;
-    match Model::new(&s).unwrap().joint {
+    match Model::new(&s).unwrap().joint().clone() {
         JointModel::Contact(c) => c,
         _ => unreachable!(),
     }

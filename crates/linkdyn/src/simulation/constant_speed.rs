@@ -134,10 +134,13 @@ impl<'m> ConstantSpeed<'m> {
         let layout = self.eom.layout();
         // Joint angles in radians, eccentricities in units of the clearance; their rates
         // in those units per radian of crank.
-        let position = self.eom.model().joint.law().coordinate_scale();
-        for k in 0..layout.joint {
-            scale[k] = position;
-            scale[ny + k] = position * self.eom.model().drive.speed.abs().max(1.0);
+        let model = self.eom.model();
+        for (site, joint) in model.joint_laws.iter().enumerate() {
+            let position = joint.law.law().coordinate_scale();
+            for k in layout.joint_range(site) {
+                scale[k - 1] = position;
+                scale[ny + k - 1] = position * model.drive.speed.abs().max(1.0);
+            }
         }
         for (j, link) in self.eom.model().links().iter().enumerate() {
             let r = layout.modal(j);
@@ -160,14 +163,16 @@ impl<'m> ConstantSpeed<'m> {
             .fold(self.non_modal_rate(), f64::max)
     }
 
-    /// The fastest rate other than the modes' (rad/s): the crank's, and the joint's own
-    /// rate: the clearance link's swing under the coupler's weight, sqrt(g₀/c); the
+    /// The fastest rate other than the modes' (rad/s): the crank's, and the joints' own
+    /// rates: the clearance link's swing under the bearing body's weight, sqrt(g₀/c); the
     /// journal's vibration on the Hertz contact at 1 % of the clearance (at least 1).
     pub(super) fn non_modal_rate(&self) -> f64 {
         let model = self.eom.model();
-        let mass = model.bearing_mass();
-        let joint = model.joint.law().natural_rate(mass);
-        model.drive.speed.abs().max(joint).max(1.0)
+        let joints = (0..model.joint_laws.len()).map(|site| {
+            let law = model.joint_laws[site].law.law();
+            law.natural_rate(model.bearing_mass_at(site))
+        });
+        joints.fold(model.drive.speed.abs().max(1.0), f64::max)
     }
 
     /// The rule for `τ̇` of this system (see [`DerivativeRule`]).
@@ -297,8 +302,8 @@ impl OscillatorSystem for ConstantSpeed<'_> {
 }
 
 impl RunSystem for ConstantSpeed<'_> {
-    fn run_model(&self) -> &Model {
-        self.eom.model()
+    fn equations(&self) -> &EquationsOfMotion<'_> {
+        &self.eom
     }
     fn initial(&mut self) -> Result<DVector<f64>, SimulationError> {
         let (y, ydot) = initial_state(self)?;
@@ -332,13 +337,10 @@ impl RunSystem for ConstantSpeed<'_> {
         let (y, ydot) = state.as_slice().split_at(self.free_coordinates());
         recorder.measure(self, t, y, ydot)
     }
-    fn eccentricity_indices(&self) -> (usize, usize) {
+    fn joint_state_indices(&self) -> (usize, usize) {
         (0, self.free_coordinates())
     }
-    fn contact_mut(&mut self) -> &mut ContactState {
-        &mut self.eom.contact
-    }
-    fn in_contact(&self) -> bool {
-        self.eom.contact.active
+    fn contact_mut(&mut self, site: usize) -> &mut ContactState {
+        &mut self.eom.contacts[site]
     }
 }

@@ -111,8 +111,8 @@ impl OdeSystem for FreeCrank<'_> {
 }
 
 impl RunSystem for FreeCrank<'_> {
-    fn run_model(&self) -> &Model {
-        self.eom.model()
+    fn equations(&self) -> &EquationsOfMotion<'_> {
+        &self.eom
     }
 
     /// At rest: the prescribed-crank start at zero speed, i = 0, I = 0. Steady: the
@@ -127,7 +127,7 @@ impl RunSystem for FreeCrank<'_> {
         }
         let mut prescribed = ConstantSpeed::new(&reference);
         let (y, ydot) = initial_state(&mut prescribed)?;
-        self.eom.contact = prescribed.eom.contact;
+        self.eom.contacts = prescribed.eom.contacts.clone();
         let omega = reference.drive.speed;
         let mut state = DVector::zeros(self.dimension());
         state[0] = model.drive.initial_angle;
@@ -190,15 +190,10 @@ impl RunSystem for FreeCrank<'_> {
         recorder.measure_free(self, t, state)
     }
 
-    fn eccentricity_indices(&self) -> (usize, usize) {
+    fn joint_state_indices(&self) -> (usize, usize) {
         (1, self.generalised() + 1)
     }
-
-    fn contact_mut(&mut self) -> &mut ContactState {
-        &mut self.eom.contact
-    }
-
-    fn in_contact(&self) -> bool {
-        self.eom.contact.active
+    fn contact_mut(&mut self, site: usize) -> &mut ContactState {
+        &mut self.eom.contacts[site]
     }
 }

@@ -67,18 +67,20 @@ pub(super) fn balance(
 /// The stable root of the clearance-link equation `α̈2 = 0` at `t`, the other free
 /// coordinates held: scan 72 angles for a sign change of `α̈2` from + to − (a restoring
 /// moment: the link in tension along the joint force), refine by bisection.
+/// `k` is the link angle's index in `y`, `key` the joint's keys (`joint`).
 pub(super) fn stable_clearance_angle(
     sys: &mut ConstantSpeed,
     t: f64,
-    y: &[f64],
-    ydot: &[f64],
+    (y, ydot): (&[f64], &[f64]),
+    k: usize,
+    key: &str,
 ) -> Result<f64, SimulationError> {
     let mut y = y.to_vec();
     let mut alpha_acc = |sys: &mut ConstantSpeed, alpha: f64| -> Result<f64, SimulationError> {
-        y[0] = alpha;
+        y[k] = alpha;
         sys.evaluate(t, &y, ydot)
             .map_err(|source| SimulationError::Kinematics { t, source })?;
-        Ok(sys.accel[0])
+        Ok(sys.accel[k])
     };
     const SAMPLES: usize = 72;
     let angle = |k: usize| 2.0 * PI * k as f64 / SAMPLES as f64;
@@ -92,7 +94,7 @@ pub(super) fn stable_clearance_angle(
         })
         .ok_or_else(|| SimulationError::QuasiStatic {
             t,
-            reason: "the clearance link has no stable angle (no restoring joint force); give joint.initial_angle".into(),
+            reason: format!("the clearance link has no stable angle (no restoring joint force); give {key}.initial_angle"),
         })?;
     let (mut lo, mut hi) = (angle(bracket), angle(bracket + 1));
     for _ in 0..60 {
@@ -133,47 +135,53 @@ pub(super) fn initial_state(
             ydot[k] = rate;
         }
     }
-    match &model.joint {
-        JointModel::ClearanceLink(link) => {
-            ydot[0] = link.initial_rate.unwrap_or(omega);
-            match link.initial_angle {
-                Some(a) => y[0] = a,
-                None => {
-                    y[0] = stable_clearance_angle(sys, 0.0, &y, &ydot)?;
-                    free[0] = true;
+    for (site, joint) in model.joint_laws.iter().enumerate() {
+        // The joint law's coordinates in y (which starts at x[1]).
+        let k = sys.eom.layout().joint_start[site] - 1;
+        let key = model.joint_key(site);
+        match &joint.law {
+            JointModel::ClearanceLink(link) => {
+                ydot[k] = link.initial_rate.unwrap_or(omega);
+                match link.initial_angle {
+                    Some(a) => y[k] = a,
+                    None => {
+                        y[k] = stable_clearance_angle(sys, 0.0, (&y, &ydot), k, &key)?;
+                        free[k] = true;
+                    }
                 }
             }
-        }
-        JointModel::Contact(contact) if contact.start_in_contact => {
-            // Pressed along the ideal joint's force, at its Hertz penetration.
-            let ideal = model.ideal_rigid_counterpart();
-            let mut reference = ConstantSpeed::new(&ideal);
-            reference
-                .evaluate(0.0, &[], &[])
-                .map_err(|source| SimulationError::Kinematics { t: 0.0, source })?;
-            let force = reference.eom.joint_force_on_coupler(&reference.x, &[0.0]);
-            let magnitude = force.norm();
-            if magnitude.is_nan() || magnitude <= 0.0 {
-                return Err(SimulationError::QuasiStatic {
-                    t: 0.0,
-                    reason: "no joint force presses the journal; use joint.initial = \"centred\""
-                        .into(),
-                });
+            JointModel::Contact(contact) if contact.start_in_contact => {
+                // Pressed along the ideal joints' force, at its Hertz penetration.
+                let ideal = model.ideal_rigid_counterpart();
+                let mut reference = ConstantSpeed::new(&ideal);
+                reference
+                    .evaluate(0.0, &[], &[])
+                    .map_err(|source| SimulationError::Kinematics { t: 0.0, source })?;
+                let force = reference.eom.joint_forces(&reference.x, &[0.0])[joint.at];
+                let magnitude = force.norm();
+                if magnitude.is_nan() || magnitude <= 0.0 {
+                    return Err(SimulationError::QuasiStatic {
+                        t: 0.0,
+                        reason: format!(
+                            "no joint force presses the journal; use {key}.initial = \"centred\""
+                        ),
+                    });
+                }
+                let u = -force / magnitude;
+                let delta = (magnitude / contact.stiffness).powf(2.0 / 3.0);
+                y[k] = (contact.clearance + delta) * u.x;
+                y[k + 1] = (contact.clearance + delta) * u.y;
+                for i in [k, k + 1] {
+                    free[i] = true;
+                    balanced_rate[i] = true;
+                }
+                sys.eom.contacts[site] = ContactState {
+                    active: true,
+                    approach_speed: contact.min_approach_speed,
+                };
             }
-            let u = -force / magnitude;
-            let delta = (magnitude / contact.stiffness).powf(2.0 / 3.0);
-            y[0] = (contact.clearance + delta) * u.x;
-            y[1] = (contact.clearance + delta) * u.y;
-            free[0] = true;
-            free[1] = true;
-            balanced_rate[0] = true;
-            balanced_rate[1] = true;
-            sys.eom.contact = ContactState {
-                active: true,
-                approach_speed: contact.min_approach_speed,
-            };
+            _ => {}
         }
-        _ => {}
     }
     let quasi_static = model.initial_deflection == InitialDeflection::QuasiStatic;
     for k in nj..ny {

@@ -155,8 +155,12 @@ pub fn dense_output_step_bound(rtol: f64, crank_speed: f64) -> f64 {
 /// What the run loop needs from a system it integrates: the prescribed crank
 /// ([`ConstantSpeed`]) and the free crank ([`FreeCrank`]).
 pub(super) trait RunSystem: OdeSystem {
+    /// The equations of motion (with the joints' contact states).
+    fn equations(&self) -> &EquationsOfMotion<'_>;
     /// The model.
-    fn run_model(&self) -> &Model;
+    fn run_model(&self) -> &Model {
+        self.equations().model()
+    }
     /// The initial state `X(0)`.
     fn initial(&mut self) -> Result<DVector<f64>, SimulationError>;
     /// Natural scale of each state component.
@@ -178,34 +182,50 @@ pub(super) trait RunSystem: OdeSystem {
         t: f64,
         state: &DVector<f64>,
     ) -> Result<Sample, SimulationError>;
-    /// Indices in the state of εx (εy follows) and of its rate ε̇x (ε̇y follows).
-    fn eccentricity_indices(&self) -> (usize, usize);
-    /// Eccentricity ε and its rate in a state (contact joint).
+    /// Indices in the state of the first joint coordinate (`x[1]`; the others follow) and
+    /// of its rate (the others' rates follow).
+    fn joint_state_indices(&self) -> (usize, usize);
+    /// Indices in the state of joint law `site`'s first coordinate (the second, if any,
+    /// follows) and of its rate.
+    fn site_indices(&self, site: usize) -> (usize, usize) {
+        let (p, r) = self.joint_state_indices();
+        let offset = self.coordinate_layout().joint_start[site] - 1;
+        (p + offset, r + offset)
+    }
+    /// Where the generalised coordinates `x` sit.
+    fn coordinate_layout(&self) -> &crate::dynamics::CoordinateLayout {
+        self.equations().layout()
+    }
+    /// Eccentricity ε and its rate in a state (a contact joint law `site`).
     fn eccentricity(
         &self,
         state: &DVector<f64>,
+        site: usize,
     ) -> (nalgebra::Vector2<f64>, nalgebra::Vector2<f64>) {
-        let (p, r) = self.eccentricity_indices();
+        let (p, r) = self.site_indices(site);
         (
             nalgebra::Vector2::new(state[p], state[p + 1]),
             nalgebra::Vector2::new(state[r], state[r + 1]),
         )
     }
-    /// The contact state of the joint.
-    fn contact_mut(&mut self) -> &mut ContactState;
-    /// Whether the journal is in contact.
-    fn in_contact(&self) -> bool;
+    /// The contact state of joint law `site`.
+    fn contact_mut(&mut self, site: usize) -> &mut ContactState;
+    /// Whether joint law `site`'s journal is in contact.
+    fn in_contact(&self, site: usize) -> bool {
+        self.equations().contacts[site].active
+    }
 }
 
-/// At an event, switch the joint law's state with the eccentricity and its rate there (a
-/// contact's onset records its approach speed; see [`crate::joint::JointLaw::switch`]).
-pub(super) fn switch_contact<S: RunSystem>(sys: &mut S, state: &DVector<f64>) -> bool {
-    let (eps, rate) = sys.eccentricity(state);
+/// At an event of joint law `site`, switch its state with the eccentricity and its rate
+/// there (a contact's onset records its approach speed; see
+/// [`crate::joint::JointLaw::switch`]).
+pub(super) fn switch_contact<S: RunSystem>(sys: &mut S, state: &DVector<f64>, site: usize) -> bool {
+    let (eps, rate) = sys.eccentricity(state, site);
     // The law is cloned: the system's contact state changes while its model is borrowed.
-    let joint = sys.run_model().joint.clone();
+    let joint = sys.run_model().joint_laws[site].law.clone();
     joint
         .law()
-        .switch(sys.contact_mut(), &[eps.x, eps.y], &[rate.x, rate.y])
+        .switch(sys.contact_mut(site), &[eps.x, eps.y], &[rate.x, rate.y])
 }
 
 /// Integrate a system with Radau IIA, sampling the outputs and the quadratures, and
@@ -262,7 +282,7 @@ pub(super) fn integrate_dynamic<S: RunSystem>(
                 t,
                 max_steps,
                 reason: step_limit_reason.clone(),
-                impacts: recorder.impacts,
+                impacts: recorder.impacts.iter().sum(),
             },
             e => SimulationError::Solver(e),
         })?;
@@ -296,7 +316,7 @@ pub(super) fn integrate_dynamic<S: RunSystem>(
         }
         // A contact onset or separation inside the step ends it there.
         let event = locate_event(&solver, t_old, t_new);
-        let t_cut = event.unwrap_or(t_new);
+        let t_cut = event.map_or(t_new, |(t, _)| t);
         while next < times.len() && times[next] <= t_cut {
             let ts = times[next];
             let w = collocation_weights((ts - t_old) / h);
@@ -328,10 +348,10 @@ pub(super) fn integrate_dynamic<S: RunSystem>(
         for q in 0..3 {
             work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
         }
-        if let Some(t_event) = event {
+        if let Some((t_event, site)) = event {
             solver.interpolate(t_event, &mut dense);
-            if switch_contact(solver.system_mut(), &dense) {
-                recorder.impacts += 1;
+            if switch_contact(solver.system_mut(), &dense, site) {
+                recorder.impacts[site] += 1;
             }
             solver.restart(t_event, dense.clone(), None)?;
         }
@@ -433,29 +453,53 @@ pub(super) fn step_limit_reason(
             duration / mode_bound,
             m.omega / (2.0 * PI)
         ),
-        _ if matches!(model.joint, JointModel::Contact(_)) => "the contact events (each impact \
+        _ if model
+            .joint_laws
+            .iter()
+            .any(|s| matches!(s.law, JointModel::Contact(_))) =>
+        {
+            "the contact events (each impact \
              restarts the integrator with small steps) and the error control: raise \
              simulation.max_steps or loosen simulation.rtol"
-            .to_string(),
+                .to_string()
+        }
         _ => "the error control: loosen simulation.rtol, or raise simulation.max_steps".to_string(),
     }
 }
 
-/// The first contact onset (free flight) or separation (in contact) in `(t_old, t_new]`:
-/// the penetration `δ = |ε| − c` is scanned at 32 points of the step's collocation
-/// polynomial and the first change of side is bisected to round-off. The returned time is
-/// on the new side. `None` for other joints or when nothing happens.
+/// The first contact onset (free flight) or separation (in contact) of any joint law in
+/// `(t_old, t_new]`, and the law's index: the earliest of [`locate_site_event`]'s.
 pub(super) fn locate_event<S: RunSystem>(
     solver: &Radau5<S>,
     t_old: f64,
     t_new: f64,
+) -> Option<(f64, usize)> {
+    let sites = solver.system().run_model().joint_laws.len();
+    (0..sites)
+        .filter_map(|site| locate_site_event(solver, t_old, t_new, site).map(|t| (t, site)))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+/// The first contact onset (free flight) or separation (in contact) of joint law `site`
+/// in `(t_old, t_new]`: the penetration `δ = |ε| − c` is scanned at 32 points of the
+/// step's collocation polynomial and the first change of side is bisected to round-off.
+/// The returned time is on the new side. `None` for a law without events or when nothing
+/// happens.
+fn locate_site_event<S: RunSystem>(
+    solver: &Radau5<S>,
+    t_old: f64,
+    t_new: f64,
+    site: usize,
 ) -> Option<f64> {
     let sys = solver.system();
-    let law = sys.run_model().joint.law();
-    let (ex, _) = sys.eccentricity_indices();
+    let law = sys.run_model().joint_laws[site].law.law();
+    if law.coordinates() < 2 {
+        return None;
+    }
+    let (ex, _) = sys.site_indices(site);
     let end = solver.state();
     let level_at_end = law.event_level(&[end[ex], end[ex + 1]])?;
-    let active = sys.in_contact();
+    let active = sys.in_contact(site);
     let crossed = |t: f64| {
         let coords = [
             solver.interpolate_component(t, ex),

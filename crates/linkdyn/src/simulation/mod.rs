@@ -52,7 +52,7 @@ use crate::mechanism::{BodyKind, Connection, Template};
 use crate::model::{stiffness_ratio, Model, RIGID_STIFFNESS_RATIO};
 use crate::output::{
     quantiles, ClearanceLinkSummary, ColumnSet, ContactSummary, EnergySummary, FreeDriveSummary,
-    LinkFrequency, SignalStats, SolverSummary, Summary, TimeSeries,
+    JointContactSummary, LinkFrequency, SignalStats, SolverSummary, Summary, TimeSeries,
 };
 use crate::scenario::{DriveMode, DriveStart, InitialDeflection, IntegratorChoice};
 use crate::structural::{ModeMonitor, StructuralPlan};
@@ -255,7 +255,7 @@ pub fn simulate_cancellable(
         recorder.throughput,
         solver_summary,
         monitor,
-        recorder.impacts,
+        &recorder.impacts,
         clock.elapsed().as_secs_f64(),
     );
     let mut summary = summary;
@@ -333,7 +333,7 @@ impl Method {
             Method::Radau
         } else if model.is_ideal_rigid() {
             Method::Algebraic
-        } else if model.joint.coordinates() == 0
+        } else if model.joint_coordinates() == 0
             && model.simulation.integrator == IntegratorChoice::Auto
         {
             Method::Exponential

@@ -15,8 +15,8 @@ pub(super) struct Recorder<'m> {
     /// Rates of the joint's and the modal coordinates of the last sample.
     pub(super) rate_values: Vec<f64>,
     pub(super) full_accel: Vec<f64>,
-    /// Contact onsets after t = 0.
-    pub(super) impacts: usize,
+    /// Contact onsets after t = 0, per joint law.
+    pub(super) impacts: Vec<usize>,
     /// Armature resistance, for the copper loss (Ω).
     pub(super) resistance: f64,
     /// What each pushed sample is, in push order (outputs only when empty).
@@ -53,10 +53,8 @@ impl<'m> Recorder<'m> {
             .map(|(name, unit)| (name, unit, Vec::new()))
             .collect();
         let mut section = series.clone();
-        let joint = model.joint.law().coordinate_names();
-        section.rates = joint
-            .iter()
-            .map(|n| n.to_string())
+        section.rates = (0..model.joint_laws.len())
+            .flat_map(|site| site_coordinate_names(model, site))
             .chain(series.modal.iter().map(|(n, _)| n.clone()))
             .map(|n| (format!("{n}_rate"), Vec::new()))
             .collect();
@@ -73,7 +71,7 @@ impl<'m> Recorder<'m> {
             modal_values: Vec::new(),
             rate_values: Vec::new(),
             full_accel: Vec::new(),
-            impacts: 0,
+            impacts: vec![0; model.joint_laws.len()],
             resistance: model.motor.resistance,
         }
     }
@@ -110,12 +108,12 @@ impl<'m> Recorder<'m> {
             drive_energy: 0.0,
             controller_integral: None,
             joint_force: eom.joint_force_on_coupler(x, &self.full_accel),
-            extra: mechanism_values(eom, x, &self.full_accel),
-            joint_angle: matches!(model.joint, JointModel::ClearanceLink(_)).then(|| x[1]),
-            journal: matches!(model.joint, JointModel::Contact(_)).then(|| Journal {
+            extra: mechanism_values(eom, x, &self.full_accel, &self.impacts),
+            joint_angle: matches!(model.joint(), JointModel::ClearanceLink(_)).then(|| x[1]),
+            journal: matches!(model.joint(), JointModel::Contact(_)).then(|| Journal {
                 eccentricity: [x[1], x[2]],
-                load: eom.joint_load,
-                in_contact: eom.contact.active,
+                load: eom.joint_loads[0],
+                in_contact: eom.contacts[0].active,
             }),
         }
     }
@@ -252,7 +250,7 @@ impl<'m> Recorder<'m> {
             ..
         } = self;
         let context = FillContext {
-            impacts: *impacts,
+            impacts: impacts[0],
             resistance: *resistance,
             modal_values,
             rate_values,
@@ -349,6 +347,94 @@ pub(super) const SLIDER_CRANK_COLUMNS: [(&str, &str); 5] = [
 /// joint's block) and `<name>_force_x`, `<name>_force_y` (the journal side's force on the
 /// bearing side; a prismatic joint's: the guide's force on its block).
 pub(super) fn mechanism_columns(model: &Model) -> Vec<(String, &'static str)> {
+    let mut columns = template_columns(model);
+    columns.extend(joint_columns(model));
+    columns
+}
+
+/// The names of joint law `site`'s coordinates, as columns: the law's own for the one
+/// `joint.*` models (`alpha2`; `ex`, `ey`), prefixed by the joint's name for the others
+/// (`C_alpha`; `C_ex`, `C_ey`).
+pub(super) fn site_coordinate_names(model: &Model, site: usize) -> Vec<String> {
+    let law = &model.joint_laws[site].law;
+    let names = law.law().coordinate_names();
+    if site == 0 {
+        return names.iter().map(|n| n.to_string()).collect();
+    }
+    let prefix = model.joint_prefix(site);
+    match law {
+        JointModel::ClearanceLink(_) => vec![format!("{prefix}alpha")],
+        _ => names.iter().map(|n| format!("{prefix}{n}")).collect(),
+    }
+}
+
+/// The columns of the joint laws other than the one `joint.*` models, each prefixed by
+/// its joint's name: a clearance link's angle `<J>_alpha`; a contact's `<J>_ex`,
+/// `<J>_ey`, `<J>_penetration`, `<J>_contact_force`, `<J>_friction_force`,
+/// `<J>_in_contact`, `<J>_impacts`; and, where the mechanism's columns do not have it
+/// (all but a custom mechanism's), the joint force `<J>_force_x`, `<J>_force_y`.
+pub(super) fn joint_columns(model: &Model) -> Vec<(String, &'static str)> {
+    let mut columns = Vec::new();
+    for site in 1..model.joint_laws.len() {
+        let prefix = model.joint_prefix(site);
+        match &model.joint_laws[site].law {
+            JointModel::Ideal => {}
+            JointModel::ClearanceLink(_) => columns.push((format!("{prefix}alpha"), "rad")),
+            JointModel::Contact(_) => {
+                for (name, unit) in [
+                    ("ex", "m"),
+                    ("ey", "m"),
+                    ("penetration", "m"),
+                    ("contact_force", "N"),
+                    ("friction_force", "N"),
+                    ("in_contact", "-"),
+                    ("impacts", "-"),
+                ] {
+                    columns.push((format!("{prefix}{name}"), unit));
+                }
+            }
+        }
+        if model.mechanism.template != Template::Custom {
+            columns.push((format!("{prefix}force_x"), "N"));
+            columns.push((format!("{prefix}force_y"), "N"));
+        }
+    }
+    columns
+}
+
+/// The values of [`joint_columns`] at the last assembly (`impacts`: the contact onsets so
+/// far of each joint law).
+fn joint_values(eom: &EquationsOfMotion, x: &[f64], impacts: &[usize], values: &mut Vec<f64>) {
+    let model = eom.model();
+    for site in 1..model.joint_laws.len() {
+        let r = eom.layout().joint_range(site);
+        let joint = &model.joint_laws[site];
+        match &joint.law {
+            JointModel::Ideal => {}
+            JointModel::ClearanceLink(_) => values.push(x[r.start]),
+            JointModel::Contact(_) => {
+                let load = &eom.joint_loads[site];
+                let active = eom.contacts[site].active;
+                values.extend([
+                    x[r.start],
+                    x[r.start + 1],
+                    load.penetration,
+                    load.normal_force,
+                    load.friction_force,
+                    if active { 1.0 } else { 0.0 },
+                    impacts[site] as f64,
+                ]);
+            }
+        }
+        if model.mechanism.template != Template::Custom {
+            let f = eom.joint_forces_at(joint.at);
+            values.extend([f.x, f.y]);
+        }
+    }
+}
+
+/// The template's own columns (see [`mechanism_columns`]).
+fn template_columns(model: &Model) -> Vec<(String, &'static str)> {
     let mechanism = &model.mechanism;
     match mechanism.template {
         Template::FourBar(_) => Vec::new(),
@@ -394,7 +480,19 @@ pub(super) fn mechanism_columns(model: &Model) -> Vec<(String, &'static str)> {
 /// The values of [`mechanism_columns`] at the last assembly, with generalised
 /// coordinates `x` and accelerations `a` (the joint forces of the last
 /// [`EquationsOfMotion::joint_forces`]).
-pub(super) fn mechanism_values(eom: &mut EquationsOfMotion, x: &[f64], a: &[f64]) -> Vec<f64> {
+pub(super) fn mechanism_values(
+    eom: &mut EquationsOfMotion,
+    x: &[f64],
+    a: &[f64],
+    impacts: &[usize],
+) -> Vec<f64> {
+    let mut values = template_values(eom, x, a);
+    joint_values(eom, x, impacts, &mut values);
+    values
+}
+
+/// The values of [`template_columns`].
+fn template_values(eom: &mut EquationsOfMotion, x: &[f64], a: &[f64]) -> Vec<f64> {
     let model = eom.model();
     let mechanism = &model.mechanism;
     match mechanism.template {

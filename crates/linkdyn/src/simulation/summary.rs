@@ -146,32 +146,38 @@ pub(super) fn drive_summary(model: &Model, s: &TimeSeries) -> Option<FreeDriveSu
     })
 }
 
-/// Impacts and peaks of the contact joint.
+/// Impacts and peaks of joint law `site` if it is a contact, from its columns (the
+/// unprefixed ones of `joint.*`, the prefixed ones of the others).
 pub(super) fn contact_summary(
     model: &Model,
     s: &TimeSeries,
+    site: usize,
     impacts: usize,
 ) -> Option<ContactSummary> {
-    let JointModel::Contact(contact) = &model.joint else {
+    let JointModel::Contact(contact) = &model.joint_laws[site].law else {
         return None;
     };
+    let prefix = model.joint_prefix(site);
+    let column = |name: &str| s.column(&format!("{prefix}{name}")).unwrap_or_default();
     let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let radius: Vec<f64> = s.ex.iter().zip(&s.ey).map(|(x, y)| x.hypot(*y)).collect();
+    let (ex, ey) = (column("ex"), column("ey"));
+    let radius: Vec<f64> = ex.iter().zip(ey).map(|(x, y)| x.hypot(*y)).collect();
     let revolutions = model.simulation.duration * model.drive.speed.abs() / (2.0 * PI);
     let abs_current: Vec<f64> = s.current.iter().map(|i| i.abs()).collect();
+    let force = column("contact_force");
     Some(ContactSummary {
         impacts,
-        max_penetration: max(&s.penetration).max(0.0),
-        max_contact_force: max(&s.contact_force).max(0.0),
+        max_penetration: max(column("penetration")).max(0.0),
+        max_contact_force: max(force).max(0.0),
         max_eccentricity_ratio: max(&radius) / contact.clearance,
-        contact_fraction: s.in_contact.iter().sum::<f64>() / s.len().max(1) as f64,
+        contact_fraction: column("in_contact").iter().sum::<f64>() / s.len().max(1) as f64,
         impacts_per_revolution: if revolutions > 0.0 {
             impacts as f64 / revolutions
         } else {
             0.0
         },
         current_abs_quantiles: quantiles(&abs_current),
-        contact_force_quantiles: quantiles(&s.contact_force),
+        contact_force_quantiles: quantiles(force),
     })
 }
 
@@ -183,7 +189,7 @@ pub(super) fn summarize(
     throughput: f64,
     solver: SolverSummary,
     monitor: Option<ModeMonitor>,
-    impacts: usize,
+    impacts: &[usize],
     wall: f64,
 ) -> Summary {
     let ripple = s.current_deviation();
@@ -240,7 +246,17 @@ pub(super) fn summarize(
         numerical_damping,
         warnings,
         clearance_link: clearance_link_summary(s),
-        contact: contact_summary(model, s, impacts),
+        contact: contact_summary(model, s, 0, impacts[0]),
+        other_contacts: (1..model.joint_laws.len())
+            .filter_map(|site| {
+                let contact = contact_summary(model, s, site, impacts[site])?;
+                let at = model.joint_laws[site].at;
+                Some(JointContactSummary {
+                    joint: model.mechanism.topology.joints[at].name.clone(),
+                    contact,
+                })
+            })
+            .collect(),
         drive: drive_summary(model, s),
         response: None,
         wall_time_s: wall,

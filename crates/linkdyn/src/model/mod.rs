@@ -7,17 +7,19 @@
 
 use crate::control::{PiController, VoltageProfile};
 use crate::drive::Motor;
-use crate::joint::{ClearanceLink, ContactJoint, JointModel};
+use crate::joint::JointModel;
 use crate::kinematics::{FourBarGeometry, KinematicsError};
 use crate::link::Link;
-use crate::mechanism::{self, Connection, Mechanism, Template};
+use crate::mechanism::{self, Mechanism, Template};
 use crate::scenario::{
-    Assembly, ContactLaw, DriveMode, DriveSpec, DriveStart, InitialDeflection, InitialSpec,
-    IntegratorChoice, JointKind, JointSpec, JournalStart, LinkSpec, MechanismType, ModalStart,
-    Scenario, VoltageSpec,
+    Assembly, DriveMode, DriveSpec, DriveStart, InitialDeflection, InitialSpec, IntegratorChoice,
+    LinkSpec, MechanismType, ModalStart, Scenario, VoltageSpec,
 };
 use std::f64::consts::PI;
 use std::fmt;
+
+mod joints;
+pub use joints::{JointSite, MAX_CLEARANCE_JOINTS, MAX_CONTACT_RATE_RATIO, MIN_CLEARANCE_RATIO};
 
 /// Largest number of assumed modes per link.
 pub const MAX_MODES: usize = 50;
@@ -181,10 +183,9 @@ pub struct Model {
     pub mechanism: Mechanism,
     /// Gravitational acceleration along −y, `g` (m/s²).
     pub gravity: f64,
-    /// Model of the joint with clearance (ideal when there is none).
-    pub joint: JointModel,
-    /// Index of the joint that [`Self::joint`] models (the four-bar's A).
-    pub joint_at: usize,
+    /// The joints' laws: first the one `joint.*` models (ideal when there is no
+    /// clearance; the four-bar's A by default), then those of `[clearances.<joint>]`.
+    pub joint_laws: Vec<JointSite>,
     /// DC motor and gearbox.
     pub motor: Motor,
     /// Crank drive.
@@ -344,81 +345,6 @@ fn build_drive(d: &DriveSpec, start: DriveStart) -> Result<Drive, ModelError> {
     })
 }
 
-fn build_joint(spec: &JointSpec) -> Result<JointModel, ModelError> {
-    let clearance = positive("joint.clearance", spec.clearance)?;
-    let damping = non_negative("joint.damping", spec.damping)?;
-    let initial_angle = spec
-        .initial_angle
-        .map(|a| {
-            check(
-                "joint.initial_angle",
-                a,
-                a.abs() <= MAX_ANGLE,
-                "must be within ±1e6 rad (the angle is 2π-periodic; beyond, f64 loses the fraction of a turn)",
-            )
-        })
-        .transpose()?;
-    let initial_rate = spec
-        .initial_rate
-        .map(|a| finite("joint.initial_rate", a))
-        .transpose()?;
-    Ok(match spec.model {
-        JointKind::Ideal => JointModel::Ideal,
-        JointKind::ClearanceLink => JointModel::ClearanceLink(ClearanceLink {
-            clearance,
-            damping,
-            initial_angle,
-            initial_rate,
-        }),
-        JointKind::Contact => JointModel::Contact(build_contact(spec, clearance)?),
-    })
-}
-
-fn build_contact(spec: &JointSpec, clearance: f64) -> Result<ContactJoint, ModelError> {
-    let journal_radius = positive("joint.journal_radius", spec.journal_radius)?;
-    let ce = spec.restitution;
-    let restitution = check(
-        "joint.restitution",
-        ce,
-        ce > 0.0 && ce <= 1.0,
-        "must be > 0 and ≤ 1",
-    )?;
-    let e = positive("joint.youngs_modulus", spec.youngs_modulus)?;
-    let nu = spec.poisson_ratio;
-    let nu = check(
-        "joint.poisson_ratio",
-        nu,
-        (0.0..0.5).contains(&nu),
-        "must be ≥ 0 and < 0.5",
-    )?;
-    let friction = non_negative("joint.friction", spec.friction)?;
-    let friction_v0 = non_negative("joint.friction_v0", spec.friction_v0)?;
-    let v1 = spec.friction_v1;
-    let friction_v1 = check(
-        "joint.friction_v1",
-        v1,
-        v1 > friction_v0,
-        &format!("must be > joint.friction_v0 = {friction_v0}"),
-    )?;
-    let hysteresis = match spec.contact_law {
-        ContactLaw::LankaraniNikravesh => 0.75 * (1.0 - restitution * restitution),
-        ContactLaw::Flores => 1.6 * (1.0 - restitution) / restitution,
-        ContactLaw::HuntCrossley => 1.5 * (1.0 - restitution),
-    };
-    Ok(ContactJoint {
-        clearance,
-        journal_radius,
-        stiffness: ContactJoint::hertz_stiffness(journal_radius, clearance, e, nu),
-        hysteresis,
-        restitution,
-        friction,
-        friction_v0,
-        friction_v1,
-        min_approach_speed: 0.0,
-        start_in_contact: spec.initial == JournalStart::InContact,
-    })
-}
-
 fn build_link(name: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
     build_link_at(&format!("links.{name}"), spec)
 }
@@ -514,115 +440,6 @@ pub(crate) fn build_link_at(prefix: &str, spec: &LinkSpec) -> Result<Link, Model
     Ok(link)
 }
 
-/// The smallest clearance, as a share of the mechanism's largest length: below it the
-/// journal's offset `e` is lost in `B = A + e` (f64 positions resolve about 2e-16 of the
-/// size; at 1e-14 m the contact model's start no longer converges, at 1e-12 m it runs),
-/// and it is far below any bearing's surface roughness (0.1–1 µm).
-pub const MIN_CLEARANCE_RATIO: f64 = 1e-10;
-
-/// The largest ratio of the contact's own rate (the journal's vibration on the Hertz
-/// stiffness at 1 % of the clearance, [`ContactJoint::natural_rate`]) to the crank's rate
-/// (at least 1 rad/s): the baseline's steel pin gives about 1e3; 1e9 is reached at a
-/// Young's modulus about 1e12 times steel's, where every impact would take billions of
-/// steps.
-pub const MAX_CONTACT_RATE_RATIO: f64 = 1e9;
-
-/// The clearance, journal and contact stiffness against the mechanism's scales: a
-/// clearance f64 can resolve, a journal smaller than the crank, a contact that does not
-/// sink by the clearance under the coupler's weight.
-fn check_joint_scales(
-    joint: &JointModel,
-    spec: &JointSpec,
-    mechanism: &Mechanism,
-    joint_at: usize,
-    gravity: f64,
-) -> Result<(), ModelError> {
-    if matches!(joint, JointModel::Ideal) {
-        return Ok(());
-    }
-    let size = mechanism.size();
-    let smallest = MIN_CLEARANCE_RATIO * size;
-    if spec.clearance < smallest {
-        return Err(invalid(
-            "joint.clearance",
-            show(spec.clearance),
-            format!(
-                "must be ≥ {smallest:.3e} m, 1e-10 of the mechanism's largest length {} m: a smaller gap is lost in 64-bit positions and is no clearance (use joint.model = \"ideal\")",
-                show(size)
-            ),
-        ));
-    }
-    let JointModel::Contact(c) = joint else {
-        return Ok(());
-    };
-    // The pin sits at the end of a bar: smaller than the shorter bar of the joint.
-    let (journal, bearing) = mechanism.joint_bodies(joint_at);
-    let shortest = [journal, bearing]
-        .into_iter()
-        .flatten()
-        .filter(|&b| mechanism.bodies[b].length > 0.0)
-        .min_by(|&a, &b| {
-            mechanism.bodies[a]
-                .length
-                .total_cmp(&mechanism.bodies[b].length)
-        });
-    if let Some(b) = shortest {
-        let length = mechanism.bodies[b].length;
-        if c.journal_radius >= length {
-            return Err(invalid(
-                "joint.journal_radius",
-                show(c.journal_radius),
-                format!(
-                    "must be < {}.length = {} m: the pin sits at the link's end",
-                    mechanism.body_key(b),
-                    show(length)
-                ),
-            ));
-        }
-    }
-    let coupler_mass = bearing
-        .or(journal)
-        .map_or(0.0, |b| mechanism.bodies[b].mass);
-    let weight = coupler_mass * gravity.abs().max(9.81);
-    let sinking = (weight / c.stiffness).powf(2.0 / 3.0);
-    if !c.stiffness.is_normal() || sinking.is_nan() || sinking >= c.clearance {
-        return Err(invalid(
-            "joint.youngs_modulus",
-            show(spec.youngs_modulus),
-            format!(
-                "gives a Hertz stiffness of {:.3e} N/m^1.5, under which the weight of the bearing's link alone pushes the journal {:.3e} m into the bearing, more than the clearance joint.clearance = {} m: outside the contact model (check joint.youngs_modulus, joint.poisson_ratio, joint.journal_radius and joint.clearance)",
-                c.stiffness,
-                sinking,
-                show(c.clearance)
-            ),
-        ));
-    }
-    Ok(())
-}
-
-/// The contact's rate against the crank's ([`MAX_CONTACT_RATE_RATIO`]).
-fn check_contact_rate(
-    joint: &JointModel,
-    spec: &JointSpec,
-    coupler_mass: f64,
-    crank_speed: f64,
-) -> Result<(), ModelError> {
-    let JointModel::Contact(c) = joint else {
-        return Ok(());
-    };
-    let ratio = c.natural_rate(coupler_mass) / crank_speed.abs().max(1.0);
-    if ratio <= MAX_CONTACT_RATE_RATIO {
-        return Ok(());
-    }
-    Err(invalid(
-        "joint.youngs_modulus",
-        show(spec.youngs_modulus),
-        format!(
-            "makes the journal's contact vibration {ratio:.3e} times faster than the crank (at most {MAX_CONTACT_RATE_RATIO:e}; steel gives about 1e3): each impact would take billions of steps"
-        ),
-    ))
-}
-
 /// The largest static mid-span deflection of a flexible link under its own weight, as a
 /// share of its length, that the model accepts: 10 %. The small-deflection beam model
 /// holds to a few % (a run warns above [`crate::simulation::MAX_DEFLECTION_RATIO`]), and
@@ -686,8 +503,6 @@ impl Model {
     /// Validate a scenario and build the model.
     pub fn new(scenario: &Scenario) -> Result<Model, ModelError> {
         let gravity = finite("gravity", scenario.gravity)?;
-        let mut joint = build_joint(&scenario.joint)?;
-
         let m = &scenario.motor;
         let motor = Motor {
             resistance: positive("motor.resistance", m.resistance)?,
@@ -709,13 +524,8 @@ impl Model {
             ));
         }
 
-        let (mechanism, joint_at) = build_mechanism(scenario, drive.initial_angle)?;
-        let (journal, bearing) = mechanism.joint_bodies(joint_at);
-        let bearing_mass = bearing
-            .or(journal)
-            .map_or(0.0, |b| mechanism.bodies[b].mass);
-        check_joint_scales(&joint, &scenario.joint, &mechanism, joint_at, gravity)?;
-        check_contact_rate(&joint, &scenario.joint, bearing_mass, drive.speed)?;
+        let mechanism = build_mechanism(scenario, drive.initial_angle)?;
+        let joint_laws = joints::joint_sites(scenario, &mechanism, gravity, drive.speed)?;
         for (j, link) in mechanism.bodies.iter().enumerate() {
             if !link.is_rigid() {
                 let prefix = mechanism.body_key(j);
@@ -811,16 +621,10 @@ impl Model {
             Some(d) => non_negative("analysis.discard_cycles", d)?,
             None => (0.5 * duration * drive.speed.abs() / (2.0 * PI)).floor(),
         };
-        if let JointModel::Contact(c) = &mut joint {
-            // The journal's natural speed: the clearance turned at the crank speed (at
-            // least 1 rad/s for a crank at rest).
-            c.min_approach_speed = c.clearance * drive.speed.abs().max(1.0);
-        }
         let model = Model {
             mechanism,
             gravity,
-            joint,
-            joint_at,
+            joint_laws,
             motor,
             drive,
             initial_deflection: scenario.initial.deflection,
@@ -875,20 +679,65 @@ impl Model {
             .map(|b| b.name.as_str())
     }
 
-    /// The mass of the body that carries the bearing of the joint (the four-bar's
-    /// coupler): the mass that rides on the contact (kg).
-    pub fn bearing_mass(&self) -> f64 {
-        let (journal, bearing) = self.mechanism.joint_bodies(self.joint_at);
+    /// The law of the joint that `joint.*` models (ideal when it has no clearance).
+    pub fn joint(&self) -> &JointModel {
+        &self.joint_laws[0].law
+    }
+
+    /// The index of the joint that `joint.*` models (the four-bar's A by default).
+    pub fn joint_at(&self) -> usize {
+        self.joint_laws[0].at
+    }
+
+    /// The number of generalised coordinates the joints' laws add.
+    pub fn joint_coordinates(&self) -> usize {
+        self.joint_laws.iter().map(|s| s.law.coordinates()).sum()
+    }
+
+    /// The mass of the body that carries the bearing of joint law `site` (the four-bar's
+    /// coupler at A): the mass that rides on the contact (kg).
+    pub fn bearing_mass_at(&self, site: usize) -> f64 {
+        let (journal, bearing) = self.mechanism.joint_bodies(self.joint_laws[site].at);
         bearing
             .or(journal)
             .map_or(0.0, |b| self.mechanism.bodies[b].mass)
     }
 
-    /// The same mechanism with rigid links and an ideal joint: the reference for the
+    /// The mass that rides on the contact of the joint `joint.*` models (kg).
+    pub fn bearing_mass(&self) -> f64 {
+        self.bearing_mass_at(0)
+    }
+
+    /// The column prefix of joint law `site`: none for the one `joint.*` models, the
+    /// joint's name and `_` for the others (`C_ex`).
+    pub fn joint_prefix(&self, site: usize) -> String {
+        if site == 0 {
+            String::new()
+        } else {
+            let at = self.joint_laws[site].at;
+            format!("{}_", self.mechanism.topology.joints[at].name)
+        }
+    }
+
+    /// The keys of joint law `site`: `joint` for the one `joint.*` models,
+    /// `clearances.<joint>` for the others.
+    pub fn joint_key(&self, site: usize) -> String {
+        if site == 0 {
+            "joint".into()
+        } else {
+            let at = self.joint_laws[site].at;
+            format!("clearances.{}", self.mechanism.topology.joints[at].name)
+        }
+    }
+
+    /// The same mechanism with rigid links and ideal joints: the reference for the
     /// current ripple that flexibility and clearance add.
     pub fn ideal_rigid_counterpart(&self) -> Model {
         let mut m = Model {
-            joint: JointModel::Ideal,
+            joint_laws: vec![JointSite {
+                at: self.joint_at(),
+                law: JointModel::Ideal,
+            }],
             ..self.clone()
         };
         for b in &mut m.mechanism.bodies {
@@ -897,9 +746,9 @@ impl Model {
         m
     }
 
-    /// Whether the links are rigid and the joint ideal (nothing to integrate).
+    /// Whether the links are rigid and the joints ideal (nothing to integrate).
     pub fn is_ideal_rigid(&self) -> bool {
-        self.is_rigid() && self.joint == JointModel::Ideal
+        self.is_rigid() && self.joint_coordinates() == 0
     }
 
     /// Lower edge of the structural band, where flexibility shows in the outputs: half the
@@ -929,7 +778,12 @@ impl Model {
         };
         // 1 mrad resolution, plus the analytic extremes of |O4 − A| (crank along ±O4).
         let samples = (span / 1e-3).ceil() as usize + 1;
-        let slack = self.joint.max_eccentricity();
+        // With several clearances the bearings may drift by their sum.
+        let slack: f64 = self
+            .joint_laws
+            .iter()
+            .map(|s| s.law.max_eccentricity())
+            .sum();
         let wrap = |source: KinematicsError| match self.drive.mode {
             DriveMode::ConstantSpeed => ModelError::Geometry(source),
             DriveMode::ClosedLoop => ModelError::FreeCrankGeometry {
@@ -1040,11 +894,8 @@ fn foreign_key(key: &str, kind: MechanismType) -> ModelError {
     )
 }
 
-/// The mechanism of a scenario and the index of the joint that `joint.*` models.
-fn build_mechanism(
-    scenario: &Scenario,
-    crank_angle: f64,
-) -> Result<(Mechanism, usize), ModelError> {
+/// The mechanism of a scenario.
+fn build_mechanism(scenario: &Scenario, crank_angle: f64) -> Result<Mechanism, ModelError> {
     let mech = &scenario.mechanism;
     let links = &scenario.links;
     let custom_only = [
@@ -1123,46 +974,7 @@ fn build_mechanism(
             )
         }
     };
-    let topology = &mechanism.topology;
-    let choices: Vec<&str> = topology
-        .joints
-        .iter()
-        .enumerate()
-        .filter(|(k, j)| {
-            *k != topology.drive && matches!(j.connection, Connection::Revolute { .. })
-        })
-        .map(|(_, j)| j.name.as_str())
-        .collect();
-    let name = match (&scenario.joint.at, mech.kind) {
-        (Some(name), _) => name.clone(),
-        (None, MechanismType::FourBar) => "A".into(),
-        (None, MechanismType::SliderCrank) => "B".into(),
-        (None, MechanismType::Custom) => match choices.first() {
-            Some(first) => first.to_string(),
-            None => {
-                return Err(invalid(
-                    "joints",
-                    "(no revolute joint but the drive)",
-                    "a mechanism has a revolute joint besides the drive",
-                ))
-            }
-        },
-    };
-    let joint_at = topology
-        .joint_index(&name)
-        .filter(|k| choices.contains(&topology.joints[*k].name.as_str()))
-        .ok_or_else(|| {
-            invalid(
-                "joint.at",
-                format!("\"{name}\""),
-                format!(
-                    "must name a revolute joint of the {} other than the drive: {}",
-                    mech.kind.noun(),
-                    choices.join(", ")
-                ),
-            )
-        })?;
-    Ok((mechanism, joint_at))
+    Ok(mechanism)
 }
 
 /// The slider-crank's mechanism, assembled at the initial crank angle on the chosen
