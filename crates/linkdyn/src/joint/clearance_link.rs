@@ -8,7 +8,7 @@
 //! ε̇ = c α̇2 n(α2),     ε̈ = c α̈2 n(α2) − c α̇2² e(α2)
 //! ```
 
-use super::{JointInput, JointLaw, JointLoad, JointOutput};
+use super::{JointInput, JointLaw, JointLoad, JointOutput, JointStart, StartContext, StartError};
 use crate::kinematics::Eccentricity;
 use crate::link::frame;
 
@@ -23,6 +23,42 @@ pub struct ClearanceLink {
     pub initial_angle: Option<f64>,
     /// Given `α̇2(0)` (rad/s); by default the crank rate.
     pub initial_rate: Option<f64>,
+}
+
+impl ClearanceLink {
+    /// The stable root of the link's equation `α̈2 = 0` at t = 0 with the rate `rate`, the
+    /// other coordinates held: 72 angles scanned for a sign change of `α̈2` from + to − (a
+    /// restoring moment: the link in tension along the joint force), the steepest one
+    /// refined by bisection.
+    fn stable_angle(ctx: &mut dyn StartContext, rate: f64, key: &str) -> Result<f64, StartError> {
+        const SAMPLES: usize = 72;
+        let angle = |k: usize| 2.0 * std::f64::consts::PI * k as f64 / SAMPLES as f64;
+        let mut values = Vec::with_capacity(SAMPLES + 1);
+        for k in 0..=SAMPLES {
+            values.push(
+                ctx.acceleration(angle(k), rate)
+                    .ok_or(StartError::Context)?,
+            );
+        }
+        let bracket = (0..SAMPLES)
+            .filter(|&k| values[k] > 0.0 && values[k + 1] <= 0.0)
+            .max_by(|&a, &b| {
+                (values[a] - values[a + 1]).total_cmp(&(values[b] - values[b + 1]))
+            })
+            .ok_or_else(|| {
+                StartError::Reason(format!("the clearance link has no stable angle (no restoring joint force); give {key}.initial_angle"))
+            })?;
+        let (mut lo, mut hi) = (angle(bracket), angle(bracket + 1));
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if ctx.acceleration(mid, rate).ok_or(StartError::Context)? > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Ok(0.5 * (lo + hi))
+    }
 }
 
 impl JointLaw for ClearanceLink {
@@ -64,5 +100,20 @@ impl JointLaw for ClearanceLink {
             chord_moment: torque,
             section_moments: [0.0; 2],
         }
+    }
+    /// Turning with the crank (or at `initial_rate`), at `initial_angle` or the stable
+    /// quasi-static root, which the balance then refines with the modes.
+    fn start(&self, ctx: &mut dyn StartContext, key: &str) -> Result<JointStart, StartError> {
+        let rate = self.initial_rate.unwrap_or(ctx.crank_speed());
+        let (angle, balanced) = match self.initial_angle {
+            Some(a) => (a, false),
+            None => (Self::stable_angle(ctx, rate, key)?, true),
+        };
+        Ok(JointStart {
+            coordinates: [angle, 0.0],
+            rates: [rate, 0.0],
+            balanced,
+            ..JointStart::default()
+        })
     }
 }

@@ -18,7 +18,7 @@
 //! `F_t = −μ c_d(v_t) F_n sign(v_t)`, with Ambrósio's dynamic correction
 //! `c_d = 0` below `v0`, `1` above `v1` and a cubic smoothstep between.
 
-use super::{JointInput, JointLaw, JointLoad, JointOutput};
+use super::{JointInput, JointLaw, JointLoad, JointOutput, JointStart, StartContext, StartError};
 use crate::kinematics::Eccentricity;
 use nalgebra::Vector2;
 
@@ -144,6 +144,33 @@ impl JointLaw for ContactJoint {
         Some(Vector2::new(coords[0], coords[1]).norm() - self.clearance)
     }
     /// A contact begins with the approach speed `u·ε̇` (at least the floor), or ends.
+    /// Centred in free flight, or (`start_in_contact`) pressed along the ideal joint's
+    /// force at its Hertz penetration `(F/K)^{2/3}`, which the balance refines with the
+    /// modes, its rates those of the balanced path: no spurious first impact.
+    fn start(&self, ctx: &mut dyn StartContext, key: &str) -> Result<JointStart, StartError> {
+        if !self.start_in_contact {
+            return Ok(JointStart::default());
+        }
+        let force = ctx.ideal_force().ok_or(StartError::Context)?;
+        let magnitude = force.norm();
+        if magnitude.is_nan() || magnitude <= 0.0 {
+            return Err(StartError::Reason(format!(
+                "no joint force presses the journal; use {key}.initial = \"centred\""
+            )));
+        }
+        let u = -force / magnitude;
+        let radius = self.clearance + (magnitude / self.stiffness).powf(2.0 / 3.0);
+        Ok(JointStart {
+            coordinates: [radius * u.x, radius * u.y],
+            rates: [0.0; 2],
+            balanced: true,
+            balanced_rates: true,
+            contact: ContactState {
+                active: true,
+                approach_speed: self.min_approach_speed,
+            },
+        })
+    }
     fn switch(&self, state: &mut ContactState, coords: &[f64], rates: &[f64]) -> bool {
         state.active = !state.active;
         if state.active {

@@ -36,10 +36,12 @@
 //!   `c_d = 0` below `v0`, `1` above `v1` and a cubic smoothstep between.
 //!
 //! Each law is one file behind the [`JointLaw`] trait: [`ideal`], [`clearance_link`] and
-//! [`contact`] own their coordinates, their eccentricity, their scales and their
-//! generalised forces; [`JointModel`] picks one.
+//! [`contact`] own their coordinates, their eccentricity, their scales, their generalised
+//! forces, their events and their start at t = 0 (asking the mechanism through
+//! [`StartContext`]); [`JointModel`] picks one.
 
 use crate::kinematics::Eccentricity;
+use nalgebra::Vector2;
 
 pub mod clearance_link;
 pub mod contact;
@@ -80,6 +82,44 @@ pub struct JointOutput {
     pub section_moments: [f64; 2],
 }
 
+/// What a joint law's start may ask of the mechanism at t = 0 ([`JointLaw::start`]). A
+/// method that fails returns `None` and keeps its error for the caller to report.
+pub trait StartContext {
+    /// The crank speed ω (rad/s).
+    fn crank_speed(&self) -> f64;
+    /// The force of the journal side on the bearing side at this joint in the same
+    /// mechanism with rigid bodies and ideal joints, at t = 0 (N).
+    fn ideal_force(&mut self) -> Option<Vector2<f64>>;
+    /// The acceleration of the law's first coordinate at t = 0 with that coordinate at
+    /// `value` and its rate at `rate`, every other coordinate held.
+    fn acceleration(&mut self, value: f64, rate: f64) -> Option<f64>;
+}
+
+/// A joint law's state at t = 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointStart {
+    /// Its coordinates (the first [`JointLaw::coordinates`] of them).
+    pub coordinates: [f64; 2],
+    /// Their rates.
+    pub rates: [f64; 2],
+    /// Whether the coordinates are a guess for the quasi-static balance to refine.
+    pub balanced: bool,
+    /// Whether their rates are those of the balanced path (differences of the balance in
+    /// time) rather than [`Self::rates`].
+    pub balanced_rates: bool,
+    /// The contact state at t = 0.
+    pub contact: ContactState,
+}
+
+/// Why a joint law cannot start.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StartError {
+    /// The [`StartContext`] failed (it holds the error).
+    Context,
+    /// The law's own reason.
+    Reason(String),
+}
+
 /// A model of a revolute joint: how far and how the bearing's centre may sit off the
 /// journal's (`ε`), with which coordinates, and what forces the joint applies.
 pub trait JointLaw {
@@ -109,6 +149,12 @@ pub trait JointLaw {
     /// approach speed from the rates); whether it is now in contact.
     fn switch(&self, _state: &mut ContactState, _coords: &[f64], _rates: &[f64]) -> bool {
         false
+    }
+    /// The law's state at t = 0, asking what it needs of the mechanism through `ctx`;
+    /// `key` names its keys in messages (`joint`, `clearances.C`). By default at rest at
+    /// zero, out of contact.
+    fn start(&self, _ctx: &mut dyn StartContext, _key: &str) -> Result<JointStart, StartError> {
+        Ok(JointStart::default())
     }
 }
 
@@ -258,5 +304,98 @@ mod tests {
         assert_eq!(state.approach_speed, contact.min_approach_speed);
         assert_eq!(IdealJoint.event_level(&[]), None);
         assert!(!IdealJoint.switch(&mut state, &[], &[]));
+    }
+
+    /// A mechanism at t = 0 as a law's start sees it: an ideal joint force, and a link
+    /// whose acceleration restores it towards `rest` (or pushes it always, `rest = None`).
+    struct Mock {
+        force: Vector2<f64>,
+        rest: Option<f64>,
+    }
+
+    impl StartContext for Mock {
+        fn crank_speed(&self) -> f64 {
+            6.0
+        }
+        fn ideal_force(&mut self) -> Option<Vector2<f64>> {
+            Some(self.force)
+        }
+        fn acceleration(&mut self, value: f64, _rate: f64) -> Option<f64> {
+            Some(self.rest.map_or(1.0, |rest| -(value - rest).sin()))
+        }
+    }
+
+    /// The clearance link starts at its given angle, or at the stable root of its
+    /// acceleration (to round-off), turning with the crank; without a restoring moment it
+    /// says which key to give.
+    #[test]
+    fn the_clearance_link_starts_at_its_stable_root() {
+        let mut link = ClearanceLink {
+            clearance: 2e-4,
+            damping: 1e-4,
+            initial_angle: None,
+            initial_rate: None,
+        };
+        let mut ctx = Mock {
+            force: Vector2::zeros(),
+            rest: Some(2.5),
+        };
+        let start = link.start(&mut ctx, "joint").unwrap();
+        assert!((start.coordinates[0] - 2.5).abs() < 1e-12, "{start:?}");
+        assert_eq!(start.rates[0], 6.0);
+        assert!(start.balanced && !start.balanced_rates);
+        ctx.rest = None;
+        let Err(StartError::Reason(reason)) = link.start(&mut ctx, "clearances.C") else {
+            panic!("no stable angle expected")
+        };
+        assert!(
+            reason.contains("give clearances.C.initial_angle"),
+            "{reason}"
+        );
+        link.initial_angle = Some(0.3);
+        link.initial_rate = Some(-1.0);
+        let start = link.start(&mut ctx, "joint").unwrap();
+        assert_eq!((start.coordinates[0], start.rates[0]), (0.3, -1.0));
+        assert!(!start.balanced);
+    }
+
+    /// The contact starts pressed along the ideal joint force at the Hertz penetration
+    /// `(F/K)^{2/3}`, in contact; centred when asked; without a force it names the key.
+    #[test]
+    fn the_contact_starts_pressed_at_its_hertz_penetration() {
+        let mut contact = ContactJoint {
+            clearance: 1e-4,
+            journal_radius: 0.01,
+            stiffness: ContactJoint::hertz_stiffness(0.01, 1e-4, 2.07e11, 0.3),
+            hysteresis: 0.1425,
+            restitution: 0.9,
+            friction: 0.0,
+            friction_v0: 1e-4,
+            friction_v1: 1e-3,
+            min_approach_speed: 1e-4,
+            start_in_contact: true,
+        };
+        let mut ctx = Mock {
+            force: Vector2::new(0.0, -100.0),
+            rest: None,
+        };
+        let start = contact.start(&mut ctx, "joint").unwrap();
+        let delta = (100.0 / contact.stiffness).powf(2.0 / 3.0);
+        assert_eq!(start.coordinates[0], 0.0);
+        assert!((start.coordinates[1] - (1e-4 + delta)).abs() < 1e-18);
+        assert!(start.contact.active && start.balanced && start.balanced_rates);
+        // The Hertz force at that penetration carries the joint force.
+        let carried = contact.elastic_force(start.coordinates[1] - 1e-4);
+        assert!((carried - 100.0).abs() < 1e-6, "{carried} N");
+        ctx.force = Vector2::zeros();
+        let Err(StartError::Reason(reason)) = contact.start(&mut ctx, "joint") else {
+            panic!("no force expected")
+        };
+        assert!(reason.contains("joint.initial = \"centred\""), "{reason}");
+        contact.start_in_contact = false;
+        assert_eq!(
+            contact.start(&mut ctx, "joint").unwrap(),
+            JointStart::default()
+        );
     }
 }

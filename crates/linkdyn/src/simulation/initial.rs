@@ -1,5 +1,5 @@
-//! The initial state: the quasi-static balance of the modes, the stable root of the
-//! clearance link, the contact model's start pressed along the joint force.
+//! The initial state: each joint law's start (its own rule, [`crate::joint::JointLaw::start`]), then
+//! the quasi-static balance of the modes and of the laws' coordinates that ask for it.
 
 use super::*;
 
@@ -64,48 +64,43 @@ pub(super) fn balance(
     ))
 }
 
-/// The stable root of the clearance-link equation `α̈2 = 0` at `t`, the other free
-/// coordinates held: scan 72 angles for a sign change of `α̈2` from + to − (a restoring
-/// moment: the link in tension along the joint force), refine by bisection.
-/// `k` is the link angle's index in `y`, `key` the joint's keys (`joint`).
-pub(super) fn stable_clearance_angle(
-    sys: &mut ConstantSpeed,
-    t: f64,
-    (y, ydot): (&[f64], &[f64]),
+/// What a joint law's start asks of the prescribed-crank system at t = 0
+/// ([`crate::joint::StartContext`]), for the law whose first coordinate is `y[k]`.
+struct SiteStart<'a, 'm> {
+    sys: &'a mut ConstantSpeed<'m>,
+    y: &'a mut [f64],
+    ydot: &'a mut [f64],
     k: usize,
-    key: &str,
-) -> Result<f64, SimulationError> {
-    let mut y = y.to_vec();
-    let mut alpha_acc = |sys: &mut ConstantSpeed, alpha: f64| -> Result<f64, SimulationError> {
-        y[k] = alpha;
-        sys.evaluate(t, &y, ydot)
-            .map_err(|source| SimulationError::Kinematics { t, source })?;
-        Ok(sys.accel[k])
-    };
-    const SAMPLES: usize = 72;
-    let angle = |k: usize| 2.0 * PI * k as f64 / SAMPLES as f64;
-    let values: Vec<f64> = (0..=SAMPLES)
-        .map(|k| alpha_acc(sys, angle(k)))
-        .collect::<Result<_, _>>()?;
-    let bracket = (0..SAMPLES)
-        .filter(|&k| values[k] > 0.0 && values[k + 1] <= 0.0)
-        .max_by(|&a, &b| {
-            (values[a] - values[a + 1]).total_cmp(&(values[b] - values[b + 1]))
-        })
-        .ok_or_else(|| SimulationError::QuasiStatic {
-            t,
-            reason: format!("the clearance link has no stable angle (no restoring joint force); give {key}.initial_angle"),
-        })?;
-    let (mut lo, mut hi) = (angle(bracket), angle(bracket + 1));
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if alpha_acc(sys, mid)? > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
+    at: usize,
+    error: Option<SimulationError>,
+}
+
+impl StartContext for SiteStart<'_, '_> {
+    fn crank_speed(&self) -> f64 {
+        self.sys.eom.model().drive.speed
+    }
+    fn ideal_force(&mut self) -> Option<nalgebra::Vector2<f64>> {
+        let ideal = self.sys.eom.model().ideal_rigid_counterpart();
+        let mut reference = ConstantSpeed::new(&ideal);
+        match reference.evaluate(0.0, &[], &[]) {
+            Ok(()) => Some(reference.eom.joint_forces(&reference.x, &[0.0])[self.at]),
+            Err(source) => {
+                self.error = Some(SimulationError::Kinematics { t: 0.0, source });
+                None
+            }
         }
     }
-    Ok(0.5 * (lo + hi))
+    fn acceleration(&mut self, value: f64, rate: f64) -> Option<f64> {
+        self.y[self.k] = value;
+        self.ydot[self.k] = rate;
+        match self.sys.evaluate(0.0, self.y, self.ydot) {
+            Ok(()) => Some(self.sys.accel[self.k]),
+            Err(source) => {
+                self.error = Some(SimulationError::Kinematics { t: 0.0, source });
+                None
+            }
+        }
+    }
 }
 
 /// Initial `(y, ẏ)` by the rules of the model: the clearance link (if any) turning with the
@@ -138,50 +133,34 @@ pub(super) fn initial_state(
     for (site, joint) in model.joint_laws.iter().enumerate() {
         // The joint law's coordinates in y (which starts at x[1]).
         let k = sys.eom.layout().joint_start[site] - 1;
-        let key = model.joint_key(site);
-        match &joint.law {
-            JointModel::ClearanceLink(link) => {
-                ydot[k] = link.initial_rate.unwrap_or(omega);
-                match link.initial_angle {
-                    Some(a) => y[k] = a,
-                    None => {
-                        y[k] = stable_clearance_angle(sys, 0.0, (&y, &ydot), k, &key)?;
-                        free[k] = true;
-                    }
-                }
-            }
-            JointModel::Contact(contact) if contact.start_in_contact => {
-                // Pressed along the ideal joints' force, at its Hertz penetration.
-                let ideal = model.ideal_rigid_counterpart();
-                let mut reference = ConstantSpeed::new(&ideal);
-                reference
-                    .evaluate(0.0, &[], &[])
-                    .map_err(|source| SimulationError::Kinematics { t: 0.0, source })?;
-                let force = reference.eom.joint_forces(&reference.x, &[0.0])[joint.at];
-                let magnitude = force.norm();
-                if magnitude.is_nan() || magnitude <= 0.0 {
-                    return Err(SimulationError::QuasiStatic {
-                        t: 0.0,
-                        reason: format!(
-                            "no joint force presses the journal; use {key}.initial = \"centred\""
-                        ),
-                    });
-                }
-                let u = -force / magnitude;
-                let delta = (magnitude / contact.stiffness).powf(2.0 / 3.0);
-                y[k] = (contact.clearance + delta) * u.x;
-                y[k + 1] = (contact.clearance + delta) * u.y;
-                for i in [k, k + 1] {
-                    free[i] = true;
-                    balanced_rate[i] = true;
-                }
-                sys.eom.contacts[site] = ContactState {
-                    active: true,
-                    approach_speed: contact.min_approach_speed,
-                };
-            }
-            _ => {}
+        let n = joint.law.coordinates();
+        let mut context = SiteStart {
+            sys: &mut *sys,
+            y: &mut y,
+            ydot: &mut ydot,
+            k,
+            at: joint.at,
+            error: None,
+        };
+        let start = joint
+            .law
+            .law()
+            .start(&mut context, &model.joint_key(site))
+            .map_err(|e| match (e, context.error.take()) {
+                (StartError::Context, Some(error)) => error,
+                (StartError::Reason(reason), _) => SimulationError::QuasiStatic { t: 0.0, reason },
+                (StartError::Context, None) => SimulationError::QuasiStatic {
+                    t: 0.0,
+                    reason: "the joint's start failed".into(),
+                },
+            })?;
+        for i in 0..n {
+            y[k + i] = start.coordinates[i];
+            ydot[k + i] = start.rates[i];
+            free[k + i] = start.balanced;
+            balanced_rate[k + i] = start.balanced_rates;
         }
+        sys.eom.contacts[site] = start.contact;
     }
     let quasi_static = model.initial_deflection == InitialDeflection::QuasiStatic;
     for k in nj..ny {

@@ -46,7 +46,7 @@ use crate::dynamics::{Energies, EquationsOfMotion};
 use crate::integration::{
     radau_b, Etdrk4, OdeSystem, OscillatorSystem, Radau5, RadauOptions, SolverError, Time, RADAU_C,
 };
-use crate::joint::{ContactState, JointLoad, JointModel};
+use crate::joint::{ContactState, JointLoad, JointModel, StartContext, StartError};
 use crate::kinematics::KinematicsError;
 use crate::mechanism::{BodyKind, Connection, Template};
 use crate::model::{stiffness_ratio, Model, RIGID_STIFFNESS_RATIO};
