@@ -218,3 +218,21 @@ def test_a_custom_mechanism_from_a_dict_equals_its_file(cli, tmp_path):
     heavier = linkdyn.run(example, set={**short, "bodies.output.mass": 16.0})
     assert heavier.scenario["bodies"][4]["mass"] == 16.0
     assert "theta_output" in heavier.timeseries and "E_force_x" in heavier.timeseries
+
+
+def test_clearance_at_two_joints_from_a_dict():
+    """`clearances` as a dict of joint tables: C's columns carry its name, the summary has
+    its contact under `other_contacts`, and the energy balance closes."""
+    run = linkdyn.run({
+        "links": {name: {"modes": 0} for name in ("crank", "coupler", "rocker")},
+        "joint": {"model": "contact"},
+        "clearances": {"C": {"model": "contact", "clearance": 1e-4}},
+        "simulation": {"cycles": 0.5},
+    })
+    series = run.timeseries
+    for name in ("ex", "C_ex", "C_contact_force", "C_impacts"):
+        assert name in series, name
+    [other] = run.summary["other_contacts"]
+    assert other["joint"] == "C"
+    assert other["max_contact_force"] == pytest.approx(float(np.max(series["C_contact_force"])))
+    assert run.summary["energy"]["relative_residual"] < 1e-6

@@ -396,6 +396,10 @@ impl<'m> EquationsOfMotion<'m> {
         let n = self.layout.len;
         let nk = nz - from;
         let m = &self.mass;
+        if nk == 0 && n == nz {
+            // Nothing free (a rigid mechanism with ideal joints at a prescribed crank).
+            return;
+        }
         if nk == 1 {
             // One kinematic coordinate (the crank of an ideal mechanism): a scalar Schur
             // complement, without the general case's zeroed 9 × 9 block.
