@@ -983,7 +983,7 @@ pub fn fields() -> Vec<FieldDoc> {
             "joint.initial_rate",
             "rad/s",
             "α̇2(0)",
-            "clearance-link rate at t = 0; by default the crank rate",
+            "clearance-link rate at t = 0; by default that of the body carrying the pin (the crank at A), with rigid bodies and ideal joints",
         )),
         f("joint.journal_radius", "m", "R_j", "contact: pin radius; the bearing's is R_j + c (> 0 and < the crank's length)"),
         f("joint.restitution", "-", "c_e", "contact: coefficient of restitution (0 < c_e ≤ 1)"),

@@ -230,3 +230,27 @@ fn clearance_tables_are_checked() {
         "{m}"
     );
 }
+
+/// A clearance link at C starts turning with the body that carries its pin (the coupler),
+/// as the link at A turns with the crank: its rate at t = 0 (the Poincaré section's first
+/// point, at θ2(0)) is the rigid ideal coupler's, where the crank's speed would start it
+/// swinging at 11 rad/s against both bodies at C.
+#[test]
+fn a_clearance_link_at_c_starts_with_the_coupler() {
+    let mut s = rigid(0.25);
+    s.joint.model = JointKind::ClearanceLink;
+    s.joint.at = Some("C".into());
+    s.analysis.discard_cycles = Some(0.0);
+    let r = run(&s);
+    let ideal = run(&rigid(0.25));
+    let rates = r
+        .poincare
+        .column("alpha2_rate")
+        .expect("the section's link rate");
+    let (start, coupler) = (rates[0], ideal.series.omega3[0]);
+    assert!(coupler < -5.0, "the coupler turns back at {coupler} rad/s");
+    assert!(
+        (start - coupler).abs() < 1e-9 * coupler.abs(),
+        "{start} vs {coupler}"
+    );
+}

@@ -21,7 +21,7 @@ pub struct ClearanceLink {
     pub damping: f64,
     /// Given `α2(0)` (rad); by default the stable quasi-static root.
     pub initial_angle: Option<f64>,
-    /// Given `α̇2(0)` (rad/s); by default the crank rate.
+    /// Given `α̇2(0)` (rad/s); by default the rate of the body that carries the pin.
     pub initial_rate: Option<f64>,
 }
 
@@ -101,10 +101,14 @@ impl JointLaw for ClearanceLink {
             section_moments: [0.0; 2],
         }
     }
-    /// Turning with the crank (or at `initial_rate`), at `initial_angle` or the stable
-    /// quasi-static root, which the balance then refines with the modes.
+    /// Turning with the body that carries the pin (the crank at A; or at `initial_rate`),
+    /// at `initial_angle` or the stable quasi-static root, which the balance then refines
+    /// with the modes.
     fn start(&self, ctx: &mut dyn StartContext, key: &str) -> Result<JointStart, StartError> {
-        let rate = self.initial_rate.unwrap_or(ctx.crank_speed());
+        let rate = match self.initial_rate {
+            Some(rate) => rate,
+            None => ctx.journal_rate().ok_or(StartError::Context)?,
+        };
         let (angle, balanced) = match self.initial_angle {
             Some(a) => (a, false),
             None => (Self::stable_angle(ctx, rate, key)?, true),

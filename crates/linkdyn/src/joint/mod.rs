@@ -85,8 +85,9 @@ pub struct JointOutput {
 /// What a joint law's start may ask of the mechanism at t = 0 ([`JointLaw::start`]). A
 /// method that fails returns `None` and keeps its error for the caller to report.
 pub trait StartContext {
-    /// The crank speed ω (rad/s).
-    fn crank_speed(&self) -> f64;
+    /// The chord rate of the body that carries the joint's pin (its journal; 0 for the
+    /// ground) in the same mechanism with rigid bodies and ideal joints, at t = 0 (rad/s).
+    fn journal_rate(&mut self) -> Option<f64>;
     /// The force of the journal side on the bearing side at this joint in the same
     /// mechanism with rigid bodies and ideal joints, at t = 0 (N).
     fn ideal_force(&mut self) -> Option<Vector2<f64>>;
@@ -314,8 +315,8 @@ mod tests {
     }
 
     impl StartContext for Mock {
-        fn crank_speed(&self) -> f64 {
-            6.0
+        fn journal_rate(&mut self) -> Option<f64> {
+            Some(4.5)
         }
         fn ideal_force(&mut self) -> Option<Vector2<f64>> {
             Some(self.force)
@@ -342,7 +343,7 @@ mod tests {
         };
         let start = link.start(&mut ctx, "joint").unwrap();
         assert!((start.coordinates[0] - 2.5).abs() < 1e-12, "{start:?}");
-        assert_eq!(start.rates[0], 6.0);
+        assert_eq!(start.rates[0], 4.5, "turning with the pin's body");
         assert!(start.balanced && !start.balanced_rates);
         ctx.rest = None;
         let Err(StartError::Reason(reason)) = link.start(&mut ctx, "clearances.C") else {

@@ -75,20 +75,36 @@ struct SiteStart<'a, 'm> {
     error: Option<SimulationError>,
 }
 
-impl StartContext for SiteStart<'_, '_> {
-    fn crank_speed(&self) -> f64 {
-        self.sys.eom.model().drive.speed
-    }
-    fn ideal_force(&mut self) -> Option<nalgebra::Vector2<f64>> {
+impl SiteStart<'_, '_> {
+    /// `f` of the same mechanism with rigid bodies and ideal joints evaluated at t = 0.
+    fn ideal<T>(&mut self, f: impl FnOnce(&mut ConstantSpeed) -> T) -> Option<T> {
         let ideal = self.sys.eom.model().ideal_rigid_counterpart();
         let mut reference = ConstantSpeed::new(&ideal);
         match reference.evaluate(0.0, &[], &[]) {
-            Ok(()) => Some(reference.eom.joint_forces(&reference.x, &[0.0])[self.at]),
+            Ok(()) => Some(f(&mut reference)),
             Err(source) => {
                 self.error = Some(SimulationError::Kinematics { t: 0.0, source });
                 None
             }
         }
+    }
+}
+
+impl StartContext for SiteStart<'_, '_> {
+    fn journal_rate(&mut self) -> Option<f64> {
+        let model = self.sys.eom.model();
+        let Some(journal) = model.mechanism.joint_bodies(self.at).0 else {
+            return Some(0.0);
+        };
+        if model.mechanism.topology.driven_body() == journal {
+            // The crank turns at its prescribed speed (exactly, with or without the rest).
+            return Some(model.drive.speed);
+        }
+        self.ideal(|reference| reference.eom.frames()[journal].rate)
+    }
+    fn ideal_force(&mut self) -> Option<nalgebra::Vector2<f64>> {
+        let at = self.at;
+        self.ideal(|reference| reference.eom.joint_forces(&reference.x, &[0.0])[at])
     }
     fn acceleration(&mut self, value: f64, rate: f64) -> Option<f64> {
         self.y[self.k] = value;
