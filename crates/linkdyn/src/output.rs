@@ -151,6 +151,102 @@ impl ColumnSet {
     }
 }
 
+/// When a named column is written: always (before the mechanism's own columns, unless
+/// the mechanism omits it, [`ColumnSet::omitted`]), or when the run filled it (after
+/// them: the controller's, the clearance link's, the contact's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Shown {
+    Always,
+    Filled,
+}
+
+/// A written column: the `k`-th named one, mechanism column, modal coordinate or rate.
+#[derive(Clone, Copy, Debug)]
+enum Slot {
+    Named(usize),
+    Extra(usize),
+    Modal(usize),
+    Rate(usize),
+}
+
+/// A named column: its name (the field's), unit, when it is written, and its values.
+type Named<'a, V> = (&'static str, &'static str, Shown, V);
+
+/// The named columns of [`TimeSeries`], listed once, in output order: field, unit, when
+/// written. The list gives [`TimeSeries::columns`], [`TimeSeries::into_columns`], and every
+/// column's storage for [`TimeSeries::reserve`] and [`TimeSeries::rows_from`].
+macro_rules! named_columns {
+    ($($field:ident $unit:literal $when:ident),* $(,)?) => {
+        impl TimeSeries {
+            /// The named columns, in output order.
+            fn named(&self) -> Vec<Named<'_, &Vec<f64>>> {
+                vec![$((stringify!($field), $unit, Shown::$when, &self.$field)),*]
+            }
+
+            /// The named columns mutably, with the lists of the others.
+            #[allow(clippy::type_complexity)]
+            fn parts_mut(
+                &mut self,
+            ) -> (
+                Vec<Named<'_, &mut Vec<f64>>>,
+                &mut Vec<(String, &'static str, Vec<f64>)>,
+                &mut Vec<(String, Vec<f64>)>,
+                &mut Vec<(String, Vec<f64>)>,
+            ) {
+                let TimeSeries {
+                    extra,
+                    modal,
+                    rates,
+                    $($field,)*
+                    ..
+                } = self;
+                (
+                    vec![$((stringify!($field), $unit, Shown::$when, $field)),*],
+                    extra,
+                    modal,
+                    rates,
+                )
+            }
+        }
+    };
+}
+
+named_columns! {
+    t "s" Always,
+    theta2 "rad" Always,
+    omega2 "rad/s" Always,
+    theta3 "rad" Always,
+    theta4 "rad" Always,
+    omega3 "rad/s" Always,
+    omega4 "rad/s" Always,
+    torque "N m" Always,
+    current "A" Always,
+    voltage "V" Always,
+    current_rigid "A" Always,
+    electrical_power "W" Always,
+    copper_loss "W" Always,
+    joint_force_x "N" Always,
+    joint_force_y "N" Always,
+    w_crank_mid "m" Always,
+    w_coupler_mid "m" Always,
+    w_rocker_mid "m" Always,
+    kinetic_energy "J" Always,
+    elastic_energy "J" Always,
+    gravitational_energy "J" Always,
+    input_work "J" Always,
+    dissipated_energy "J" Always,
+    energy_residual "J" Always,
+    controller_integral "V" Filled,
+    alpha2 "rad" Filled,
+    ex "m" Filled,
+    ey "m" Filled,
+    penetration "m" Filled,
+    contact_force "N" Filled,
+    friction_force "N" Filled,
+    in_contact "-" Filled,
+    impacts "-" Filled,
+}
+
 impl TimeSeries {
     /// Number of samples.
     pub fn len(&self) -> usize {
@@ -162,46 +258,13 @@ impl TimeSeries {
         self.t.is_empty()
     }
 
-    /// Every column, mutably (the modal ones last).
+    /// Every column's values, mutably, in no particular order.
     fn all_columns_mut(&mut self) -> Vec<&mut Vec<f64>> {
-        let mut v = vec![
-            &mut self.t,
-            &mut self.theta2,
-            &mut self.omega2,
-            &mut self.theta3,
-            &mut self.theta4,
-            &mut self.omega3,
-            &mut self.omega4,
-            &mut self.torque,
-            &mut self.current,
-            &mut self.voltage,
-            &mut self.electrical_power,
-            &mut self.copper_loss,
-            &mut self.controller_integral,
-            &mut self.current_rigid,
-            &mut self.joint_force_x,
-            &mut self.joint_force_y,
-            &mut self.alpha2,
-            &mut self.ex,
-            &mut self.ey,
-            &mut self.penetration,
-            &mut self.contact_force,
-            &mut self.friction_force,
-            &mut self.in_contact,
-            &mut self.impacts,
-            &mut self.w_crank_mid,
-            &mut self.w_coupler_mid,
-            &mut self.w_rocker_mid,
-            &mut self.kinetic_energy,
-            &mut self.elastic_energy,
-            &mut self.gravitational_energy,
-            &mut self.input_work,
-            &mut self.dissipated_energy,
-            &mut self.energy_residual,
-        ];
-        v.extend(self.extra.iter_mut().map(|(_, _, c)| c));
-        v.extend(self.modal.iter_mut().map(|(_, c)| c));
-        v.extend(self.rates.iter_mut().map(|(_, c)| c));
+        let (named, extra, modal, rates) = self.parts_mut();
+        let mut v: Vec<&mut Vec<f64>> = named.into_iter().map(|(_, _, _, c)| c).collect();
+        v.extend(extra.iter_mut().map(|(_, _, c)| c));
+        v.extend(modal.iter_mut().map(|(_, c)| c));
+        v.extend(rates.iter_mut().map(|(_, c)| c));
         v
     }
 
@@ -221,110 +284,105 @@ impl TimeSeries {
         }
     }
 
+    /// Where each written column is, in output order: the named columns shown always (less
+    /// those the mechanism omits), the mechanism's own ([`Self::extra`]), the named ones of
+    /// a model that has them (filled), the modal coordinates, the rates (filled).
+    fn layout(&self) -> Vec<Slot> {
+        let omitted = self.set.omitted();
+        let named = self.named();
+        let shown = |when: Shown| {
+            named
+                .iter()
+                .enumerate()
+                .filter(move |(_, (name, _, w, values))| {
+                    *w == when
+                        && match when {
+                            Shown::Always => !omitted.contains(name),
+                            Shown::Filled => !values.is_empty(),
+                        }
+                })
+                .map(|(k, _)| Slot::Named(k))
+        };
+        let mut slots: Vec<Slot> = shown(Shown::Always).collect();
+        slots.extend((0..self.extra.len()).map(Slot::Extra));
+        slots.extend(shown(Shown::Filled));
+        slots.extend((0..self.modal.len()).map(Slot::Modal));
+        slots.extend(
+            (0..self.rates.len())
+                .filter(|&k| !self.rates[k].1.is_empty())
+                .map(Slot::Rate),
+        );
+        slots
+    }
+
+    /// A rate column's unit: rad/s for an angle's, m/s otherwise.
+    fn rate_unit(name: &str) -> &'static str {
+        if name.starts_with("alpha") || name.contains("_alpha") {
+            "rad/s"
+        } else {
+            "m/s"
+        }
+    }
+
     /// All columns in output order, with names and units.
     pub fn columns(&self) -> Vec<Column<'_>> {
-        fn c<'a>(name: &'a str, unit: &'static str, values: &'a [f64]) -> Column<'a> {
-            Column { name, unit, values }
-        }
-        let mut cols = vec![
-            c("t", "s", &self.t),
-            c("theta2", "rad", &self.theta2),
-            c("omega2", "rad/s", &self.omega2),
-            c("theta3", "rad", &self.theta3),
-            c("theta4", "rad", &self.theta4),
-            c("omega3", "rad/s", &self.omega3),
-            c("omega4", "rad/s", &self.omega4),
-            c("torque", "N m", &self.torque),
-            c("current", "A", &self.current),
-            c("voltage", "V", &self.voltage),
-            c("current_rigid", "A", &self.current_rigid),
-            c("electrical_power", "W", &self.electrical_power),
-            c("copper_loss", "W", &self.copper_loss),
-            c("joint_force_x", "N", &self.joint_force_x),
-            c("joint_force_y", "N", &self.joint_force_y),
-            c("w_crank_mid", "m", &self.w_crank_mid),
-            c("w_coupler_mid", "m", &self.w_coupler_mid),
-            c("w_rocker_mid", "m", &self.w_rocker_mid),
-            c("kinetic_energy", "J", &self.kinetic_energy),
-            c("elastic_energy", "J", &self.elastic_energy),
-            c("gravitational_energy", "J", &self.gravitational_energy),
-            c("input_work", "J", &self.input_work),
-            c("dissipated_energy", "J", &self.dissipated_energy),
-            c("energy_residual", "J", &self.energy_residual),
-        ];
-        let omitted = self.set.omitted();
-        cols.retain(|c| !omitted.contains(&c.name));
-        for (name, unit, values) in &self.extra {
-            cols.push(Column { name, unit, values });
-        }
-        if !self.controller_integral.is_empty() {
-            cols.push(c("controller_integral", "V", &self.controller_integral));
-        }
-        if !self.alpha2.is_empty() {
-            cols.push(c("alpha2", "rad", &self.alpha2));
-        }
-        if !self.ex.is_empty() {
-            cols.extend([
-                c("ex", "m", &self.ex),
-                c("ey", "m", &self.ey),
-                c("penetration", "m", &self.penetration),
-                c("contact_force", "N", &self.contact_force),
-                c("friction_force", "N", &self.friction_force),
-                c("in_contact", "-", &self.in_contact),
-                c("impacts", "-", &self.impacts),
-            ]);
-        }
-        for (name, values) in &self.modal {
-            cols.push(Column {
-                name,
-                unit: "m",
-                values,
-            });
-        }
-        for (name, values) in self.rates.iter().filter(|(_, v)| !v.is_empty()) {
-            cols.push(Column {
-                name,
-                unit: if name.starts_with("alpha2") {
-                    "rad/s"
-                } else {
-                    "m/s"
-                },
-                values,
-            });
-        }
-        cols
+        let named = self.named();
+        self.layout()
+            .into_iter()
+            .map(|slot| match slot {
+                Slot::Named(k) => {
+                    let (name, unit, _, values) = named[k];
+                    Column { name, unit, values }
+                }
+                Slot::Extra(k) => {
+                    let (name, unit, values) = &self.extra[k];
+                    Column { name, unit, values }
+                }
+                Slot::Modal(k) => {
+                    let (name, values) = &self.modal[k];
+                    Column {
+                        name,
+                        unit: "m",
+                        values,
+                    }
+                }
+                Slot::Rate(k) => {
+                    let (name, values) = &self.rates[k];
+                    Column {
+                        name,
+                        unit: Self::rate_unit(name),
+                        values,
+                    }
+                }
+            })
+            .collect()
     }
 
     /// The columns of [`columns`](Self::columns), in the same order, with their values
     /// moved out rather than copied (for bindings that hand the arrays on).
     pub fn into_columns(mut self) -> Vec<OwnedColumn> {
-        // Each listed column is identified by the address of its values: a column's
-        // storage is one of `all_columns_mut`'s vectors, and a non-empty vector owns a
-        // distinct allocation.
-        let listed: Vec<(String, &'static str, usize, usize)> = self
-            .columns()
-            .iter()
-            .map(|c| {
-                (
-                    c.name.to_string(),
-                    c.unit,
-                    c.values.as_ptr() as usize,
-                    c.values.len(),
-                )
-            })
-            .collect();
-        let mut storage = self.all_columns_mut();
-        listed
+        let layout = self.layout();
+        let (mut named, extra, modal, rates) = self.parts_mut();
+        layout
             .into_iter()
-            .map(|(name, unit, address, len)| {
-                let values = if len == 0 {
-                    Vec::new()
-                } else {
-                    storage
-                        .iter_mut()
-                        .find(|v| !v.is_empty() && v.as_ptr() as usize == address)
-                        .map(|v| std::mem::take(*v))
-                        .unwrap_or_default()
+            .map(|slot| {
+                let (name, unit, values) = match slot {
+                    Slot::Named(k) => {
+                        let (name, unit, _, values) = &mut named[k];
+                        (name.to_string(), *unit, std::mem::take(*values))
+                    }
+                    Slot::Extra(k) => {
+                        let (name, unit, values) = &mut extra[k];
+                        (name.clone(), *unit, std::mem::take(values))
+                    }
+                    Slot::Modal(k) => {
+                        let (name, values) = &mut modal[k];
+                        (name.clone(), "m", std::mem::take(values))
+                    }
+                    Slot::Rate(k) => {
+                        let (name, values) = &mut rates[k];
+                        (name.clone(), Self::rate_unit(name), std::mem::take(values))
+                    }
                 };
                 OwnedColumn { name, unit, values }
             })
@@ -599,10 +657,20 @@ mod tests {
         let ramp = |k: f64| (0..n).map(|i| k + i as f64).collect::<Vec<f64>>();
         let mut s = TimeSeries::default();
         for (k, column) in s.all_columns_mut().into_iter().enumerate() {
-            // Leave the optional joint columns empty, as a run with the ideal joint does.
-            if !(16..=23).contains(&k) {
-                *column = ramp(k as f64);
-            }
+            *column = ramp(k as f64);
+        }
+        // Leave the optional joint columns empty, as a run with the ideal joint does.
+        for column in [
+            &mut s.alpha2,
+            &mut s.ex,
+            &mut s.ey,
+            &mut s.penetration,
+            &mut s.contact_force,
+            &mut s.friction_force,
+            &mut s.in_contact,
+            &mut s.impacts,
+        ] {
+            column.clear();
         }
         s.modal = vec![("q_coupler_1".into(), ramp(100.0))];
         s.rates = vec![
