@@ -192,8 +192,10 @@ def scenario(
 
 def scenario_keys() -> List[Dict[str, Any]]:
     """Every scenario key, in file order, as dicts with ``key`` (the dotted path),
-    ``unit`` (SI unit, ``-`` or the allowed words), ``symbol``, ``doc`` (meaning and the
-    rule a value must satisfy), ``optional`` and ``default`` (the baseline's value;
+    ``unit`` (SI unit, ``-`` or the allowed words), ``symbol``, ``rule`` (the rule the
+    model checks a number by, e.g. ``> 0`` or ``0 < c_e ≤ 1``; empty where any finite number
+    will do or the key is not a number), ``doc`` (meaning, with the rule and the rules that
+    involve other keys in words), ``optional`` and ``default`` (the baseline's value;
     ``None`` for an optional key the baseline leaves unset). The same list as
     ``linkdyn scenario --markdown``.
     """

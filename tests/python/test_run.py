@@ -137,13 +137,18 @@ def test_resolved_scenario_and_keys_match_the_cli(cli):
     rows = [line for line in table.splitlines() if line.startswith("| `")]
     assert [k["key"] for k in keys] == [re.match(r"\| `([^`]+)`", r).group(1) for r in rows]
     for k in keys:
-        assert set(k) == {"key", "unit", "symbol", "doc", "optional", "default"}
+        assert set(k) == {"key", "unit", "symbol", "rule", "doc", "optional", "default"}
+        assert k["rule"] in k["doc"], k["key"]
         node = resolved
         for part in k["key"].split("."):
             node = node.get(part) if isinstance(node, dict) else None
         if k["default"] is not None:
             assert node == k["default"], k["key"]
     assert resolved["drive"]["speed"] == pytest.approx(2 * math.pi)
+    rules = {k["key"]: k["rule"] for k in keys}
+    assert rules["joint.restitution"] == "0 < c_e ≤ 1"
+    assert rules["links.crank.length"] == "> 0"
+    assert rules["gravity"] == ""
 
 
 def test_the_version_is_the_workspaces():

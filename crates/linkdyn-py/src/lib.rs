@@ -110,7 +110,8 @@ fn resolve(py: Python<'_>, text: &str, origin: &str, sets: Vec<String>) -> PyRes
     to_json(&scenario)
 }
 
-/// The documented keys as JSON text: key, unit, symbol, meaning and rule, optional,
+/// The documented keys as JSON text: key, unit, symbol, rule (what the model checks; empty
+/// where a number may be any finite one, or the key is not a number), meaning, optional,
 /// default (absent when the baseline leaves the key unset).
 #[pyfunction]
 fn keys() -> PyResult<String> {
@@ -121,6 +122,7 @@ fn keys() -> PyResult<String> {
                 "key": k.field.key,
                 "unit": k.field.unit,
                 "symbol": k.field.symbol,
+                "rule": k.field.rule.text(k.field.symbol, k.field.unit),
                 "doc": k.field.doc,
                 "optional": k.field.optional,
                 "default": k.default,

@@ -11,16 +11,14 @@ use crate::mechanism::{
     Anchor, BodyGeometry, BodyKind, Connection, JointGeometry, Mechanism, Template, Topology,
     TreeCoordinate,
 };
-use crate::model::{build_link_at, check, invalid, positive, show, ModelError, MAX_ANGLE};
+use crate::model::{build_link_at, check, checked, invalid, show, ModelError};
 use crate::scenario::{AnchorSpec, BodySpec, BodyType, JointDescription, JointType, Scenario};
 use nalgebra::Vector2;
 
 /// The name that stands for the ground in a joint's anchor.
 pub const GROUND: &str = "ground";
 
-/// Largest coordinate of a joint point or guide (m): no planar mechanism is near it, and
-/// beyond it f64 positions lose the clearance.
-const MAX_COORDINATE: f64 = 1e6;
+use crate::schema::MAX_COORDINATE;
 
 /// The mechanism of a custom scenario (its loops not yet checked over the run).
 pub(crate) fn custom_mechanism(scenario: &Scenario) -> Result<Mechanism, ModelError> {
@@ -166,7 +164,7 @@ fn build_body(body: &BodySpec) -> Result<(BodyGeometry, Link), ModelError> {
                     ));
                 }
             }
-            let mass = positive(&key("mass"), body.mass)?;
+            let mass = checked(&key("mass"), body.mass)?;
             let geometry = BodyGeometry {
                 name: body.name.clone(),
                 kind: BodyKind::Block,
@@ -304,13 +302,8 @@ fn build_joint_geometry(
                     coordinate(&key("origin"), origin[0])?,
                     coordinate(&key("origin"), origin[1])?,
                 ),
-                angle: check(
-                    &key("angle"),
-                    angle,
-                    angle.abs() <= MAX_ANGLE,
-                    "must be within ±1e6 rad",
-                )?,
-                offset: coordinate(&key("offset"), joint.offset.unwrap_or(0.0))?,
+                angle: checked(&key("angle"), angle)?,
+                offset: checked(&key("offset"), joint.offset.unwrap_or(0.0))?,
             }
         }
     };
@@ -344,7 +337,7 @@ fn starts(topology: &Topology, bodies: &[BodySpec]) -> Result<Vec<f64>, ModelErr
                 ))
             }
             (TreeCoordinate::Dependent(k), Some(v)) => {
-                start[k] = check(&key, v, v.abs() <= MAX_ANGLE, "must be within ±1e6")?;
+                start[k] = checked(&key, v)?;
             }
         }
     }

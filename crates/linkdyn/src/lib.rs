@@ -9,10 +9,11 @@
 //! The crate is organised by physical concept:
 //!
 //! - [`scenario`]: the plain-data run description (TOML-friendly, paper baseline default);
+//! - [`schema`]: every scenario key's unit, meaning and rule, the rules the model checks;
 //! - [`model`]: validation, and the immutable [`model::Model`] the solvers trust;
 //! - [`kinematics`]: rigid-chord loop closure, velocities, accelerations;
 //! - [`link`]: the flexible link bodies (modal mass, stiffness, shape integrals);
-//! - [`joint`]: the crank–coupler joint models;
+//! - [`joint`]: the joint laws (ideal, clearance link, contact), one file each;
 //! - [`dynamics`]: assembly of `M(x) ẍ = Q(x, ẋ)` and the energies;
 //! - [`drive`]: the DC motor and gearbox;
 //! - [`control`]: the PI speed controller and the supply voltage profile;
@@ -48,5 +49,6 @@ pub mod model;
 pub mod output;
 pub mod poincare;
 pub mod scenario;
+pub mod schema;
 pub mod simulation;
 pub mod structural;

@@ -3,7 +3,7 @@
 //! Each law is validated under its own keys (`joint.clearance`, `clearances.C.clearance`)
 //! against the mechanism's scales.
 
-use super::{check, finite, invalid, non_negative, positive, show, ModelError, MAX_ANGLE};
+use super::{check, checked, invalid, show, ModelError};
 use crate::joint::{ClearanceLink, ContactJoint, JointModel};
 use crate::kinematics::MAX_KINEMATIC;
 use crate::mechanism::{Connection, Mechanism};
@@ -130,22 +130,15 @@ pub(super) fn joint_sites(
 
 fn build_joint(prefix: &str, spec: &JointSpec) -> Result<JointModel, ModelError> {
     let key = |field: &str| format!("{prefix}.{field}");
-    let clearance = positive(&key("clearance"), spec.clearance)?;
-    let damping = non_negative(&key("damping"), spec.damping)?;
+    let clearance = checked(&key("clearance"), spec.clearance)?;
+    let damping = checked(&key("damping"), spec.damping)?;
     let initial_angle = spec
         .initial_angle
-        .map(|a| {
-            check(
-                &key("initial_angle"),
-                a,
-                a.abs() <= MAX_ANGLE,
-                "must be within ±1e6 rad (the angle is 2π-periodic; beyond, f64 loses the fraction of a turn)",
-            )
-        })
+        .map(|a| checked(&key("initial_angle"), a))
         .transpose()?;
     let initial_rate = spec
         .initial_rate
-        .map(|a| finite(&key("initial_rate"), a))
+        .map(|a| checked(&key("initial_rate"), a))
         .transpose()?;
     Ok(match spec.model {
         JointKind::Ideal => JointModel::Ideal,
@@ -165,24 +158,12 @@ fn build_contact(
     clearance: f64,
 ) -> Result<ContactJoint, ModelError> {
     let key = |field: &str| format!("{prefix}.{field}");
-    let journal_radius = positive(&key("journal_radius"), spec.journal_radius)?;
-    let ce = spec.restitution;
-    let restitution = check(
-        &key("restitution"),
-        ce,
-        ce > 0.0 && ce <= 1.0,
-        "must be > 0 and ≤ 1",
-    )?;
-    let e = positive(&key("youngs_modulus"), spec.youngs_modulus)?;
-    let nu = spec.poisson_ratio;
-    let nu = check(
-        &key("poisson_ratio"),
-        nu,
-        (0.0..0.5).contains(&nu),
-        "must be ≥ 0 and < 0.5",
-    )?;
-    let friction = non_negative(&key("friction"), spec.friction)?;
-    let friction_v0 = non_negative(&key("friction_v0"), spec.friction_v0)?;
+    let journal_radius = checked(&key("journal_radius"), spec.journal_radius)?;
+    let restitution = checked(&key("restitution"), spec.restitution)?;
+    let e = checked(&key("youngs_modulus"), spec.youngs_modulus)?;
+    let nu = checked(&key("poisson_ratio"), spec.poisson_ratio)?;
+    let friction = checked(&key("friction"), spec.friction)?;
+    let friction_v0 = checked(&key("friction_v0"), spec.friction_v0)?;
     let v1 = spec.friction_v1;
     let friction_v1 = check(
         &key("friction_v1"),

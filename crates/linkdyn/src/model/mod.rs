@@ -95,13 +95,7 @@ pub(crate) fn check(key: &str, value: f64, ok: bool, rule: &str) -> Result<f64, 
     Ok(value)
 }
 
-pub(crate) fn positive(key: &str, value: f64) -> Result<f64, ModelError> {
-    check(key, value, value > 0.0, "must be > 0")
-}
-
-pub(crate) fn non_negative(key: &str, value: f64) -> Result<f64, ModelError> {
-    check(key, value, value >= 0.0, "must be ≥ 0")
-}
+pub(crate) use crate::schema::checked;
 
 fn finite(key: &str, value: f64) -> Result<f64, ModelError> {
     check(key, value, true, "")
@@ -117,8 +111,7 @@ pub const MAX_REVOLUTIONS: f64 = 1e6;
 /// Smallest non-zero |crank speed| (rad/s).
 pub const MIN_SPEED: f64 = 1e-6;
 
-/// Largest |angle| accepted for a starting angle (rad).
-pub const MAX_ANGLE: f64 = 1e6;
+pub use crate::schema::MAX_ANGLE;
 
 /// The time span and the integrator settings of a run.
 #[derive(Clone, Debug, PartialEq)]
@@ -297,12 +290,12 @@ fn build_initial_modes(
 fn build_drive(d: &DriveSpec, start: DriveStart) -> Result<Drive, ModelError> {
     let c = &d.controller;
     let controller = PiController {
-        kp: positive("drive.controller.kp", c.kp)?,
-        ki: non_negative("drive.controller.ki", c.ki)?,
-        voltage_limit: positive("drive.controller.voltage_limit", c.voltage_limit)?,
+        kp: checked("drive.controller.kp", c.kp)?,
+        ki: checked("drive.controller.ki", c.ki)?,
+        voltage_limit: checked("drive.controller.voltage_limit", c.voltage_limit)?,
     };
     let voltage = match &d.voltage {
-        VoltageSpec::Constant(v) => VoltageProfile::Constant(finite("drive.voltage", *v)?),
+        VoltageSpec::Constant(v) => VoltageProfile::Constant(checked("drive.voltage", *v)?),
         VoltageSpec::Table(points) => {
             if points.is_empty() {
                 return Err(invalid(
@@ -333,12 +326,7 @@ fn build_drive(d: &DriveSpec, start: DriveStart) -> Result<Drive, ModelError> {
             d.speed == 0.0 || d.speed.abs() >= MIN_SPEED,
             "must be 0 (the crank held still) or at least 1e-6 rad/s in magnitude (a slower crank's period is beyond the run's time scales)",
         )?,
-        initial_angle: check(
-            "drive.initial_angle",
-            d.initial_angle,
-            d.initial_angle.abs() <= MAX_ANGLE,
-            "must be within ±1e6 rad (the angle is 2π-periodic; beyond, f64 loses the fraction of a turn)",
-        )?,
+        initial_angle: checked("drive.initial_angle", d.initial_angle)?,
         controller,
         voltage,
         start,
@@ -352,18 +340,12 @@ fn build_link(name: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
 /// A link from its keys, named `<prefix>.<field>` in messages.
 pub(crate) fn build_link_at(prefix: &str, spec: &LinkSpec) -> Result<Link, ModelError> {
     let key = |field: &str| format!("{prefix}.{field}");
-    let length = positive(&key("length"), spec.length)?;
-    let mass = positive(&key("mass"), spec.mass)?;
-    let inertia = positive(&key("inertia"), spec.inertia)?;
-    let flexural_rigidity = positive(&key("flexural_rigidity"), spec.flexural_rigidity)?;
-    let modal_damping = non_negative(&key("modal_damping"), spec.modal_damping)?;
-    if spec.modes > MAX_MODES {
-        return Err(invalid(
-            &key("modes"),
-            spec.modes,
-            format!("must be ≤ {MAX_MODES}"),
-        ));
-    }
+    let length = checked(&key("length"), spec.length)?;
+    let mass = checked(&key("mass"), spec.mass)?;
+    let inertia = checked(&key("inertia"), spec.inertia)?;
+    let flexural_rigidity = checked(&key("flexural_rigidity"), spec.flexural_rigidity)?;
+    let modal_damping = checked(&key("modal_damping"), spec.modal_damping)?;
+    checked(&key("modes"), spec.modes as f64)?;
     let link = Link::new(
         length,
         mass,
@@ -502,17 +484,17 @@ fn check_stiffness_scale(
 impl Model {
     /// Validate a scenario and build the model.
     pub fn new(scenario: &Scenario) -> Result<Model, ModelError> {
-        let gravity = finite("gravity", scenario.gravity)?;
+        let gravity = checked("gravity", scenario.gravity)?;
         let m = &scenario.motor;
         let motor = Motor {
-            resistance: positive("motor.resistance", m.resistance)?,
-            inductance: non_negative("motor.inductance", m.inductance)?,
-            torque_constant: positive("motor.torque_constant", m.torque_constant)?,
-            emf_constant: non_negative("motor.emf_constant", m.emf_constant)?,
-            inertia: non_negative("motor.inertia", m.inertia)?,
-            load_torque: finite("motor.load_torque", m.load_torque)?,
-            damping: non_negative("motor.damping", m.damping)?,
-            gear_ratio: positive("motor.gear_ratio", m.gear_ratio)?,
+            resistance: checked("motor.resistance", m.resistance)?,
+            inductance: checked("motor.inductance", m.inductance)?,
+            torque_constant: checked("motor.torque_constant", m.torque_constant)?,
+            emf_constant: checked("motor.emf_constant", m.emf_constant)?,
+            inertia: checked("motor.inertia", m.inertia)?,
+            load_torque: checked("motor.load_torque", m.load_torque)?,
+            damping: checked("motor.damping", m.damping)?,
+            gear_ratio: checked("motor.gear_ratio", m.gear_ratio)?,
         };
 
         let drive = build_drive(&scenario.drive, scenario.initial.drive)?;
@@ -536,9 +518,9 @@ impl Model {
 
         let sim = &scenario.simulation;
         let duration = match sim.duration {
-            Some(t) => positive("simulation.duration", t)?,
+            Some(t) => checked("simulation.duration", t)?,
             None => {
-                let cycles = positive("simulation.cycles", sim.cycles)?;
+                let cycles = checked("simulation.cycles", sim.cycles)?;
                 if drive.speed == 0.0 {
                     return Err(invalid(
                         "simulation.cycles",
@@ -549,7 +531,7 @@ impl Model {
                 cycles * 2.0 * PI / drive.speed.abs()
             }
         };
-        let output_step = positive("simulation.output_step", sim.output_step)?;
+        let output_step = checked("simulation.output_step", sim.output_step)?;
         let samples = duration / output_step;
         if samples.is_nan() || samples > MAX_SAMPLES {
             return Err(invalid(
@@ -578,27 +560,24 @@ impl Model {
                 format!("must be ≤ the simulated span {} s (simulation.duration, or simulation.cycles at drive.speed)", show(duration)),
             ));
         }
-        let rtol = check(
-            "simulation.rtol",
-            sim.rtol,
-            (1e-13..1.0).contains(&sim.rtol),
-            "must be ≥ 1e-13 and < 1",
-        )?;
+        let rtol = checked("simulation.rtol", sim.rtol)?;
         let max_step = sim
             .max_step
-            .map(|h| positive("simulation.max_step", h))
+            .map(|h| checked("simulation.max_step", h))
             .transpose()?;
         let atol = match sim.atol {
-            Some(a) => positive("simulation.atol", a)?,
+            Some(a) => checked("simulation.atol", a)?,
             None => rtol,
         };
         let mode_cutoff = sim
             .mode_cutoff
-            .map(|f| non_negative("simulation.mode_cutoff", f))
+            .map(|f| checked("simulation.mode_cutoff", f))
             .transpose()?;
         let max_steps = match sim.max_steps {
-            Some(0) => return Err(invalid("simulation.max_steps", 0, "must be ≥ 1")),
-            Some(n) => n,
+            Some(n) => {
+                checked("simulation.max_steps", n as f64)?;
+                n
+            }
             None => {
                 let revolutions = duration * drive.speed.abs() / (2.0 * PI);
                 (STEPS_PER_REVOLUTION * revolutions)
@@ -609,16 +588,11 @@ impl Model {
 
         let analysis = &scenario.analysis;
         let poincare_angle = match analysis.poincare_angle {
-            Some(a) => check(
-                "analysis.poincare_angle",
-                a,
-                a.abs() <= MAX_ANGLE,
-                "must be within ±1e6 rad (the angle is 2π-periodic; beyond, f64 loses the fraction of a turn)",
-            )?,
+            Some(a) => checked("analysis.poincare_angle", a)?,
             None => drive.initial_angle,
         };
         let discard_cycles = match analysis.discard_cycles {
-            Some(d) => non_negative("analysis.discard_cycles", d)?,
+            Some(d) => checked("analysis.discard_cycles", d)?,
             None => (0.5 * duration * drive.speed.abs() / (2.0 * PI)).floor(),
         };
         let model = Model {
@@ -870,15 +844,9 @@ fn four_bar_mechanism(geometry: FourBarGeometry, links: [Link; 3], crank_angle: 
     }
 }
 
-/// The largest |value| a slider-crank's key accepts where a length or an angle is meant.
+/// A slider-crank's optional key, 0 when not set, checked by its rule.
 fn slider_crank_key(key: &str, value: Option<f64>) -> Result<f64, ModelError> {
-    let v = value.unwrap_or(0.0);
-    check(
-        key,
-        v,
-        v.abs() <= MAX_ANGLE,
-        "must be within ±1e6 (rad, or m for the offset)",
-    )
+    checked(key, value.unwrap_or(0.0))
 }
 
 /// A key of one template set in a scenario of the other.
@@ -928,13 +896,8 @@ fn build_mechanism(scenario: &Scenario, crank_angle: f64) -> Result<Mechanism, M
         MechanismType::Custom => crate::description::custom_mechanism(scenario)?,
         MechanismType::FourBar => {
             let crank = build_link("crank", &links.crank)?;
-            let ground_length = positive("mechanism.ground_length", mech.ground_length)?;
-            let ground_angle = check(
-                "mechanism.ground_angle",
-                mech.ground_angle,
-                mech.ground_angle.abs() <= MAX_ANGLE,
-                "must be within ±1e6 rad (the angle is 2π-periodic; beyond, f64 loses the fraction of a turn)",
-            )?;
+            let ground_length = checked("mechanism.ground_length", mech.ground_length)?;
+            let ground_angle = checked("mechanism.ground_angle", mech.ground_angle)?;
             let coupler = build_link("coupler", &links.coupler)?;
             let rocker = build_link("rocker", &links.rocker)?;
             let geometry = FourBarGeometry::new(
@@ -960,7 +923,7 @@ fn build_mechanism(scenario: &Scenario, crank_angle: f64) -> Result<Mechanism, M
                 .ok_or_else(|| missing("links.slider"))?;
             let crank = build_link("crank", &links.crank)?;
             let rod = build_link("rod", rod_spec)?;
-            let mass = positive("links.slider.mass", slider.mass)?;
+            let mass = checked("links.slider.mass", slider.mass)?;
             let offset = slider_crank_key("mechanism.offset", mech.offset)?;
             let guide_angle = slider_crank_key("mechanism.guide_angle", mech.guide_angle)?;
             slider_crank_mechanism(
