@@ -142,7 +142,8 @@ def test_resolved_scenario_and_keys_match_the_cli(cli):
         node = resolved
         for part in k["key"].split("."):
             node = node.get(part) if isinstance(node, dict) else None
-        if k["default"] is not None:
+        # A pattern key's default (`clearances.<joint>.model`) is each table's, not a path.
+        if k["default"] is not None and "<" not in k["key"]:
             assert node == k["default"], k["key"]
     assert resolved["drive"]["speed"] == pytest.approx(2 * math.pi)
     rules = {k["key"]: k["rule"] for k in keys}
