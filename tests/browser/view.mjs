@@ -164,6 +164,40 @@ try {
     check(errors.length === 0, `100 revolutions: errors ${JSON.stringify(errors)}`);
     await page.close();
   }
+  // Clearance at two joints (examples/four-bar-two-clearances.toml): an inset each, A's
+  // and C's journal offsets over their clearances as the run's columns give them.
+  {
+    const dir = path.resolve(outDir, "run-two-clearances");
+    const example = new URL("../../examples/four-bar-two-clearances.toml", import.meta.url).pathname;
+    execFileSync(bin, ["run", example, "--quiet", "--view", "--out", dir, "--set", "simulation.cycles=0.5"],
+      { stdio: ["ignore", "ignore", "pipe"] });
+    const page = await browser.newPage({ viewport: { width: 1280, height: 1200 } });
+    const errors = [];
+    page.on("pageerror", (e) => errors.push(String(e)));
+    page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+    await page.goto("file://" + path.join(dir, "view.html"));
+    await page.waitForFunction(() => window.linkdynViewer && window.linkdynViewer.ready);
+    const cols = readCsv(path.join(dir, "timeseries.csv"));
+    const scenario = JSON.parse(fs.readFileSync(path.join(dir, "summary.json"), "utf8")).scenario;
+    const c = { A: scenario.joint.clearance, C: scenario.clearances.C.clearance };
+    const ecc = { A: [cols.ex, cols.ey], C: [cols.C_ex, cols.C_ey] };
+    const frames = await page.evaluate(() => window.linkdynViewer.frames);
+    for (const k of [0, Math.floor(frames / 2), frames - 1]) {
+      const insets = await page.evaluate((k) => { window.linkdynViewer.setFrame(k); return window.linkdynViewer.insets(); }, k);
+      check(JSON.stringify(insets.map((i) => i.name)) === '["A","C"]', `two clearances: insets ${insets.map((i) => i.name)}`);
+      for (const i of insets) {
+        // The journal relative to the bearing, −ε/c, in float32.
+        const want = [-ecc[i.name][0][k] / c[i.name], -ecc[i.name][1][k] / c[i.name]];
+        const err = Math.hypot(i.x - want[0], i.y - want[1]);
+        check(err < 1e-6, `two clearances frame ${k}: inset ${i.name} at (${i.x}, ${i.y}), run has (${want}) (error ${err})`);
+      }
+    }
+    const canvases = await page.evaluate(() => Array.from(document.querySelectorAll("canvas.inset")).map((e) => e.dataset.joint));
+    check(JSON.stringify(canvases) === '["A","C"]', `two clearances: inset canvases ${canvases}`);
+    await page.screenshot({ path: path.resolve(outDir, "view-two-clearances.png"), fullPage: true });
+    check(errors.length === 0, `two clearances: errors ${JSON.stringify(errors)}`);
+    await page.close();
+  }
 } finally {
   await browser.close();
 }

@@ -77,8 +77,8 @@ enum Command {
     /// values of an observed quantity against the key (long runs: --cycles, 150 by default).
     Bifurcation(sweep::BifurcationArgs),
     /// Write a run's viewer: one self-contained HTML page (no network) that animates the
-    /// mechanism to scale, with the links' deflection magnified, the clearance joint's
-    /// bearing inset, and plots of current, torque and contact force linked to it.
+    /// mechanism to scale, with the links' deflection magnified, an inset per clearance
+    /// joint, and plots of current, torque and contact force linked to it.
     View {
         /// The run's folder (timeseries.csv and summary.json of `linkdyn run`).
         run_dir: PathBuf,

@@ -13,8 +13,9 @@
   const N = D.frames, t = f64(D.t);
   const joints = D.joints.map((j) => ({ name: j.name, ground: j.ground, x: f32(j.x), y: f32(j.y) }));
   const bodies = D.bodies.map((b) => ({ name: b.name, from: b.from, to: b.to, shapes: b.shapes, modal: b.modal.map(f32) }));
-  const clr = D.clearance && { joint: D.clearance.joint, model: D.clearance.model, c: D.clearance.clearance,
-    x: f32(D.clearance.x), y: f32(D.clearance.y), force: D.clearance.force ? f32(D.clearance.force) : null };
+  // One inset per clearance joint (joint.*'s first), each with its canvas, note and orbit.
+  const insets = D.clearances.map((c) => ({ name: c.name, model: c.model, c: c.clearance,
+    x: f32(c.x), y: f32(c.y), force: c.force ? f32(c.force) : null, orbit: null, canvas: null, note: null }));
   const plots = D.plots.map((p) => ({ name: p.name, unit: p.unit, low: f32(p.low), high: f32(p.high) }));
   const COLORS = ["#1565c0", "#c62828", "#2e7d32", "#6a1b9a", "#ef6c00"];
   const state = { frame: 0, playing: false, speed: 0.1, mag: D.magnification, simTime: t[0], last: null, drawn: [] };
@@ -60,8 +61,14 @@
     return pts;
   }
 
-  const mech = $("mechanism"), inset = $("inset");
-  let orbit = null;
+  const mech = $("mechanism");
+  for (const clr of insets) {
+    clr.canvas = document.createElement("canvas");
+    clr.canvas.className = "inset"; clr.canvas.dataset.joint = clr.name;
+    clr.note = document.createElement("div");
+    clr.note.className = "note";
+    $("inset-panel").append(clr.canvas, clr.note);
+  }
   function drawMechanism() {
     const { g, w, h } = fit(mech), T = transform(w, h), k = state.frame;
     g.clearRect(0, 0, w, h);
@@ -102,10 +109,12 @@
       : "Rigid links; positions to scale.";
   }
 
-  function drawInset() {
-    const panel = $("inset-panel");
-    if (!clr) { panel.style.display = "none"; return; }
-    const { g, w, h } = fit(inset), k = state.frame;
+  function drawInsets() {
+    $("inset-panel").style.display = insets.length ? "" : "none";
+    for (const clr of insets) drawInset(clr);
+  }
+  function drawInset(clr) {
+    const { g, w, h } = fit(clr.canvas), k = state.frame;
     const R = 0.42 * Math.min(w, h), r = 0.6 * R, cx = w / 2, cy = h / 2, gap = R - r;
     g.clearRect(0, 0, w, h);
     g.strokeStyle = "#444"; g.lineWidth = 2;
@@ -113,16 +122,18 @@
     // Where the journal's centre touches the wall (|e| = c).
     g.strokeStyle = "#999"; g.lineWidth = 1; g.setLineDash([4, 4]);
     g.beginPath(); g.arc(cx, cy, gap, 0, 2 * Math.PI); g.stroke(); g.setLineDash([]);
-    if (!orbit) {
-      orbit = new Path2D();
+    if (!clr.orbit) {
+      const orbit = new Path2D();
       for (let i = 0; i < N; i++) (i ? orbit.lineTo : orbit.moveTo).call(orbit, cx + gap * clr.x[i], cy - gap * clr.y[i]);
+      clr.orbit = orbit;
     }
-    g.strokeStyle = "rgba(21,101,192,0.25)"; g.lineWidth = 1; g.stroke(orbit);
+    g.strokeStyle = "rgba(21,101,192,0.25)"; g.lineWidth = 1; g.stroke(clr.orbit);
     const jx = cx + gap * clr.x[k], jy = cy - gap * clr.y[k];
     g.fillStyle = "rgba(198,40,40,0.15)"; g.strokeStyle = "#c62828"; g.lineWidth = 2;
     g.beginPath(); g.arc(jx, jy, r, 0, 2 * Math.PI); g.fill(); g.stroke();
     g.fillStyle = "#c62828"; g.beginPath(); g.arc(jx, jy, 3, 0, 2 * Math.PI); g.fill();
-    let note = "Journal in the bearing, its offset magnified to the clearance c = " +
+    g.fillStyle = "#222"; g.font = "13px sans-serif"; g.fillText(clr.name, 6, 16);
+    let note = "Joint " + clr.name + " (" + clr.model + "): the journal in the bearing, its offset magnified to the clearance c = " +
       (clr.c * 1e3).toPrecision(3) + " mm (|e|/c = " + Math.hypot(clr.x[k], clr.y[k]).toFixed(3) + "); the orbit behind.";
     if (clr.force && clr.force[k] > 0) {
       let fmax = 0;
@@ -140,7 +151,7 @@
     } else if (clr.force) {
       note += " Free flight.";
     }
-    $("inset-note").textContent = note;
+    clr.note.textContent = note;
   }
 
   const plotCanvases = [];
@@ -204,7 +215,7 @@
     return a;
   }
   function draw() {
-    drawMechanism(); drawInset(); drawPlots();
+    drawMechanism(); drawInsets(); drawPlots();
     $("scrub").value = String(state.frame);
     $("time").textContent = "t = " + t[state.frame].toFixed(5) + " s, frame " + (state.frame + 1) + " / " + N;
   }
@@ -253,7 +264,7 @@
     else if (e.key === "ArrowRight") { e.preventDefault(); play(false); setFrame(state.frame + step); }
     else if (e.key === "ArrowLeft") { e.preventDefault(); play(false); setFrame(state.frame - step); }
   });
-  window.addEventListener("resize", () => { orbit = null; draw(); });
+  window.addEventListener("resize", () => { for (const clr of insets) clr.orbit = null; draw(); });
   buildPlots();
   draw();
 
@@ -267,6 +278,8 @@
     joints: () => state.drawn.map((j) => Object.assign({}, j)),
     // The body's drawn points (model coordinates, deflection magnified) at this frame.
     body: (name) => bodyPoints(bodies.find((b) => b.name === name), state.frame, state.mag),
+    // Each clearance inset's joint and journal offset over c at this frame (as drawn).
+    insets: () => insets.map((c) => ({ name: c.name, model: c.model, x: c.x[state.frame], y: c.y[state.frame] })),
     play,
     ready: true,
   };

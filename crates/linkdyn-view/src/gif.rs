@@ -1,7 +1,7 @@
 //! An animated GIF of a scene: the mechanism and the bearing inset, frame by frame (for
 //! slides and READMEs), drawn with plotters into memory and encoded with the `gif` crate.
 
-use crate::scene::{Scene, NODES};
+use crate::scene::{Clearance, Scene, NODES};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -47,7 +47,7 @@ const INSET: u32 = 200;
 
 impl View {
     fn new(scene: &Scene, (w, h): (u32, u32)) -> View {
-        let w = if scene.clearance.is_some() {
+        let w = if !scene.clearances.is_empty() {
             w - INSET
         } else {
             w
@@ -139,49 +139,66 @@ fn draw_frame<DB: DrawingBackend>(
         (10, 10),
         font.clone(),
     ))?;
-    if let Some(c) = &scene.clearance {
-        let (w, _) = root.dim_in_pixel();
-        let (cx, cy, r_bearing) = (w as i32 - 95, 95, 80);
-        let r_journal = 48;
-        let gap = (r_bearing - r_journal) as f64;
-        root.draw(&Circle::new((cx, cy), r_bearing, BLACK.stroke_width(2)))?;
-        let orbit: Vec<(i32, i32)> =
-            c.x.iter()
-                .zip(&c.y)
-                .map(|(x, y)| (cx + (gap * x).round() as i32, cy - (gap * y).round() as i32))
-                .collect();
-        root.draw(&PathElement::new(
-            orbit,
-            RGBColor(21, 101, 192).mix(0.3).stroke_width(1),
-        ))?;
-        let j = (
-            cx + (gap * c.x[k]).round() as i32,
-            cy - (gap * c.y[k]).round() as i32,
+    let (w, h) = root.dim_in_pixel();
+    // The insets in a column right of the mechanism, each in its slot of the height.
+    let slot = (h as i32 - 10) / scene.clearances.len().max(1) as i32;
+    let r_bearing = 80.min(slot / 2 - 14);
+    for (i, c) in scene.clearances.iter().enumerate() {
+        let centre = (w as i32 - 95, 5 + slot * i as i32 + slot / 2 - 7);
+        draw_inset(root, c, k, centre, r_bearing, &font)?;
+    }
+    Ok(())
+}
+
+/// The inset of clearance `c` at frame `k`: the bearing of radius `r_bearing` about
+/// `centre`, the journal's orbit and the journal, the contact force as an arrow.
+fn draw_inset<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    c: &Clearance,
+    k: usize,
+    (cx, cy): (i32, i32),
+    r_bearing: i32,
+    font: &FontDesc,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let r_journal = (0.6 * r_bearing as f64).round() as i32;
+    let gap = (r_bearing - r_journal) as f64;
+    root.draw(&Circle::new((cx, cy), r_bearing, BLACK.stroke_width(2)))?;
+    let orbit: Vec<(i32, i32)> =
+        c.x.iter()
+            .zip(&c.y)
+            .map(|(x, y)| (cx + (gap * x).round() as i32, cy - (gap * y).round() as i32))
+            .collect();
+    root.draw(&PathElement::new(
+        orbit,
+        RGBColor(21, 101, 192).mix(0.3).stroke_width(1),
+    ))?;
+    let j = (
+        cx + (gap * c.x[k]).round() as i32,
+        cy - (gap * c.y[k]).round() as i32,
+    );
+    root.draw(&Circle::new(
+        j,
+        r_journal,
+        RGBColor(198, 40, 40).stroke_width(2),
+    ))?;
+    if c.force.get(k).is_some_and(|f| *f > 0.0) {
+        let fmax = c.force.iter().fold(0.0_f64, |m, f| m.max(*f));
+        let norm = c.x[k].hypot(c.y[k]).max(1e-300);
+        let len = 0.9 * r_bearing as f64 * c.force[k] / fmax;
+        let end = (
+            j.0 - (len * c.x[k] / norm).round() as i32,
+            j.1 + (len * c.y[k] / norm).round() as i32,
         );
-        root.draw(&Circle::new(
-            j,
-            r_journal,
-            RGBColor(198, 40, 40).stroke_width(2),
-        ))?;
-        if c.force.get(k).is_some_and(|f| *f > 0.0) {
-            let fmax = c.force.iter().fold(0.0_f64, |m, f| m.max(*f));
-            let norm = c.x[k].hypot(c.y[k]).max(1e-300);
-            let len = 0.9 * r_bearing as f64 * c.force[k] / fmax;
-            let end = (
-                j.0 - (len * c.x[k] / norm).round() as i32,
-                j.1 + (len * c.y[k] / norm).round() as i32,
-            );
-            root.draw(&PathElement::new(
-                vec![j, end],
-                RGBColor(46, 125, 50).stroke_width(3),
-            ))?;
-        }
-        root.draw(&Text::new(
-            format!("|e|/c = {:.3}", c.x[k].hypot(c.y[k])),
-            (cx - 45, cy + r_bearing + 8),
-            font,
+        root.draw(&PathElement::new(
+            vec![j, end],
+            RGBColor(46, 125, 50).stroke_width(3),
         ))?;
     }
+    root.draw(&Text::new(
+        format!("{}: |e|/c = {:.3}", c.name, c.x[k].hypot(c.y[k])),
+        (cx - 55, cy + r_bearing + 4),
+        font.clone(),
+    ))?;
     Ok(())
 }
 

@@ -36,11 +36,11 @@ pub fn scene_json(scene: &Scene) -> Value {
             "name": b.name, "from": b.from, "to": b.to, "shapes": b.shapes,
             "modal": b.modal.iter().map(|q| b64_f32(q)).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
-        "clearance": scene.clearance.as_ref().map(|c| json!({
-            "joint": c.joint, "model": c.model, "clearance": c.clearance,
+        "clearances": scene.clearances.iter().map(|c| json!({
+            "name": c.name, "joint": c.joint, "model": c.model, "clearance": c.clearance,
             "x": b64_f32(&c.x), "y": b64_f32(&c.y),
             "force": (!c.force.is_empty()).then(|| b64_f32(&c.force)),
-        })),
+        })).collect::<Vec<_>>(),
         "plots": scene.plots.iter().map(|p| json!({
             "name": p.name, "unit": p.unit, "low": b64_f32(&p.low), "high": b64_f32(&p.high),
         })).collect::<Vec<_>>(),

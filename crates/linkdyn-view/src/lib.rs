@@ -3,7 +3,7 @@
 //! See a run move: [`scene`] turns a run's outputs (its `timeseries.csv` and the scenario
 //! of its `summary.json`) into joints and bodies with a position per frame; [`html`]
 //! writes them as one self-contained page (animation with play, pause, speed, scrubber
-//! and keyboard; the clearance joint's bearing inset; plots of current, torque and
+//! and keyboard; an inset per clearance joint; plots of current, torque and
 //! contact force linked to the animation); [`gif`] draws them as an animated GIF.
 
 pub mod gif;

@@ -72,10 +72,12 @@ impl Body {
     }
 }
 
-/// The clearance joint's journal, for the inset: its centre relative to the bearing's,
-/// in units of the clearance, and the contact force on it.
+/// A clearance joint's journal, for its inset: its centre relative to the bearing's, in
+/// units of the clearance, and the contact force on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Clearance {
+    /// The joint's name (`A`, `C`, …).
+    pub name: String,
     /// The joint it belongs to (index into the joints).
     pub joint: usize,
     pub model: String,
@@ -109,7 +111,9 @@ pub struct Scene {
     pub samples: Vec<usize>,
     pub joints: Vec<Joint>,
     pub bodies: Vec<Body>,
-    pub clearance: Option<Clearance>,
+    /// The clearance joints' insets: `joint.*`'s first, then each `[clearances.<joint>]`
+    /// table's (their eccentricity, at most the clearance, is drawn in the inset only).
+    pub clearances: Vec<Clearance>,
     pub plots: Vec<Plot>,
     /// Deflection magnification: the largest deflection drawn as 5 % of the mechanism's
     /// size (1 when nothing bends).
@@ -163,21 +167,51 @@ fn envelope(values: &[f64], frames: &[usize]) -> (Vec<f64>, Vec<f64>) {
         .unzip()
 }
 
+/// The columns of a joint law: `joint.*`'s by their own names (`alpha2`, `ex`, …), a
+/// `[clearances.<joint>]` table's prefixed with the joint's (`C_alpha`, `C_ex`, …).
+struct LawColumns {
+    alpha: String,
+    ex: String,
+    ey: String,
+    force: String,
+}
+
+impl LawColumns {
+    /// `joint.*`'s columns (`None`), or those of the table of joint `name`.
+    fn of(name: Option<&str>) -> LawColumns {
+        match name {
+            None => LawColumns {
+                alpha: "alpha2".into(),
+                ex: "ex".into(),
+                ey: "ey".into(),
+                force: "contact_force".into(),
+            },
+            Some(j) => LawColumns {
+                alpha: format!("{j}_alpha"),
+                ex: format!("{j}_ex"),
+                ey: format!("{j}_ey"),
+                force: format!("{j}_contact_force"),
+            },
+        }
+    }
+}
+
 /// `ε = B − A` at every sample: 0 for the ideal joint, `c e(α2)` for the clearance link,
 /// `(ex, ey)` for the contact.
 fn eccentricity<V: AsRef<[f64]>>(
     c: &Columns<'_, V>,
     joint: &JointSpec,
     samples: usize,
+    names: &LawColumns,
 ) -> Result<(Vec<f64>, Vec<f64>), SceneError> {
     Ok(match joint.model {
         JointKind::Ideal => (vec![0.0; samples], vec![0.0; samples]),
         JointKind::ClearanceLink => c
-            .get("alpha2")?
+            .get(&names.alpha)?
             .iter()
             .map(|a| (joint.clearance * a.cos(), joint.clearance * a.sin()))
             .unzip(),
-        JointKind::Contact => (c.get("ex")?.to_vec(), c.get("ey")?.to_vec()),
+        JointKind::Contact => (c.get(&names.ex)?.to_vec(), c.get(&names.ey)?.to_vec()),
     })
 }
 
@@ -230,10 +264,16 @@ fn largest_deflection(bodies: &[Body], frames: usize) -> f64 {
         .fold(0.0, |m, w| m.max(w.abs()))
 }
 
-/// The plots of current, torque and (where the run has it) contact force.
+/// The plots of current, torque and (where the run has them) the contact forces:
+/// `joint.*`'s, then each `[clearances.<joint>]` contact's (`C_contact_force`).
 fn plots<V: AsRef<[f64]>>(c: &Columns<'_, V>, keep: &[usize]) -> Result<Vec<Plot>, SceneError> {
     let mut plots = Vec::new();
-    for (name, unit) in [("current", "A"), ("torque", "N m"), ("contact_force", "N")] {
+    let others =
+        c.0.iter()
+            .map(|(n, _)| n.as_str())
+            .filter(|n| n.len() > "_contact_force".len() && n.ends_with("_contact_force"));
+    let named = [("current", "A"), ("torque", "N m"), ("contact_force", "N")];
+    for (name, unit) in named.into_iter().chain(others.map(|n| (n, "N"))) {
         if c.has(name) {
             let (low, high) = envelope(c.get(name)?, keep);
             plots.push(Plot {
@@ -282,17 +322,42 @@ fn moving(name: &str, keep: &[usize], at: &dyn Fn(usize) -> (f64, f64)) -> Joint
     }
 }
 
-/// The clearance inset of the joint drawn as joint `index`.
+/// The insets of the clearance joints: `joint.*`'s (named `name`, drawn as joint `index`,
+/// eccentricity `ecc`), then each `[clearances.<joint>]` table's, at the drawn joint of its
+/// name.
+fn insets<V: AsRef<[f64]>>(
+    c: &Columns<'_, V>,
+    scenario: &Scenario,
+    (name, index, ecc): (&str, usize, (&[f64], &[f64])),
+    joints: &[Joint],
+    keep: &[usize],
+) -> Result<Vec<Clearance>, SceneError> {
+    let first = (name, &scenario.joint, index);
+    let mut out: Vec<Clearance> = inset(c, first, ecc, &LawColumns::of(None), keep)?
+        .into_iter()
+        .collect();
+    let samples = c.get("t")?.len();
+    for (name, joint) in &scenario.clearances {
+        let names = LawColumns::of(Some(name));
+        let (ex, ey) = eccentricity(c, joint, samples, &names)?;
+        let index = joints.iter().position(|j| j.name == *name).unwrap_or(0);
+        out.extend(inset(c, (name, joint, index), (&ex, &ey), &names, keep)?);
+    }
+    Ok(out)
+}
+
+/// The clearance inset of joint `name`, drawn as joint `index`.
 fn inset<V: AsRef<[f64]>>(
     c: &Columns<'_, V>,
-    joint: &JointSpec,
-    index: usize,
+    (name, joint, index): (&str, &JointSpec, usize),
     (ex, ey): (&[f64], &[f64]),
+    names: &LawColumns,
     keep: &[usize],
 ) -> Result<Option<Clearance>, SceneError> {
     Ok(match joint.model {
         JointKind::Ideal => None,
         model => Some(Clearance {
+            name: name.to_string(),
             joint: index,
             model: match model {
                 JointKind::Contact => "contact".into(),
@@ -303,7 +368,7 @@ fn inset<V: AsRef<[f64]>>(
             x: keep.iter().map(|&k| -ex[k] / joint.clearance).collect(),
             y: keep.iter().map(|&k| -ey[k] / joint.clearance).collect(),
             force: if model == JointKind::Contact {
-                let f = c.get("contact_force")?;
+                let f = c.get(&names.force)?;
                 keep.iter().map(|&k| f[k]).collect()
             } else {
                 Vec::new()
@@ -332,7 +397,7 @@ pub fn slider_crank<V: AsRef<[f64]>>(
     let (l2, l3) = (links.crank.length, rod.length);
     let (theta2, theta3) = (c.get("theta2")?, c.get("theta3")?);
     let slide = c.get("slider_position")?;
-    let (ex, ey) = eccentricity(&c, joint, t.len())?;
+    let (ex, ey) = eccentricity(&c, joint, t.len(), &LawColumns::of(None))?;
     let at_a = joint.at.as_deref() == Some("A");
     let guide = m.guide_angle.unwrap_or(0.0);
     let offset = m.offset.unwrap_or(0.0);
@@ -382,7 +447,9 @@ pub fn slider_crank<V: AsRef<[f64]>>(
     let largest = largest_deflection(&bodies, keep.len());
     let size = l2.max(l3);
     let clearance_joint = if at_a { rod_start } else { slider_index };
-    let clearance = inset(&c, joint, clearance_joint, (&ex, &ey), &keep)?;
+    let name = if at_a { "A" } else { "B" };
+    let first = (name, clearance_joint, (&ex[..], &ey[..]));
+    let clearances = insets(&c, scenario, first, &joints, &keep)?;
     let describe = |name: &str, l: &linkdyn::scenario::LinkSpec| {
         if l.modes == 0 {
             format!("{name} rigid")
@@ -393,8 +460,9 @@ pub fn slider_crank<V: AsRef<[f64]>>(
     let duration = t.last().copied().unwrap_or(0.0);
     Ok(Scene {
         title: format!(
-            "slider-crank, {}, {}, {}, {duration} s",
+            "slider-crank, {}{}, {}, {}, {duration} s",
             joint_words(joint, if at_a { "A" } else { "B" }),
+            other_joints(scenario),
             describe("crank", &links.crank),
             describe("rod", rod)
         ),
@@ -403,9 +471,19 @@ pub fn slider_crank<V: AsRef<[f64]>>(
         samples: keep,
         joints,
         bodies,
-        clearance,
+        clearances,
         magnification: magnification(size, largest),
     })
+}
+
+/// The `[clearances.<joint>]` joints for a title: ", clearance-link joint C (c = 0.1 mm)".
+fn other_joints(scenario: &Scenario) -> String {
+    scenario
+        .clearances
+        .iter()
+        .filter(|(_, j)| j.model != JointKind::Ideal)
+        .map(|(name, j)| format!(", {}", joint_words(j, name)))
+        .collect()
 }
 
 /// "contact joint B (c = 0.5 mm)".
@@ -435,7 +513,7 @@ pub fn four_bar<V: AsRef<[f64]>>(
     let (m, links, joint) = (&scenario.mechanism, &scenario.links, &scenario.joint);
     let (l2, l3) = (links.crank.length, links.coupler.length);
     let (theta2, theta3) = (c.get("theta2")?, c.get("theta3")?);
-    let (ex, ey) = eccentricity(&c, joint, t.len())?;
+    let (ex, ey) = eccentricity(&c, joint, t.len(), &LawColumns::of(None))?;
     let a = |k: usize| (l2 * theta2[k].cos(), l2 * theta2[k].sin());
     let b = |k: usize| (a(k).0 + ex[k], a(k).1 + ey[k]);
     let (sin1, cos1) = m.ground_angle.sin_cos();
@@ -470,7 +548,8 @@ pub fn four_bar<V: AsRef<[f64]>>(
         .collect::<Result<Vec<_>, _>>()?;
     let largest = largest_deflection(&bodies, keep.len());
     let size = m.ground_length.max(l2).max(l3).max(links.rocker.length);
-    let clearance = inset(&c, joint, b_index, (&ex, &ey), &keep)?;
+    let first = ("A", b_index, (&ex[..], &ey[..]));
+    let clearances = insets(&c, scenario, first, &joints, &keep)?;
     Ok(Scene {
         title: title(scenario, t.last().copied().unwrap_or(0.0)),
         t: keep.iter().map(|&k| t[k]).collect(),
@@ -478,23 +557,16 @@ pub fn four_bar<V: AsRef<[f64]>>(
         samples: keep,
         joints,
         bodies,
-        clearance,
+        clearances,
         magnification: magnification(size, largest),
     })
 }
 
-/// "four-bar, contact joint (c = 0.2 mm), coupler EI = 2.37e3 N m², crank and rocker
+/// "four-bar, contact joint A (c = 0.2 mm), crank rigid, coupler EI = 2.37e3 N m², rocker
 /// rigid, 2 s".
 fn title(scenario: &Scenario, duration: f64) -> String {
     let links = &scenario.links;
-    let joint = &scenario.joint;
-    let joint = match joint.model {
-        JointKind::Ideal => "ideal joint".to_string(),
-        JointKind::ClearanceLink => {
-            format!("clearance-link joint (c = {} mm)", joint.clearance * 1e3)
-        }
-        JointKind::Contact => format!("contact joint (c = {} mm)", joint.clearance * 1e3),
-    };
+    let joint = joint_words(&scenario.joint, "A");
     let stiffness: Vec<String> = [&links.crank, &links.coupler, &links.rocker]
         .iter()
         .zip(LINK_NAMES)
@@ -506,7 +578,11 @@ fn title(scenario: &Scenario, duration: f64) -> String {
             }
         })
         .collect();
-    format!("four-bar, {joint}, {}, {duration} s", stiffness.join(", "))
+    format!(
+        "four-bar, {joint}{}, {}, {duration} s",
+        other_joints(scenario),
+        stiffness.join(", ")
+    )
 }
 
 /// The deflection magnification that draws the largest deflection at 5 % of the
@@ -534,7 +610,7 @@ pub fn custom<V: AsRef<[f64]>>(
     let t = c.get("t")?;
     let keep = frames(t.len(), max_frames.max(2));
     let joint = &scenario.joint;
-    let (ex, ey) = eccentricity(&c, joint, t.len())?;
+    let (ex, ey) = eccentricity(&c, joint, t.len(), &LawColumns::of(None))?;
     // The joint the joint keys model, as the model resolves it (its default included).
     let model = linkdyn::model::Model::new(scenario)
         .map_err(|e| SceneError(format!("the run's scenario: {e}")))?;
@@ -633,7 +709,8 @@ pub fn custom<V: AsRef<[f64]>>(
         .iter()
         .position(|j| j.name == at)
         .map_or(0, |k| sides[k].1);
-    let clearance = inset(&c, joint, clearance_joint, (&ex, &ey), &keep)?;
+    let first = (at.as_str(), clearance_joint, (&ex[..], &ey[..]));
+    let clearances = insets(&c, scenario, first, &joints, &keep)?;
     let flexible: Vec<String> = scenario
         .bodies
         .iter()
@@ -649,9 +726,10 @@ pub fn custom<V: AsRef<[f64]>>(
     let duration = t.last().copied().unwrap_or(0.0);
     Ok(Scene {
         title: format!(
-            "custom mechanism ({} bodies), {}, {}, {duration} s",
+            "custom mechanism ({} bodies), {}{}, {}, {duration} s",
             scenario.bodies.len(),
             joint_words(joint, &at),
+            other_joints(scenario),
             if flexible.is_empty() {
                 "rigid bodies".to_string()
             } else {
@@ -663,7 +741,7 @@ pub fn custom<V: AsRef<[f64]>>(
         samples: keep,
         joints,
         bodies,
-        clearance,
+        clearances,
         magnification: magnification(size, largest),
     })
 }

@@ -12,6 +12,10 @@ fn run(model: JointKind, cycles: f64) -> (Scenario, Vec<(String, Vec<f64>)>) {
     s.joint.model = model;
     s.links.coupler.flexural_rigidity = 2.37e3;
     s.simulation.cycles = cycles;
+    run_scenario(s)
+}
+
+fn run_scenario(s: Scenario) -> (Scenario, Vec<(String, Vec<f64>)>) {
     let run = simulate(&Model::new(&s).unwrap(), &mut |_| {}).unwrap();
     let columns = run
         .series
@@ -62,7 +66,7 @@ fn joints_are_the_runs_kinematics_for_every_joint_model() {
         if model == JointKind::Contact {
             let b = get("B");
             let (ex, ey) = (column(&columns, "ex"), column(&columns, "ey"));
-            let clr = scene.clearance.as_ref().unwrap();
+            let clr = &scene.clearances[0];
             for (f, &k) in scene.samples.iter().enumerate() {
                 assert!((b.x[f] - a.x[f] - ex[k]).abs() < 1e-15);
                 // The inset's journal is −ε/c.
@@ -73,7 +77,7 @@ fn joints_are_the_runs_kinematics_for_every_joint_model() {
         }
         if model == JointKind::ClearanceLink {
             // The clearance link keeps |ε| = c.
-            let clr = scene.clearance.as_ref().unwrap();
+            let clr = &scene.clearances[0];
             assert!(clr
                 .x
                 .iter()
@@ -81,6 +85,39 @@ fn joints_are_the_runs_kinematics_for_every_joint_model() {
                 .all(|(x, y)| (x.hypot(*y) - 1.0).abs() < 1e-12));
         }
     }
+}
+
+/// With clearance at A (`joint.*`, a contact) and at C (`[clearances.C]`, a clearance
+/// link), the scene has an inset for each, in that order, at the drawn joints B and C:
+/// A's journal at −(ex, ey)/c, C's on the unit circle at −e(C_alpha).
+#[test]
+fn each_clearance_joint_has_its_inset() {
+    let mut s = Scenario::default();
+    s.joint.model = JointKind::Contact;
+    s.simulation.cycles = 0.25;
+    let mut c = s.joint.clone();
+    c.model = JointKind::ClearanceLink;
+    c.clearance = 0.1e-3;
+    s.clearances.insert("C".into(), c);
+    let (s, columns) = run_scenario(s);
+    let scene = four_bar(&columns, &s, 20_000).unwrap();
+    let names: Vec<(&str, &str)> = scene
+        .clearances
+        .iter()
+        .map(|c| (c.name.as_str(), c.model.as_str()))
+        .collect();
+    assert_eq!(names, [("A", "contact"), ("C", "clearance-link")]);
+    let drawn = |k: usize| scene.joints[scene.clearances[k].joint].name.as_str();
+    assert_eq!((drawn(0), drawn(1)), ("B", "C"));
+    let (ex, alpha) = (column(&columns, "ex"), column(&columns, "C_alpha"));
+    let (a, c) = (&scene.clearances[0], &scene.clearances[1]);
+    for (f, &k) in scene.samples.iter().enumerate() {
+        assert!((a.x[f] + ex[k] / s.joint.clearance).abs() < 1e-12);
+        assert!((c.x[f] + alpha[k].cos()).abs() < 1e-12);
+        assert!((c.y[f] + alpha[k].sin()).abs() < 1e-12);
+    }
+    assert_eq!(a.force, column(&columns, "contact_force"));
+    assert!(c.force.is_empty(), "a clearance link has no contact force");
 }
 
 /// The drawn shape is the modal sum: at mid-span it is the run's own `w_<link>_mid`
