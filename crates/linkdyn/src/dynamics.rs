@@ -232,6 +232,7 @@ impl<'m> EquationsOfMotion<'m> {
     }
 
     /// Motion of body `j` in its own coordinates (after [`Self::solve_kinematics`]).
+    #[inline]
     fn link_motion<'a>(&self, j: usize, x: &'a [f64], v: &'a [f64]) -> LinkMotion<'a> {
         let frame = &self.frames()[j];
         let r = self.layout.modal(j);

@@ -375,8 +375,13 @@ pub struct Linkage {
     branch: f64,
     /// Crank angle of the last solution (rad).
     last_angle: f64,
-    /// The closed form of a single-loop mechanism, when it has one.
-    dyad: Option<Dyad>,
+    /// Per body, the joints on it and the sign of each joint's force on it (the force is
+    /// the journal side's on the bearing side: +1 on the bearing's body, −1 on the
+    /// journal's, +1 on a prismatic joint's block).
+    incidence: Vec<Vec<(usize, f64)>>,
+    /// The closed form of a single-loop mechanism, when it has one (boxed: a solve takes
+    /// it out while it places the bodies, and puts it back).
+    dyad: Option<Box<Dyad>>,
     /// Length scale of the residuals (m).
     scale: f64,
     /// Bodies' frames of the last solution.
@@ -465,7 +470,22 @@ impl Linkage {
             .fold(0.0, f64::max);
         let ne = 2 * topology.loops.len();
         let joints = topology.joints.len();
+        let mut incidence = vec![Vec::new(); nb];
+        for (k, joint) in topology.joints.iter().enumerate() {
+            match joint.connection {
+                Connection::Revolute { journal, bearing } => {
+                    if let Some(b) = bearing.body() {
+                        incidence[b].push((k, 1.0));
+                    }
+                    if let Some(b) = journal.body() {
+                        incidence[b].push((k, -1.0));
+                    }
+                }
+                Connection::Prismatic { body, .. } => incidence[body].push((k, 1.0)),
+            }
+        }
         let mut linkage = Linkage {
+            incidence,
             joint_coordinates: offsets,
             nz,
             u: start,
@@ -508,7 +528,7 @@ impl Linkage {
             dyad.side = dyad
                 .solve(&mut linkage, crank_angle, &centred)
                 .unwrap_or(1.0);
-            linkage.dyad = Some(dyad);
+            linkage.dyad = Some(Box::new(dyad));
         }
         // The branch: the sign of det g_u at the start, refined with the joints centred.
         if linkage.close(crank_angle, &centred).is_err() {
@@ -575,13 +595,18 @@ impl Linkage {
 
     /// Positions of every body from `θ2` and `u` (the tree pass).
     fn positions(&mut self, crank_angle: f64, ecc: &[Eccentricity]) {
+        self.positions_but(crank_angle, ecc, None);
+    }
+
+    /// [`Self::positions`] but of the bodies that `dyad` places (once its branch is known).
+    fn positions_but(&mut self, crank_angle: f64, ecc: &[Eccentricity], dyad: Option<&Dyad>) {
+        let skip = dyad
+            .filter(|d| d.side != 0.0)
+            .map(|d| [d.sides[0].body, d.sides[1].body]);
         for i in 0..self.topology.tree.len() {
             let node = self.topology.tree[i];
             let b = node.body;
-            if self
-                .dyad
-                .is_some_and(|d| d.side != 0.0 && d.sides.iter().any(|s| s.body == b))
-            {
+            if skip.is_some_and(|s| s.contains(&b)) {
                 continue;
             }
             let coordinate = match node.coordinate {
@@ -739,11 +764,14 @@ impl Linkage {
         ecc: &[Eccentricity],
         z_rates: &[f64],
     ) -> Result<(), KinematicsError> {
-        if let Some(dyad) = self.dyad {
-            self.positions(crank_angle, ecc);
-            dyad.solve(self, crank_angle, ecc)?;
-            dyad.rates(self, ecc, z_rates);
-            return Ok(());
+        if let Some(dyad) = self.dyad.take() {
+            self.positions_but(crank_angle, ecc, Some(&dyad));
+            let solved = dyad.solve(self, crank_angle, ecc);
+            if solved.is_ok() {
+                dyad.rates(self, ecc, z_rates);
+            }
+            self.dyad = Some(dyad);
+            return solved.map(|_| ());
         }
         self.saved.copy_from_slice(&self.u);
         let from = self.last_angle;
@@ -775,14 +803,17 @@ impl Linkage {
     fn close(&mut self, crank_angle: f64, ecc: &[Eccentricity]) -> Result<(), KinematicsError> {
         let nu = self.u.len();
         let tolerance = CLOSURE_TOLERANCE * self.scale;
-        self.positions(crank_angle, ecc);
-        if let Some(dyad) = self.dyad {
-            dyad.solve(self, crank_angle, ecc)?;
+        if let Some(dyad) = self.dyad.take() {
+            self.positions_but(crank_angle, ecc, Some(&dyad));
+            let solved = dyad.solve(self, crank_angle, ecc);
+            self.dyad = Some(dyad);
+            solved?;
             self.derivatives(ecc);
             self.factor()
                 .ok_or(KinematicsError::Singular { crank_angle })?;
             return Ok(());
         }
+        self.positions(crank_angle, ecc);
         let mut worst = self.residuals(ecc);
         let mut iterations = 0;
         while worst > tolerance {
@@ -974,24 +1005,20 @@ impl Linkage {
                 forces[k] = Vector2::new(rhs[2 * l], rhs[2 * l + 1]);
             }
         }
-        // The force on body b through joint k, given the joint's force on its bearing.
-        let on = |k: usize, b: usize| -> f64 {
-            match topo.joints[k].connection {
-                Connection::Revolute { bearing, .. } if bearing.body() == Some(b) => 1.0,
-                Connection::Revolute { journal, .. } if journal.body() == Some(b) => -1.0,
-                Connection::Prismatic { body, .. } if body == b => 1.0,
-                _ => 0.0,
-            }
-        };
+        // Body by body from the leaves: its tree joint's force is its residual less the
+        // other joints' forces on it.
         for node in topo.tree.iter().rev() {
             let b = node.body;
             let mut x = Vector2::new(residuals[b].x, residuals[b].y);
-            for (k, f) in forces.iter().enumerate() {
-                if k != node.joint {
-                    x -= f * on(k, b);
+            let mut own = 0.0;
+            for &(k, sign) in &self.incidence[b] {
+                if k == node.joint {
+                    own = sign;
+                } else {
+                    x -= forces[k] * sign;
                 }
             }
-            forces[node.joint] = x * on(node.joint, b);
+            forces[node.joint] = x * own;
         }
         self.forces = forces;
         &self.forces
@@ -1038,6 +1065,10 @@ struct DyadSide {
     direction: Vector2<f64>,
     /// A block (on its guide) rather than a bar.
     block: bool,
+    /// A bar's pivot: the other side of its tree joint (the ground or the crank), and the
+    /// sign of the tree joint's eccentricity from that side to the bar's.
+    pivot: Anchor,
+    pivot_sign: f64,
 }
 
 /// `|d|` within `[min, max]` away from its ends (a toggle there), as the four-bar's check.
@@ -1083,6 +1114,7 @@ impl Dyad {
                 return None;
             };
             let block = topology.bodies[body].kind == BodyKind::Block;
+            let (mut pivot, mut pivot_sign) = (Anchor::Ground(Vector2::zeros()), 0.0);
             let tree_point = match topology.joints[node.joint].connection {
                 Connection::Prismatic { .. } => Vector2::zeros(),
                 Connection::Revolute { journal, bearing } => {
@@ -1090,6 +1122,12 @@ impl Dyad {
                         (bearing, journal)
                     } else {
                         (journal, bearing)
+                    };
+                    pivot = other;
+                    pivot_sign = if bearing.body() == Some(body) {
+                        1.0
+                    } else {
+                        -1.0
                     };
                     // The tree point must not move with the loop: the ground or the crank.
                     if let Some(p) = other.body() {
@@ -1119,6 +1157,8 @@ impl Dyad {
                     Vector2::x()
                 },
                 block,
+                pivot,
+                pivot_sign,
             })
         };
         let sides = [side(journal)?, side(bearing)?];
@@ -1138,17 +1178,7 @@ impl Dyad {
     /// World position of a bar's tree point, from the bodies that place it (placed
     /// already).
     fn pivot(linkage: &Linkage, side: &DyadSide, ecc: &[Eccentricity]) -> Vector2<f64> {
-        let Connection::Revolute { journal, bearing } =
-            linkage.topology.joints[side.tree_joint].connection
-        else {
-            unreachable!("a bar of a dyad hangs on a revolute joint")
-        };
-        let (other, sign) = if bearing.body() == Some(side.body) {
-            (journal, 1.0)
-        } else {
-            (bearing, -1.0)
-        };
-        linkage.anchor_point(&other) + ecc[side.tree_joint].offset * sign
+        linkage.anchor_point(&side.pivot) + ecc[side.tree_joint].offset * side.pivot_sign
     }
 
     /// The guide of a block: its axis, normal, origin and offset.
@@ -1191,11 +1221,11 @@ impl Dyad {
         ecc: &[Eccentricity],
     ) -> Result<f64, KinematicsError> {
         let eps = ecc[self.joint].offset;
-        let [j, b] = self.sides;
+        let [j, b] = &self.sides;
         if !j.block && !b.block {
             // X (the journal's loop point) on the circle about the journal bar's pivot,
             // X + ε on the circle about the bearing bar's pivot.
-            let (qj, qb) = (Self::pivot(linkage, &j, ecc), Self::pivot(linkage, &b, ecc));
+            let (qj, qb) = (Self::pivot(linkage, j, ecc), Self::pivot(linkage, b, ecc));
             let (r1, r2) = (j.reach, b.reach);
             let to = qb - eps - qj;
             let d = to.norm();
@@ -1209,14 +1239,14 @@ impl Dyad {
                 return Ok((to.x * rel.y - to.y * rel.x).signum());
             }
             let x = qj + u * a + perp(u) * (self.side * h);
-            Self::place_bar(linkage, &j, qj, (x - qj) / r1);
-            Self::place_bar(linkage, &b, qb, (x + eps - qb) / r2);
+            Self::place_bar(linkage, j, qj, (x - qj) / r1);
+            Self::place_bar(linkage, b, qb, (x + eps - qb) / r2);
             return Ok(self.side);
         }
         // A bar and a block: the bar's loop point, shifted by ±ε, on the block's guide.
         let (bar, block, sign) = if b.block { (j, b, 1.0) } else { (b, j, -1.0) };
-        let q = Self::pivot(linkage, &bar, ecc);
-        let (e, n, origin, offset) = Self::guide(linkage, &block);
+        let q = Self::pivot(linkage, bar, ecc);
+        let (e, n, origin, offset) = Self::guide(linkage, block);
         // Block loop point: origin + s e + offset n + R_g p_block; bar loop point
         // q + R(θ) arm; the block's minus the bar's is σ ε.
         let fixed = q + eps * sign - origin - rotate(e, block.loop_point);
@@ -1238,7 +1268,7 @@ impl Dyad {
         let sin_psi = w / r;
         let cos_psi = self.side * (1.0 - sin_psi * sin_psi).max(0.0).sqrt();
         let arm_unit = e * cos_psi + n * sin_psi;
-        Self::place_bar(linkage, &bar, q, arm_unit);
+        Self::place_bar(linkage, bar, q, arm_unit);
         let slide = e.dot(&(fixed + arm_unit * r));
         let f = &mut linkage.frames[block.body];
         f.axis = e;
@@ -1307,7 +1337,9 @@ impl Dyad {
             f.convective = Vector3::new(conv.x, conv.y, 0.0);
         }
         // Each side's tree point Q: its columns on ż and its convective acceleration.
-        let mut dq = [[Vector2::zeros(); MAX_KINEMATIC]; 2];
+        // As plain pairs: zeroed in place (an array of vectors is copied from a template).
+        let mut dq = [[[0.0; 2]; MAX_KINEMATIC]; 2];
+        let at = |dq: &[[[f64; 2]; MAX_KINEMATIC]; 2], i: usize, k: usize| Vector2::from(dq[i][k]);
         let mut q_conv = [Vector2::zeros(); 2];
         let mut v = [Vector2::zeros(); 2];
         let mut v_conv = [Vector2::zeros(); 2];
@@ -1320,26 +1352,17 @@ impl Dyad {
             let reach = rotate(f.axis, side.arm);
             v[i] = perp(reach);
             v_conv[i] = reach;
-            let Connection::Revolute { journal, bearing } =
-                linkage.topology.joints[side.tree_joint].connection
-            else {
-                unreachable!("a bar of a dyad hangs on a revolute joint")
-            };
-            let (other, sign) = if bearing.body() == Some(side.body) {
-                (journal, 1.0)
-            } else {
-                (bearing, -1.0)
-            };
-            if let Anchor::Body { point, .. } = other {
+            let sign = side.pivot_sign;
+            if let Anchor::Body { point, .. } = side.pivot {
                 // A point of the crank: perp(R_c (p − s_c)) per unit θ̇2.
                 let r = rotate(c_axis, point - crank_tree);
-                dq[i][0] = perp(r);
+                dq[i][0] = perp(r).into();
                 q_conv[i] = -r * (omega * omega);
             }
             let (start, count) = linkage.joint_coordinates[side.tree_joint];
             let e = &ecc[side.tree_joint];
             for c in 0..count {
-                dq[i][start + c] += e.jacobian[c] * sign;
+                dq[i][start + c] = (at(&dq, i, start + c) + e.jacobian[c] * sign).into();
             }
             q_conv[i] += e.convective * sign;
         }
@@ -1356,7 +1379,7 @@ impl Dyad {
         let mut w = [[0.0; MAX_KINEMATIC]; 2];
         let mut rate = [0.0; 2];
         for k in 0..nz {
-            let mut r = dq[0][k] - dq[1][k];
+            let mut r = at(&dq, 0, k) - at(&dq, 1, k);
             if k >= start && k < start + count {
                 r += loop_ecc.jacobian[k - start];
             }
@@ -1396,7 +1419,7 @@ impl Dyad {
             let back_perp = perp(back);
             let mut velocity = Vector2::zeros();
             for k in 0..nz {
-                let d = dq[i][k] - back_perp * w[i][k];
+                let d = at(&dq, i, k) - back_perp * w[i][k];
                 f.jacobian[k] = Vector3::new(d.x, d.y, w[i][k]);
                 if k < n_rates {
                     velocity += d * z_rates[k];

@@ -51,8 +51,11 @@ impl<'m> ConstantSpeed<'m> {
         let drive = &self.eom.model().drive;
         self.x[0] = drive.crank_angle(t);
         self.v[0] = drive.speed;
-        self.x[1..].copy_from_slice(y);
-        self.v[1..].copy_from_slice(ydot);
+        if !y.is_empty() {
+            // (Rigid links with ideal joints have nothing free: no copy to call.)
+            self.x[1..].copy_from_slice(y);
+            self.v[1..].copy_from_slice(ydot);
+        }
         self.eom.assemble(&self.x, &self.v)?;
         self.eom
             .solve_partitioned(1, &self.eom.force.as_slice()[1..], &mut self.accel);

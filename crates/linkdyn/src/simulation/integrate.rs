@@ -18,6 +18,7 @@ pub(super) fn integrate_algebraic(
         let sample = recorder.measure(sys, t, &[], &[])?;
         work.add(t, &sample);
         recorder.push(&sample, work.total);
+        recorder.recycle(sample);
         if k % 256 == 0 && end > 0.0 {
             report(progress, t, end)?;
         }
@@ -102,6 +103,7 @@ pub(super) fn integrate_oscillators(
         let sample = recorder.measure(solver.system_mut(), ts, y, ydot)?;
         work.add(ts, &sample);
         recorder.push(&sample, work.total);
+        recorder.recycle(sample);
         if k % 256 == 0 && end > 0.0 {
             report(progress, ts, end)?;
         }
@@ -271,6 +273,7 @@ pub(super) fn integrate_dynamic<S: RunSystem>(
     if starts_on_section {
         recorder.push_section(&sample, work);
     }
+    recorder.recycle(sample);
     let b = radau_b();
     let mut next = 1;
     let mut dense = x0.clone();
@@ -327,6 +330,7 @@ pub(super) fn integrate_dynamic<S: RunSystem>(
             solver.interpolate(ts, &mut dense);
             let sample = solver.system_mut().sample(recorder, ts, &dense)?;
             recorder.push(&sample, sample_work);
+            recorder.recycle(sample);
             next += 1;
         }
         if free {
@@ -423,6 +427,7 @@ pub(super) fn section_crossings<S: RunSystem>(
         solver.interpolate(r, dense);
         let sample = solver.system_mut().sample(recorder, r, dense)?;
         recorder.push_section(&sample, work);
+        recorder.recycle(sample);
         level += 1.0;
     }
     Ok(())

@@ -24,6 +24,8 @@ pub(super) struct Recorder<'m> {
     pub(super) pushed: usize,
     /// The Poincaré section: the outputs at each crossing of the section angle.
     pub(super) section: TimeSeries,
+    /// The buffers of recorded samples, for the next ones (no allocation per sample).
+    pub(super) spare: Vec<Vec<f64>>,
 }
 
 /// What a sample of the schedule is for.
@@ -73,6 +75,7 @@ impl<'m> Recorder<'m> {
             full_accel: Vec::new(),
             impacts: vec![0; model.joint_laws.len()],
             resistance: model.motor.resistance,
+            spare: Vec::new(),
         }
     }
 
@@ -86,6 +89,13 @@ impl<'m> Recorder<'m> {
         t: f64,
     ) -> Sample {
         let model = eom.model();
+        let mut deflections = self.buffer();
+        deflections.extend((0..model.links().len()).map(|j| eom.mid_span_deflection(j, x)));
+        let kinematics = Pose::of(eom, x[0], [self.buffer(), self.buffer()]);
+        // The joint forces first: the mechanism's columns read them.
+        let joint_force = eom.joint_force_on_coupler(x, &self.full_accel);
+        let mut extra = self.buffer();
+        mechanism_values(eom, x, &self.full_accel, &self.impacts, &mut extra);
         self.modal_values.clear();
         self.modal_values
             .extend_from_slice(&x[1 + eom.layout().joint..]);
@@ -93,7 +103,7 @@ impl<'m> Recorder<'m> {
         self.rate_values.extend_from_slice(&v[1..]);
         Sample {
             t,
-            kinematics: Pose::of(eom, x[0]),
+            kinematics,
             torque: 0.0,
             torque_rate: 0.0,
             crank_momentum: 0.0,
@@ -101,14 +111,12 @@ impl<'m> Recorder<'m> {
             current: 0.0,
             voltage: 0.0,
             current_rigid: 0.0,
-            deflections: (0..model.links().len())
-                .map(|j| eom.mid_span_deflection(j, x))
-                .collect(),
+            deflections,
             energies: eom.energies_of_last(x, v),
             drive_energy: 0.0,
             controller_integral: None,
-            joint_force: eom.joint_force_on_coupler(x, &self.full_accel),
-            extra: mechanism_values(eom, x, &self.full_accel, &self.impacts),
+            joint_force,
+            extra,
             joint_angle: matches!(model.joint(), JointModel::ClearanceLink(_)).then(|| x[1]),
             journal: matches!(model.joint(), JointModel::Contact(_)).then(|| Journal {
                 eccentricity: [x[1], x[2]],
@@ -209,7 +217,20 @@ impl<'m> Recorder<'m> {
         Ok(sample)
     }
 
-    /// Append a measured sample with the quadratures up to its time.
+    /// An empty buffer for a sample's values, a recycled one where there is one.
+    fn buffer(&mut self) -> Vec<f64> {
+        let mut v = self.spare.pop().unwrap_or_default();
+        v.clear();
+        v
+    }
+
+    /// Keep a recorded sample's buffers for the next samples.
+    pub(super) fn recycle(&mut self, sample: Sample) {
+        let Pose { angles, rates, .. } = sample.kinematics;
+        self.spare
+            .extend([angles, rates, sample.deflections, sample.extra]);
+    }
+
     /// Record a sample of the schedule: an output, a section point, or both.
     pub(super) fn push(&mut self, sample: &Sample, work: Work) {
         let role = self.roles.get(self.pushed).copied().unwrap_or(Role {
@@ -485,10 +506,10 @@ pub(super) fn mechanism_values(
     x: &[f64],
     a: &[f64],
     impacts: &[usize],
-) -> Vec<f64> {
-    let mut values = template_values(eom, x, a);
-    joint_values(eom, x, impacts, &mut values);
-    values
+    values: &mut Vec<f64>,
+) {
+    values.extend(template_values(eom, x, a));
+    joint_values(eom, x, impacts, values);
 }
 
 /// The values of [`template_columns`].
@@ -596,22 +617,25 @@ pub(super) struct Pose {
 }
 
 impl Pose {
-    pub(super) fn of(eom: &EquationsOfMotion, crank_angle: f64) -> Pose {
+    /// The pose of the last kinematics solve, in the (emptied) buffers `[angles, rates]`.
+    pub(super) fn of(
+        eom: &EquationsOfMotion,
+        crank_angle: f64,
+        [mut angles, mut rates]: [Vec<f64>; 2],
+    ) -> Pose {
         let frames = eom.frames();
+        angles.extend(frames.iter().enumerate().map(|(j, f)| {
+            if eom.is_crank(j) {
+                crank_angle
+            } else {
+                f.axis.y.atan2(f.axis.x)
+            }
+        }));
+        rates.extend(frames.iter().map(|f| f.rate));
         Pose {
             crank_angle,
-            angles: frames
-                .iter()
-                .enumerate()
-                .map(|(j, f)| {
-                    if eom.is_crank(j) {
-                        crank_angle
-                    } else {
-                        f.axis.y.atan2(f.axis.x)
-                    }
-                })
-                .collect(),
-            rates: frames.iter().map(|f| f.rate).collect(),
+            angles,
+            rates,
         }
     }
 }
