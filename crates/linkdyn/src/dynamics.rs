@@ -250,14 +250,11 @@ impl<'m> EquationsOfMotion<'m> {
     pub fn assemble(&mut self, x: &[f64], v: &[f64]) -> Result<(), KinematicsError> {
         self.solve_kinematics(x, v)?;
         let nz = self.layout.kinematic();
-        // Only the kinematic block accumulates over bodies; every modal entry is set once
-        // (the modal-modal off-diagonal entries are zero from construction).
-        for a in 0..nz {
-            self.force[a] = 0.0;
-            for b in 0..nz {
-                self.mass[(a, b)] = 0.0;
-            }
-        }
+        // Only the kinematic block accumulates over bodies (here, then into `mass` and
+        // `force`); every modal entry is set once (the modal-modal off-diagonal entries are
+        // zero from construction).
+        let mut m_kk = [[0.0; MAX_KINEMATIC]; MAX_KINEMATIC];
+        let mut f_k = [0.0; MAX_KINEMATIC];
         let model = self.model;
         for (j, link) in model.links().iter().enumerate() {
             let motion = self.link_motion(j, x, v);
@@ -269,9 +266,9 @@ impl<'m> EquationsOfMotion<'m> {
             let columns = &frame.jacobian;
             for a in 0..nz {
                 let r_ga = rigid * columns[a];
-                self.force[a] += columns[a].dot(&net);
+                f_k[a] += columns[a].dot(&net);
                 for b in 0..nz {
-                    self.mass[(b, a)] += columns[b].dot(&r_ga);
+                    m_kk[b][a] += columns[b].dot(&r_ga);
                 }
             }
             let start = self.layout.modal_start[j];
@@ -285,6 +282,12 @@ impl<'m> EquationsOfMotion<'m> {
                 }
                 self.mass[(qi, qi)] = link.modal_mass();
                 self.force[qi] = f[3 + i] - row.dot(&frame.convective);
+            }
+        }
+        for a in 0..nz {
+            self.force[a] = f_k[a];
+            for b in 0..nz {
+                self.mass[(b, a)] = m_kk[b][a];
             }
         }
         for site in 0..self.joint_loads.len() {
