@@ -16,6 +16,23 @@
   // One inset per clearance joint (joint.*'s first), each with its canvas, note and orbit.
   const insets = D.clearances.map((c) => ({ name: c.name, model: c.model, c: c.clearance,
     x: f32(c.x), y: f32(c.y), force: c.force ? f32(c.force) : null, orbit: null, canvas: null, note: null }));
+  // A body's label: halfway along its drawn outline (px), 10 px off it on the upper
+  // side, so that the labels of bodies meeting at a joint do not sit on that joint (a white
+  // halo keeps a label legible where another body passes under it).
+  const labelPoint = (pts) => {
+    const lengths = pts.slice(1).map((p, n) => Math.hypot(p[0] - pts[n][0], p[1] - pts[n][1]));
+    let rest = lengths.reduce((a, l) => a + l, 0) / 2;
+    for (let n = 0; n < lengths.length; n++) {
+      if (rest <= lengths[n] && lengths[n] > 0) {
+        const [a, b] = [pts[n], pts[n + 1]];
+        const u = [(b[0] - a[0]) / lengths[n], (b[1] - a[1]) / lengths[n]];
+        const normal = u[0] >= 0 ? [u[1], -u[0]] : [-u[1], u[0]];
+        return [a[0] + u[0] * rest + 10 * normal[0] - 4, a[1] + u[1] * rest + 10 * normal[1] + 4];
+      }
+      rest -= lengths[n];
+    }
+    return [pts[0][0] + 8, pts[0][1] - 8];
+  };
   const plots = D.plots.map((p) => ({ name: p.name, unit: p.unit, low: f32(p.low), high: f32(p.high) }));
   const COLORS = ["#1565c0", "#c62828", "#2e7d32", "#6a1b9a", "#ef6c00"];
   const state = { frame: 0, playing: false, speed: 0.1, mag: D.magnification, simTime: t[0], last: null, drawn: [] };
@@ -84,9 +101,10 @@
       g.beginPath();
       pts.forEach((p, n) => (n ? g.lineTo : g.moveTo).call(g, T.px(p[0]), T.py(p[1])));
       g.stroke();
-      const mid = pts[Math.floor(pts.length / 2)];
-      g.fillStyle = COLORS[i % COLORS.length]; g.font = "12px sans-serif";
-      g.fillText(b.name, T.px(mid[0]) + 8, T.py(mid[1]) - 8);
+      const at = labelPoint(pts.map((p) => [T.px(p[0]), T.py(p[1])]));
+      g.font = "12px sans-serif"; g.strokeStyle = "#fff"; g.lineWidth = 3;
+      g.strokeText(b.name, at[0], at[1]);
+      g.fillStyle = COLORS[i % COLORS.length]; g.fillText(b.name, at[0], at[1]);
     });
     state.drawn = joints.map((j) => ({ name: j.name, x: j.x[k], y: j.y[k], px: T.px(j.x[k]), py: T.py(j.y[k]) }));
     for (const j of state.drawn) {
