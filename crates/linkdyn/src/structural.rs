@@ -268,11 +268,15 @@ pub struct ModeMonitor {
     lost_displacement: Vec<f64>,
     /// Largest |q| per mode (m).
     largest_displacement: Vec<f64>,
+    /// The run's duration (s) and step limit, for the cost of resolving a mode.
+    duration: f64,
+    max_steps: usize,
 }
 
 impl ModeMonitor {
-    /// A monitor for a plan.
-    pub fn new(plan: &StructuralPlan) -> Self {
+    /// A monitor for a plan, over a run of `duration` seconds limited to `max_steps`
+    /// steps.
+    pub fn new(plan: &StructuralPlan, duration: f64, max_steps: usize) -> Self {
         let n = plan.modes.len();
         ModeMonitor {
             modes: plan.modes.clone(),
@@ -284,6 +288,8 @@ impl ModeMonitor {
             lost_current: vec![0.0; n],
             lost_displacement: vec![0.0; n],
             largest_displacement: vec![0.0; n],
+            duration,
+            max_steps,
         }
     }
 
@@ -331,6 +337,22 @@ impl ModeMonitor {
         }
     }
 
+    /// What resolving a mode of frequency `omega` would cost over this run: its step bound
+    /// ([`resolving_step`]) alone takes `T / h` steps, and a run needing more than
+    /// `simulation.max_steps` would stop on it.
+    fn resolving_cost(&self, omega: f64) -> String {
+        let steps = self.duration / resolving_step(omega, self.duration);
+        if steps > self.max_steps as f64 {
+            format!(
+                " (its step bound alone takes about {steps:.1e} steps over this run, more \
+                 than simulation.max_steps = {}: raise that too, or run fewer revolutions)",
+                self.max_steps
+            )
+        } else {
+            format!(" (its step bound takes about {steps:.1e} steps over this run)")
+        }
+    }
+
     /// Per-mode retention and the warnings of a run whose largest current ripple
     /// `|i − i_rigid|` is `ripple` (A).
     pub fn finish(self, ripple: f64) -> (Vec<ModeRetention>, Vec<String>) {
@@ -358,9 +380,10 @@ impl ModeMonitor {
                     format!(
                         "{}: treated quasi-statically, and a free vibration worth about \
                          {lost:.2e} A of current ({share:.0} % of the largest ripple |i − i_rigid|) \
-                         was damped out; set simulation.mode_cutoff ≥ {:.0} (Hz) to resolve it",
+                         was damped out; set simulation.mode_cutoff ≥ {:.0} (Hz) to resolve it{}",
                         m.label(),
-                        hz.ceil()
+                        hz.ceil(),
+                        self.resolving_cost(m.omega)
                     )
                 });
             }
@@ -398,6 +421,22 @@ mod tests {
         s.simulation.cycles = cycles;
         s.simulation.mode_cutoff = cutoff;
         StructuralPlan::new(&Model::new(&s).unwrap())
+    }
+
+    /// The cost of resolving a mode is its step bound's `T / h`, and the warning asks for
+    /// more steps where that exceeds the run's limit: the coupler's first mode over 2 s
+    /// (3.6e4 steps) and over 100 s (3.9e6, above the limit of 2e6).
+    #[test]
+    fn resolving_cost_is_the_step_bound_over_the_run() {
+        let omega = 2.0 * PI * 906.8;
+        for (duration, raise) in [(2.0, false), (100.0, true)] {
+            let monitor = ModeMonitor::new(&plan(duration, None), duration, 2_000_000);
+            let text = monitor.resolving_cost(omega);
+            let y = (7200.0 * AMPLITUDE_BUDGET / (duration * omega)).powf(0.2);
+            let expected = format!("about {:.1e} steps", duration * omega / y);
+            assert!(text.contains(&expected), "{text} ({expected})");
+            assert_eq!(text.contains("raise that too"), raise, "{text}");
+        }
     }
 
     /// Two revolutions of the baseline: 3 × 906.8 Hz resolves the coupler's and the

@@ -117,6 +117,43 @@ fn an_under_resolved_run_warns_and_a_resolved_one_does_not() {
     assert!(rms < 0.02, "resolved: rms error {rms}");
 }
 
+/// A quasi-static mode's warning says what following its advice costs: the clearance
+/// link over two revolutions with every mode quasi-static warns of the coupler's first
+/// mode with the steps its step bound takes; the run at that cut-off takes those steps
+/// (measured: the estimate 3.6e4, the run 36 054; the bound, not the error control, sets
+/// the step there).
+#[test]
+fn a_quasi_static_warning_states_the_steps_its_advice_costs() {
+    let mut s = case(47.4e3, JointKind::ClearanceLink);
+    s.simulation.mode_cutoff = Some(0.0);
+    let damped = run(&s);
+    let warning = damped
+        .summary
+        .warnings
+        .iter()
+        .find(|w| w.contains("coupler mode 1 (906.8 Hz)"))
+        .unwrap_or_else(|| panic!("{:?}", damped.summary.warnings));
+    assert!(
+        warning.contains("simulation.mode_cutoff ≥ 907"),
+        "{warning}"
+    );
+    assert!(!warning.contains("raise that too"), "{warning}");
+    let estimate: f64 = warning
+        .split("takes about ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no step estimate in {warning}"));
+    s.simulation.mode_cutoff = Some(907.0);
+    let resolved = run(&s);
+    let steps = resolved.summary.solver.accepted_steps as f64;
+    // The estimate is printed to two digits (1.4 % at most).
+    assert!(
+        (steps / estimate - 1.0).abs() < 0.03,
+        "estimate {estimate}, steps {steps}"
+    );
+}
+
 /// The quasi-static condensation converges to the full model as the cut-off rises (first
 /// revolution, EI = 47.4e3, Radau IIA): every mode quasi-static, then the coupler's first
 /// mode resolved (906.8 Hz), then the rocker's too (2246.9 Hz), then the coupler's second

@@ -260,7 +260,7 @@ pub(super) fn integrate_dynamic<S: RunSystem>(
     };
     let step_limit_reason = step_limit_reason(model, &plan, mode_bound, options.max_step);
     let end = *times.last().unwrap_or(&0.0);
-    let mut monitor = ModeMonitor::new(&plan);
+    let mut monitor = ModeMonitor::new(&plan, settings.duration, settings.max_steps);
     let mut revolutions = RevolutionCounter::new(model.drive.speed);
     let model_gear_km = model.motor.gear_ratio * model.motor.torque_constant;
     let free = model.drive.is_free();
