@@ -440,8 +440,8 @@ mod tests {
     }
 
     /// Two revolutions of the baseline: 3 × 906.8 Hz resolves the coupler's and the
-    /// rocker's first modes (906.8 and 2246.9 Hz, 1.4e5 steps); over 100 revolutions even
-    /// the coupler's first mode would take 4.5e6 steps, so nothing is resolved.
+    /// rocker's first modes (906.8 and 2246.9 Hz, 1.1e5 steps); over 100 revolutions even
+    /// the coupler's first mode would take 3.9e6 steps, so nothing is resolved.
     #[test]
     fn automatic_cutoff_resolves_what_the_budget_allows() {
         let short = plan(2.0, None);
