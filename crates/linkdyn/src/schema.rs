@@ -542,7 +542,7 @@ pub fn fields() -> Vec<FieldDoc> {
                 "-",
                 "-",
                 Rule::AtLeast(1),
-                "largest number of integrator steps, rejected ones included ({rule}); by default 1e6, or 20 000 per simulated revolution for runs longer than 50 revolutions (a contact run takes about 8 500 a revolution)",
+                "largest number of integrator steps, rejected ones included ({rule}); by default 1e6, or 20 000 per simulated revolution for runs longer than 50 revolutions (a contact run takes about 3 000 a revolution with rigid links, 3 600 with flexible links whose modes are quasi-static)",
             )
         },
         FieldDoc {

@@ -278,6 +278,38 @@ fn continuous_contact_matches_the_clearance_link() {
     );
 }
 
+/// At the default tolerance a rigid contact run follows a 1000 × tighter one until the
+/// first impact (96 % of the first revolution, all of it in contact, the journal ringing
+/// on the Hertz spring): the current and the contact force within 1e-4 of their largest
+/// values (measured 2.6e-5 and 1.3e-5). The journal's rates are weighted in units of the
+/// clearance per period of that ringing (`JointLaw::rate_scale`); a unit 100 × larger
+/// misses the current by 1.1e-4 and fails.
+#[test]
+fn a_default_contact_run_follows_a_tight_one_until_the_first_impact() {
+    let mut s = contact(Scenario::rigid());
+    s.simulation.cycles = 1.0;
+    let r = run(&s);
+    s.simulation.rtol = 1e-11;
+    let tight = run(&s);
+    let (a, b) = (&r.series, &tight.series);
+    let before = b.impacts.iter().position(|&n| n > 0.0).unwrap();
+    assert!(before > 1900, "first impact at sample {before}");
+    for (name, x, y) in [
+        ("current", &a.current, &b.current),
+        ("contact force", &a.contact_force, &b.contact_force),
+    ] {
+        let largest = y[..before].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let worst = x[..before]
+            .iter()
+            .zip(&y[..before])
+            .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()));
+        assert!(
+            worst <= 1e-4 * largest,
+            "{name}: differs by {worst:e} of {largest:e} before the first impact"
+        );
+    }
+}
+
 /// The documented contact options run at their defaults on the flexible baseline
 /// (EI = 47.4e3, ζ = 0, two revolutions): a journal starting centred, and links released
 /// undeformed (each used to stop on the 1e6-step limit). Both close the energy balance.

@@ -208,7 +208,7 @@ fn a_run_out_of_steps_names_the_step_bound_and_the_keys() {
 
 /// The default contact scenario (flexible links, EI = 47.4e3, ζ = 0) runs 100 revolutions
 /// at a flat cost per revolution (the last ten cost at most 1.5 × the first ten; measured
-/// 1.0) with the energy balance closed to 1e-6 of the throughput (measured 1e-10): the
+/// 1.06) with the energy balance closed to 1e-6 of the throughput (measured 4.7e-9): the
 /// automatic cut-off treats every mode quasi-statically over such a span, and the
 /// condensation damping that removes their ringing is part of the balance.
 #[test]

@@ -130,6 +130,12 @@ pub trait JointLaw {
     fn coordinate_names(&self) -> &'static [&'static str];
     /// The natural scale of each coordinate, for error weights (rad or m).
     fn coordinate_scale(&self) -> f64;
+    /// The natural scale of each coordinate's rate, for error weights (rad/s or m/s), with
+    /// `bearing_mass` riding on the joint and the crank at `crank_rate` (rad/s, at least 1):
+    /// by default the coordinate's scale per radian of crank.
+    fn rate_scale(&self, _bearing_mass: f64, crank_rate: f64) -> f64 {
+        self.coordinate_scale() * crank_rate
+    }
     /// Largest `|ε|` the joint allows (m).
     fn max_eccentricity(&self) -> f64;
     /// Eccentricity, its Jacobian and convective acceleration for joint coordinates

@@ -136,13 +136,16 @@ impl<'m> ConstantSpeed<'m> {
         let mut scale = DVector::from_element(2 * ny, 1.0);
         let layout = self.eom.layout();
         // Joint angles in radians, eccentricities in units of the clearance; their rates
-        // in those units per radian of crank.
+        // as each law states (JointLaw::rate_scale).
         let model = self.eom.model();
+        let crank_rate = model.drive.speed.abs().max(1.0);
         for (site, joint) in model.joint_laws.iter().enumerate() {
-            let position = joint.law.law().coordinate_scale();
+            let law = joint.law.law();
+            let position = law.coordinate_scale();
+            let rate = law.rate_scale(model.bearing_mass_at(site), crank_rate);
             for k in layout.joint_range(site) {
                 scale[k - 1] = position;
-                scale[ny + k - 1] = position * model.drive.speed.abs().max(1.0);
+                scale[ny + k - 1] = rate;
             }
         }
         for (j, link) in self.eom.model().links().iter().enumerate() {
