@@ -255,7 +255,8 @@ pub(super) fn integrate_dynamic<S: RunSystem>(
             .min(settings.max_step.unwrap_or(f64::INFINITY)),
         max_steps: settings.max_steps,
         error_weights: Some(plan.error_weights(dimension, position_offset, rate_offset)),
-        jacobian_reuse: JACOBIAN_REUSE,
+        jacobian_reuse: jacobian_reuse(dimension),
+        max_newton_iterations: NEWTON_ITERATIONS,
         ..RadauOptions::default()
     };
     let step_limit_reason = step_limit_reason(model, &plan, mode_bound, options.max_step);
@@ -433,13 +434,32 @@ pub(super) fn section_crossings<S: RunSystem>(
     Ok(())
 }
 
-/// The runs' Jacobian reuse threshold: a finite-difference Jacobian costs one right-hand
-/// side per state component (up to 25), a step about four, so it is kept while Newton's
-/// method contracts by 0.01 or better (RADAU5's THET, 0.001 by default, raised as Hairer
-/// and Wanner advise for expensive Jacobians). Measured on 20 revolutions of the contact
-/// model with quasi-static modes (docs/model.md): 2.36 s at 0.001, 1.99 s at 0.01, 1.74 s
-/// at 0.03 with 15 % more steps, 1.86 s at 0.1.
-pub(super) const JACOBIAN_REUSE: f64 = 0.02;
+/// The runs' Jacobian reuse threshold (RADAU5's THET, 0.001 by default, raised as Hairer
+/// and Wanner advise for expensive Jacobians): the Jacobian is kept while Newton's method
+/// contracts by this or better. A finite-difference Jacobian costs one right-hand side per
+/// state component, a Newton iteration three, so the threshold grows with the dimension:
+/// 0.02 up to 8 states (rigid links: a Jacobian costs five right-hand sides, and a
+/// staler one costs more in iterations; 10 revolutions of rigid contact take 265 401
+/// right-hand sides at 0.02, 333 108 at 0.1), 0.1 beyond (the baseline's nine modes with
+/// a contact joint, 22 states: 100 revolutions take 5.60 million right-hand sides at 0.1,
+/// 6.08 million at 0.02).
+pub(super) fn jacobian_reuse(dimension: usize) -> f64 {
+    if dimension <= 8 {
+        0.02
+    } else {
+        0.1
+    }
+}
+
+/// The runs' largest number of Newton iterations per step (RADAU5's NIT, 7 by default).
+/// The contact's Hertz law changes the Jacobian within a few steps, and Newton's method
+/// with a frozen one then contracts slowly: at 7 it is predicted not to converge in time on
+/// a quarter of the steps, each rejected with a new Jacobian. At 15, 100 revolutions of the
+/// baseline contact model (nine quasi-static modes) take 291 860 steps (24 016 rejected)
+/// and 6.08 million right-hand sides, against 521 773 (144 383) and 9.15 million at 7;
+/// runs without contact are unchanged to 1 % (rigid contact: 13 % fewer right-hand
+/// sides, within the spread between trajectories).
+pub(super) const NEWTON_ITERATIONS: usize = 15;
 
 /// What bounds the step of a run, for the message of a run that runs out of steps.
 pub(super) fn step_limit_reason(
