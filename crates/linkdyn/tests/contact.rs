@@ -281,9 +281,10 @@ fn continuous_contact_matches_the_clearance_link() {
 /// At the default tolerance a rigid contact run follows a 1000 × tighter one until the
 /// first impact (96 % of the first revolution, all of it in contact, the journal ringing
 /// on the Hertz spring): the current and the contact force within 1e-4 of their largest
-/// values (measured 2.6e-5 and 1.3e-5). The journal's rates are weighted in units of the
-/// clearance per period of that ringing (`JointLaw::rate_scale`); a unit 100 × larger
-/// misses the current by 1.1e-4 and fails.
+/// values (measured 5.7e-5 and 5.0e-5, the largest just before the impact; 3.7e-7 with
+/// the crank's rate as the rate's unit, which over-resolved it). The journal's rates are
+/// weighted in units of the clearance per period of that ringing (`JointLaw::rate_scale`);
+/// a unit 100 × larger misses the current by 1.1e-4 and fails.
 #[test]
 fn a_default_contact_run_follows_a_tight_one_until_the_first_impact() {
     let mut s = contact(Scenario::rigid());
