@@ -515,13 +515,21 @@ impl<S: OdeSystem> Radau5<S> {
     /// `p_i = x_i + s (k1 + (s − c2 + 1)(k2 + (s − c1 + 1) k3))`, and on that interval
     /// `|s| ≤ 1`, `|s − c2 + 1| ≤ c2`, `|s − c1 + 1| ≤ 1 − c1`. Zero without a polynomial.
     pub fn component_reach(&self, i: usize) -> f64 {
+        self.combination_reach(&[(i, 1.0)])
+    }
+
+    /// The same bound for a linear combination of components `Σ w p_i` (pairs `(i, w)`):
+    /// `|Σ w p_i(t) − Σ w x_i| ≤ reach` over the last step. A projection onto a direction
+    /// bounds a motion along it without the motion across it.
+    pub fn combination_reach(&self, weights: &[(usize, f64)]) -> f64 {
         if !self.has_poly {
             return 0.0;
         }
+        let combine = |c: &DVector<f64>| weights.iter().map(|&(i, w)| w * c[i]).sum::<f64>();
         let (k1, k2, k3) = (
-            self.cont1[i].abs(),
-            self.cont2[i].abs(),
-            self.cont3[i].abs(),
+            combine(&self.cont1).abs(),
+            combine(&self.cont2).abs(),
+            combine(&self.cont3).abs(),
         );
         k1 + (1.0 + C2M1) * (k2 + (-C1M1) * k3)
     }
@@ -1918,6 +1926,43 @@ mod tests {
             tightest < 10.0,
             "the bound is {tightest} × the excursion at best"
         );
+    }
+
+    /// `combination_reach` bounds the excursion of a combination of components (here the
+    /// projection of a circular orbit onto its end direction, which moves far less than
+    /// either component), and equals `component_reach` for a single one.
+    #[test]
+    fn combination_reach_bounds_a_projection() {
+        let system = sys(4, |_, x, d| {
+            d[0] = x[2];
+            d[1] = x[3];
+            d[2] = -100.0 * x[0];
+            d[3] = -100.0 * x[1];
+            Ok(())
+        });
+        let x0 = DVector::from_vec(vec![1.0, 0.0, 0.0, 10.0]);
+        let mut s = Radau5::new(system, 0.0, x0, opts(1e-8, 1e-8)).unwrap();
+        let mut steps = 0;
+        while s.t() < 1.0 {
+            s.step(1.0).unwrap();
+            steps += 1;
+            assert_eq!(s.combination_reach(&[(1, 1.0)]), s.component_reach(1));
+            let end = s.state().clone();
+            let norm = end[0].hypot(end[1]);
+            let u = [end[0] / norm, end[1] / norm];
+            let reach = s.combination_reach(&[(0, u[0]), (1, u[1])]);
+            let (t0, t1) = (s.t_previous(), s.t());
+            let mut largest: f64 = 0.0;
+            for k in 0..=200 {
+                let t = t0 + (t1 - t0) * k as f64 / 200.0;
+                let p = [s.interpolate_component(t, 0), s.interpolate_component(t, 1)];
+                largest = largest.max(((p[0] - end[0]) * u[0] + (p[1] - end[1]) * u[1]).abs());
+            }
+            assert!(largest <= reach * (1.0 + 1e-12), "{largest} > {reach}");
+            let full = s.component_reach(0).hypot(s.component_reach(1));
+            assert!(reach < full, "projection {reach} against {full}");
+        }
+        assert!(steps > 10);
     }
 
     #[test]

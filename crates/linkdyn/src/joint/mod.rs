@@ -147,8 +147,10 @@ pub trait JointLaw {
     /// coordinate), and the moments it applies to the bodies.
     fn apply(&self, input: &JointInput, forces: &mut [f64]) -> JointOutput;
     /// The level whose sign change is an event of the law (a contact's onset or release)
-    /// at joint coordinates `coords`: a distance, so at most as far from its value at
-    /// one state as the coordinates move; `None` for a law without events.
+    /// at joint coordinates `coords`: a distance `|ε| − r` (r constant), so at most as far
+    /// from its value at one state as the coordinates move, and above its value along
+    /// any direction's projection (the event scan's skips rely on both); `None` for a law
+    /// without events.
     fn event_level(&self, _coords: &[f64]) -> Option<f64> {
         None
     }

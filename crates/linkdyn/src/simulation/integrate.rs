@@ -537,13 +537,25 @@ fn locate_site_event<S: RunSystem>(
             level > 0.0
         }
     };
-    // Skip the scan where no crossing can be: the step's polynomial stays within `reach`
-    // of the end state, and the level (a distance) within `reach` of its end value keeps
-    // to one side of zero (exact: the scan would find nothing there either).
-    let reach = solver
-        .component_reach(ex)
-        .hypot(solver.component_reach(ex + 1));
-    if (active && level_at_end > reach) || (!active && level_at_end < -reach) {
+    // Skip the scan where no crossing can be (exact: the scan would find nothing there
+    // either). In free flight: the step's polynomial stays within `reach` of the end
+    // state, and the level (a distance) within `reach` of its end value. In contact the
+    // level is `|ε| − c`, and `|ε(t)| ≥ ε(t)·u ≥ |ε_end| − reach_u` with `u` the end's
+    // direction and `reach_u` the polynomial's reach along it: the journal's slide along
+    // the wall, as far per step as its penetration, does not count.
+    let skip = if active {
+        let norm = end[ex].hypot(end[ex + 1]);
+        norm > 0.0 && {
+            let u = (end[ex] / norm, end[ex + 1] / norm);
+            level_at_end > solver.combination_reach(&[(ex, u.0), (ex + 1, u.1)])
+        }
+    } else {
+        let reach = solver
+            .component_reach(ex)
+            .hypot(solver.component_reach(ex + 1));
+        level_at_end < -reach
+    };
+    if skip {
         return None;
     }
     const SCAN: usize = 32;
