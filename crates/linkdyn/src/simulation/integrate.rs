@@ -457,8 +457,9 @@ pub(super) fn jacobian_reuse(dimension: usize) -> f64 {
 /// a quarter of the steps, each rejected with a new Jacobian. At 15, 100 revolutions of the
 /// baseline contact model (nine quasi-static modes) take 291 860 steps (24 016 rejected)
 /// and 6.08 million right-hand sides, against 521 773 (144 383) and 9.15 million at 7;
-/// runs without contact are unchanged to 1 % (rigid contact: 13 % fewer right-hand
-/// sides, within the spread between trajectories).
+/// runs without contact change their right-hand sides by at most 4 % (a clearance link at
+/// 10π rad/s: 249 094 against 258 569), rigid contact by 13 % (within the spread between
+/// trajectories).
 pub(super) const NEWTON_ITERATIONS: usize = 15;
 
 /// What bounds the step of a run, for the message of a run that runs out of steps.
