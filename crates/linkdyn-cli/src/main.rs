@@ -216,11 +216,12 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
     ));
     if s.solver.integrated {
         say(&format!(
-            "  solver: {} steps ({} rejected), {} rhs, {} jacobians, {} LU",
+            "  solver: {} steps ({} rejected), {} rhs, {} jacobians ({} partial), {} LU",
             s.solver.accepted_steps,
             s.solver.rejected_steps,
             s.solver.rhs_evaluations,
             s.solver.jacobian_evaluations,
+            s.solver.partial_jacobians,
             s.solver.lu_decompositions
         ));
     } else {

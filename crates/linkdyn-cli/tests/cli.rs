@@ -88,6 +88,7 @@ fn run_writes_the_time_series_and_the_summary() {
     for key in [
         "rejected_steps",
         "jacobian_evaluations",
+        "partial_jacobians",
         "lu_decompositions",
     ] {
         assert_eq!(s["solver"][key].as_u64(), Some(0), "{key}");

@@ -197,6 +197,14 @@ pub trait OdeSystem {
     fn second_order(&self) -> usize {
         0
     }
+    /// Components whose Jacobian columns change fast along the solution (a contact law's
+    /// coordinates, say), while the others change slowly; empty (the default): all alike.
+    /// Where Newton's method slows down, the solver then refreshes these columns only,
+    /// and all of them when that did not restore the contraction (see [`crate::Radau5`]).
+    /// Asked once, when the solver is built.
+    fn fast_components(&self) -> Vec<usize> {
+        Vec::new()
+    }
     /// Optional analytic Jacobian df/dx at (t, x), `fx` = f(t, x). Fill all n x n entries
     /// of `jac` (it holds the previous Jacobian) and return true, or return false to let
     /// the solver use finite differences (the default).
@@ -272,8 +280,11 @@ pub struct SolverStats {
     /// Calls of [`OdeSystem::rhs`], including those of the finite-difference Jacobian and
     /// of the initial-step heuristic, and failed calls.
     pub rhs_evaluations: usize,
-    /// Jacobians formed (analytic or by finite differences).
+    /// Jacobians formed (analytic or by finite differences), partial ones included.
     pub jacobian_evaluations: usize,
+    /// Of those, the partial refreshes of the fast columns only
+    /// ([`OdeSystem::fast_components`]).
+    pub partial_jacobians: usize,
     /// LU decompositions of the iteration matrices (each counts the real and the complex
     /// factorisation together, as RADAU5's NDEC).
     pub lu_decompositions: usize,

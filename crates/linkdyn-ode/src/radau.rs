@@ -159,6 +159,16 @@ pub struct Radau5<S: OdeSystem> {
     need_jac: bool,
     /// The Jacobian was evaluated at the current (t, x) (RADAU5's CALJAC).
     jac_current: bool,
+    /// The system's fast components ([`OdeSystem::fast_components`]).
+    fast: Vec<usize>,
+    /// A whole Jacobian was formed since the last restart.
+    jac_whole: bool,
+    /// The last refresh was partial, and made at the current (t, x).
+    partial_current: bool,
+    /// The last refresh was partial.
+    partial_last: bool,
+    /// Steps accepted since the last refresh.
+    accepted_since_jac: usize,
     /// h of the current LU factors (NaN: none).
     lu_h: f64,
     /// A collocation polynomial of an accepted step is stored.
@@ -333,6 +343,18 @@ impl<S: OdeSystem> Radau5<S> {
         validate_options(&options, n)?;
         check_state(t0, &x0, n, "x0")?;
         let m1 = system.second_order();
+        let mut fast = system.fast_components();
+        if let Some(&k) = fast.iter().find(|&&k| k >= n) {
+            return Err(invalid(format!(
+                "fast_components() holds {k}: must be below the dimension {n}"
+            )));
+        }
+        fast.sort_unstable();
+        fast.dedup();
+        if fast.len() == n {
+            // Every column is fast: every refresh is whole.
+            fast.clear();
+        }
         if 2 * m1 > n {
             return Err(invalid(format!(
                 "second_order() = {m1}: must be at most half the dimension {n}"
@@ -387,6 +409,11 @@ impl<S: OdeSystem> Radau5<S> {
             theta: THET,
             need_jac: true,
             jac_current: false,
+            fast,
+            jac_whole: false,
+            partial_current: false,
+            partial_last: false,
+            accepted_since_jac: 0,
             lu_h: f64::NAN,
             has_poly: false,
             stats: SolverStats {
@@ -597,6 +624,8 @@ impl<S: OdeSystem> Radau5<S> {
         self.theta = THET;
         self.need_jac = true;
         self.jac_current = false;
+        self.jac_whole = false;
+        self.partial_current = false;
         self.lu_h = f64::NAN;
         self.has_poly = false;
         self.update_scal();
@@ -695,7 +724,8 @@ impl<S: OdeSystem> Radau5<S> {
                 self.reject = true;
                 rejected_here = true;
                 self.h = if self.first { 0.1 * h } else { h_new };
-                self.need_jac = !self.jac_current;
+                // The error test says nothing against a partial refresh made here.
+                self.need_jac = !(self.jac_current || self.partial_current);
                 last_failure = None;
                 continue;
             }
@@ -779,6 +809,7 @@ impl<S: OdeSystem> Radau5<S> {
         self.h_old = dt;
         self.has_poly = false;
         self.jac_current = false;
+        self.partial_current = false;
         self.stats.steps += 1;
         self.stats.accepted += 1;
         self.update_scal();
@@ -856,6 +887,8 @@ impl<S: OdeSystem> Radau5<S> {
         self.first = false;
         self.has_poly = true;
         self.jac_current = false;
+        self.partial_current = false;
+        self.accepted_since_jac += 1;
         self.stats.accepted += 1;
         self.update_scal();
     }
@@ -914,53 +947,83 @@ impl<S: OdeSystem> Radau5<S> {
     /// difference is used.
     fn compute_jacobian(&mut self) -> Result<(), SolverError> {
         self.stats.jacobian_evaluations += 1;
-        let analytic = self
-            .system
-            .jacobian(self.t, &self.x, &self.f0, &mut self.jac);
+        // A partial refresh (the fast columns only) where a whole Jacobian exists and the
+        // last refresh was not a partial one that Newton outran at once: made here, or
+        // followed by fewer than two accepted steps.
+        let partial = !self.fast.is_empty()
+            && self.jac_whole
+            && !(self.partial_last && self.accepted_since_jac < 2);
+        let analytic = !partial
+            && self
+                .system
+                .jacobian(self.t, &self.x, &self.f0, &mut self.jac);
         if !analytic {
-            self.ytmp.copy_from(&self.x);
-            for j in 0..self.n {
-                let xj = self.x[j];
-                let s = self.scale[j];
-                let r = xj.abs() / s;
-                let delta = s * (UROUND * r.max(1e-5) * r.max(1.0)).sqrt();
-                let mut column_ok = false;
-                let mut message = String::new();
-                for sign in [1.0, -1.0] {
-                    let xp = xj + sign * delta;
-                    let d = xp - xj; // the increment actually represented
-                    self.ytmp[j] = xp;
-                    self.stats.rhs_evaluations += 1;
-                    match self.system.rhs(self.t, &self.ytmp, &mut self.gtmp) {
-                        Ok(()) if all_finite(self.gtmp.as_slice()) => {
-                            for i in 0..self.n {
-                                self.jac[(i, j)] = (self.gtmp[i] - self.f0[i]) / d;
-                            }
-                            column_ok = true;
-                            break;
-                        }
-                        Ok(()) => message = "non-finite derivative".into(),
-                        Err(m) => message = m,
-                    }
-                }
-                self.ytmp[j] = xj;
-                if !column_ok {
-                    return Err(SolverError::RhsFailure {
-                        t: self.t,
-                        message: format!(
-                            "{message} (finite-difference Jacobian, column {j}, \
-                             perturbation {delta:e})"
-                        ),
-                    });
-                }
+            let columns = if partial {
+                std::mem::take(&mut self.fast)
+            } else {
+                (0..self.n).collect()
+            };
+            let result = self.difference_columns(&columns);
+            if partial {
+                self.fast = columns;
             }
+            result?;
         }
         if !all_finite(self.jac.as_slice()) {
             return Err(SolverError::NonFiniteState { t: self.t });
         }
+        if partial {
+            self.stats.partial_jacobians += 1;
+        } else {
+            self.jac_whole = true;
+        }
         self.need_jac = false;
-        self.jac_current = true;
+        self.jac_current = !partial;
+        self.partial_current = partial;
+        self.partial_last = partial;
+        self.accepted_since_jac = 0;
         self.lu_h = f64::NAN;
+        Ok(())
+    }
+
+    /// Finite-difference columns `columns` of the Jacobian at (t, x).
+    fn difference_columns(&mut self, columns: &[usize]) -> Result<(), SolverError> {
+        self.ytmp.copy_from(&self.x);
+        for &j in columns {
+            let xj = self.x[j];
+            let s = self.scale[j];
+            let r = xj.abs() / s;
+            let delta = s * (UROUND * r.max(1e-5) * r.max(1.0)).sqrt();
+            let mut column_ok = false;
+            let mut message = String::new();
+            for sign in [1.0, -1.0] {
+                let xp = xj + sign * delta;
+                let d = xp - xj; // the increment actually represented
+                self.ytmp[j] = xp;
+                self.stats.rhs_evaluations += 1;
+                match self.system.rhs(self.t, &self.ytmp, &mut self.gtmp) {
+                    Ok(()) if all_finite(self.gtmp.as_slice()) => {
+                        for i in 0..self.n {
+                            self.jac[(i, j)] = (self.gtmp[i] - self.f0[i]) / d;
+                        }
+                        column_ok = true;
+                        break;
+                    }
+                    Ok(()) => message = "non-finite derivative".into(),
+                    Err(m) => message = m,
+                }
+            }
+            self.ytmp[j] = xj;
+            if !column_ok {
+                return Err(SolverError::RhsFailure {
+                    t: self.t,
+                    message: format!(
+                        "{message} (finite-difference Jacobian, column {j}, \
+                         perturbation {delta:e})"
+                    ),
+                });
+            }
+        }
         Ok(())
     }
 
@@ -2556,6 +2619,90 @@ mod tests {
         assert!(
             (a - b).abs() <= 0.02 * a,
             "{full_stats:?} vs {reduced_stats:?}"
+        );
+    }
+
+    /// A mass bouncing on a Hertz wall (`y'' = −g + K max(−y, 0)^1.5`) that carries two
+    /// stiff, damped linear modes: the Jacobian's `y` columns change within a few steps
+    /// at each impact, the modes' not at all. `fast` is the declared fast set.
+    struct Bouncer {
+        fast: Vec<usize>,
+    }
+    impl OdeSystem for Bouncer {
+        fn dimension(&self) -> usize {
+            6
+        }
+        fn second_order(&self) -> usize {
+            3
+        }
+        fn fast_components(&self) -> Vec<usize> {
+            self.fast.clone()
+        }
+        fn rhs(&mut self, _: f64, x: &DVector<f64>, d: &mut DVector<f64>) -> Result<(), String> {
+            let (y, q) = (x[0], [x[1], x[2]]);
+            let contact = 1e7 * (-y).max(0.0).powf(1.5);
+            let modes = [(3e3, 0.2), (2e4, 0.1)];
+            let mut back = 0.0;
+            for (i, (w, zeta)) in modes.into_iter().enumerate() {
+                let stretch = q[i] - 0.1 * y;
+                d[1 + i] = x[4 + i];
+                d[4 + i] = -w * w * stretch - 2.0 * zeta * w * x[4 + i];
+                back += 1e-3 * w * w * stretch;
+            }
+            d[0] = x[3];
+            d[3] = -10.0 + contact + back;
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn partial_jacobians_refresh_the_fast_columns_and_keep_the_solution() {
+        let x0 = DVector::from_row_slice(&[0.05, 0.005, 0.005, 0.0, 0.0, 0.0]);
+        let run = |fast: Vec<usize>, rtol: f64| {
+            let options = RadauOptions {
+                max_newton_iterations: 15,
+                jacobian_reuse: 0.02,
+                max_steps: 1_000_000,
+                ..opts(rtol, rtol)
+            };
+            let mut s = Radau5::new(Bouncer { fast }, 0.0, x0.clone(), options).unwrap();
+            run_to(&mut s, 0.2).unwrap();
+            (s.state().clone(), s.stats())
+        };
+        let (reference, _) = run(Vec::new(), 1e-12);
+        let (whole, whole_stats) = run(Vec::new(), 1e-8);
+        let (partial, partial_stats) = run(vec![0, 3], 1e-8);
+        // A declaration that misses the nonlinearity: Newton's method then outruns the
+        // partial refreshes, and whole ones take over.
+        let (wrong, wrong_stats) = run(vec![1, 4], 1e-8);
+        eprintln!("whole {whole_stats:?}\npartial {partial_stats:?}\nwrong {wrong_stats:?}");
+        let error = |x: &DVector<f64>| {
+            (x - &reference)
+                .abs()
+                .component_div(&x0.abs().add_scalar(1e-3))
+                .amax()
+        };
+        let (e_whole, e_partial, e_wrong) = (error(&whole), error(&partial), error(&wrong));
+        eprintln!("errors: whole {e_whole:e}, partial {e_partial:e}, wrong {e_wrong:e}");
+        // The Jacobian changes the Newton iterations, not the method: each run is as
+        // accurate as the whole-Jacobian one, to within a factor of the error itself.
+        assert!(e_whole < 1e-4, "{e_whole:e}");
+        assert!(
+            e_partial < 3.0 * e_whole.max(1e-6),
+            "{e_partial:e} vs {e_whole:e}"
+        );
+        // A stale Jacobian loosens Newton's stopping test, which estimates the remaining
+        // error from the contraction (measured: 2.8e-4 against 1.8e-5); the run still
+        // finishes, near the solution.
+        assert!(e_wrong < 1e-3, "{e_wrong:e}");
+        assert_eq!(whole_stats.partial_jacobians, 0);
+        assert!(partial_stats.partial_jacobians > partial_stats.jacobian_evaluations / 2);
+        assert!(partial_stats.rhs_evaluations < whole_stats.rhs_evaluations);
+        // Every partial refresh that Newton outran at once is followed by a whole one.
+        assert!(
+            wrong_stats.jacobian_evaluations - wrong_stats.partial_jacobians
+                >= wrong_stats.partial_jacobians / 3,
+            "{wrong_stats:?}"
         );
     }
 

@@ -483,6 +483,9 @@ pub struct SolverSummary {
     pub rejected_steps: usize,
     pub rhs_evaluations: usize,
     pub jacobian_evaluations: usize,
+    /// Of the Jacobians, those that refreshed only the columns of the joint laws'
+    /// coordinates (docs/model.md, section 7b).
+    pub partial_jacobians: usize,
     pub lu_decompositions: usize,
     /// Accepted steps in each crank revolution (the cost per revolution; empty for a
     /// crank at rest or an algebraic run).
@@ -500,6 +503,7 @@ impl From<SolverStats> for SolverSummary {
             rejected_steps: s.rejected,
             rhs_evaluations: s.rhs_evaluations,
             jacobian_evaluations: s.jacobian_evaluations,
+            partial_jacobians: s.partial_jacobians,
             lu_decompositions: s.lu_decompositions,
         }
     }

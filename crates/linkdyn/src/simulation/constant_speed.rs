@@ -218,6 +218,16 @@ impl OdeSystem for ConstantSpeed<'_> {
         self.free_coordinates()
     }
 
+    /// The joint laws' coordinates and rates: a contact law's force changes within a few
+    /// steps, the modes' stiffness not at all.
+    fn fast_components(&self) -> Vec<usize> {
+        let ny = self.free_coordinates();
+        let layout = self.eom.layout();
+        let joints =
+            (0..self.eom.model().joint_laws.len()).flat_map(|site| layout.joint_range(site));
+        joints.flat_map(|k| [k - 1, ny + k - 1]).collect()
+    }
+
     fn rhs(&mut self, t: f64, x: &DVector<f64>, dxdt: &mut DVector<f64>) -> Result<(), String> {
         let ny = self.free_coordinates();
         let (y, ydot) = x.as_slice().split_at(ny);

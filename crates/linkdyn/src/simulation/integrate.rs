@@ -255,7 +255,10 @@ pub(super) fn integrate_dynamic<S: RunSystem>(
             .min(settings.max_step.unwrap_or(f64::INFINITY)),
         max_steps: settings.max_steps,
         error_weights: Some(plan.error_weights(dimension, position_offset, rate_offset)),
-        jacobian_reuse: jacobian_reuse(dimension),
+        jacobian_reuse: jacobian_reuse(match sys.fast_components().len() {
+            0 => dimension,
+            fast => fast,
+        }),
         max_newton_iterations: NEWTON_ITERATIONS,
         ..RadauOptions::default()
     };
@@ -436,15 +439,17 @@ pub(super) fn section_crossings<S: RunSystem>(
 
 /// The runs' Jacobian reuse threshold (RADAU5's THET, 0.001 by default, raised as Hairer
 /// and Wanner advise for expensive Jacobians): the Jacobian is kept while Newton's method
-/// contracts by this or better. A finite-difference Jacobian costs one right-hand side per
-/// state component, a Newton iteration three, so the threshold grows with the dimension:
-/// 0.02 up to 8 states (rigid links: a Jacobian costs five right-hand sides, and a
-/// staler one costs more in iterations; 10 revolutions of rigid contact take 265 401
-/// right-hand sides at 0.02, 333 108 at 0.1), 0.1 beyond (the baseline's nine modes with
-/// a contact joint, 22 states: 100 revolutions take 5.60 million right-hand sides at 0.1,
-/// 6.08 million at 0.02).
-pub(super) fn jacobian_reuse(dimension: usize) -> f64 {
-    if dimension <= 8 {
+/// contracts by this or better. A finite-difference refresh costs one right-hand side per
+/// column it forms, a Newton iteration three, so the threshold grows with the columns of a
+/// refresh, `refreshed`: the state's dimension, or the joint laws' coordinates where the
+/// system refreshes those alone (`OdeSystem::fast_components`). 0.02 up to 8 columns
+/// (rigid links: a Jacobian costs five right-hand sides, and a staler one costs more in
+/// iterations; 10 revolutions of rigid contact take 265 401 right-hand sides at 0.02,
+/// 333 108 at 0.1), 0.1 beyond (the baseline's nine modes with a contact joint refreshing
+/// all 22 columns: 100 revolutions take 5.60 million right-hand sides at 0.1, 6.08 million
+/// at 0.02; refreshing the journal's 4 at 0.02, 4.94 million).
+pub(super) fn jacobian_reuse(refreshed: usize) -> f64 {
+    if refreshed <= 8 {
         0.02
     } else {
         0.1
