@@ -205,7 +205,10 @@ fn run_case(case: Case, quick: bool, cancel: &AtomicBool) -> Result<CaseResult, 
         message,
     };
     let scenario = case.scenario(quick);
-    let model = Model::new(&scenario).map_err(|e| failed(e.to_string()))?;
+    let mut model = Model::new(&scenario).map_err(|e| failed(e.to_string()))?;
+    // The cases run a case per core: no output thread of their own (it made the study
+    // 5 % slower).
+    model.simulation.output_thread = false;
     let mut stop = |_| {
         if cancel.load(Ordering::Relaxed) {
             ControlFlow::Break(())

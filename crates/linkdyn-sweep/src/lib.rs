@@ -331,7 +331,9 @@ fn run_one(
     row.scenario_hash = row::scenario_hash(&scenario);
     let result = Model::new(&scenario)
         .map_err(|e| e.to_string())
-        .and_then(|m| {
+        .and_then(|mut m| {
+            // A run per core: no output thread of its own.
+            m.simulation.output_thread = false;
             let mut stop = |_| {
                 if cancel.load(Ordering::Relaxed) {
                     ControlFlow::Break(())

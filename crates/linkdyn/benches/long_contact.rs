@@ -1,6 +1,8 @@
 //! Wall time of 100-revolution runs of the default contact scenario (issue 9's long runs):
 //! rigid links, and the flexible baseline (EI = 47.4e3 N m², ζ = 0), at the default
-//! tolerance and at rtol 1e-6. Every run is several seconds: ten samples each.
+//! tolerance and at rtol 1e-6, with the outputs on their own thread (the default,
+//! `simulation.output_thread`) and, at the default tolerance, on the solver's ("one
+//! thread"). Every run is one to several seconds: ten samples each.
 //!
 //! `cargo bench -p linkdyn --bench long_contact`
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -18,15 +20,17 @@ fn long_contact(c: &mut Criterion) {
         ("rigid", Scenario::rigid()),
         ("EI=4.74e4", Scenario::default()),
     ] {
-        for rtol in [None, Some(1e-6)] {
+        for (rtol, output_thread) in [(None, true), (None, false), (Some(1e-6), true)] {
             let mut s = base.clone();
             s.joint.model = JointKind::Contact;
             s.simulation.cycles = 100.0;
+            s.simulation.output_thread = output_thread;
             if let Some(rtol) = rtol {
                 s.simulation.rtol = rtol;
             }
             let model = Model::new(&s).unwrap();
-            let name = format!("{links} rtol={:e}", s.simulation.rtol);
+            let threads = if output_thread { "" } else { " one thread" };
+            let name = format!("{links} rtol={:e}{threads}", s.simulation.rtol);
             group.bench_function(&name, |b| {
                 b.iter(|| simulate(black_box(&model), &mut |_| {}).unwrap())
             });

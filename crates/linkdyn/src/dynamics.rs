@@ -111,6 +111,7 @@ impl Energies {
 type EndSection = (usize, Vec<f64>);
 
 /// Assembles `M(x)` and `Q(x, ẋ)`; holds the work buffers, so build one per solver.
+#[derive(Clone)]
 pub struct EquationsOfMotion<'m> {
     model: &'m Model,
     layout: CoordinateLayout,

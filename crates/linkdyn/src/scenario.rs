@@ -587,6 +587,14 @@ pub struct SimulationSpec {
     /// Which integrator the run uses.
     #[serde(default)]
     pub integrator: IntegratorChoice,
+    /// Evaluate the outputs on a second thread while the solver steps (Radau IIA runs at a
+    /// prescribed crank; the outputs are the same).
+    #[serde(default = "output_thread_default")]
+    pub output_thread: bool,
+}
+
+fn output_thread_default() -> bool {
+    true
 }
 
 impl Default for Scenario {
@@ -670,6 +678,7 @@ impl Default for Scenario {
                 mode_cutoff: None,
                 max_steps: None,
                 integrator: IntegratorChoice::Auto,
+                output_thread: true,
             },
             analysis: AnalysisSpec::default(),
             bodies: Vec::new(),

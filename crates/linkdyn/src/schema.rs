@@ -535,6 +535,13 @@ pub fn fields() -> Vec<FieldDoc> {
             Rule::None,
             "auto: the exponential integrator, exact for every mode, with flexible links, an ideal joint and a prescribed crank; Radau IIA otherwise. radau: Radau IIA always",
         ),
+        f(
+            "simulation.output_thread",
+            "true | false",
+            "-",
+            Rule::None,
+            "Radau IIA runs at a prescribed crank: evaluate the outputs on a second thread while the solver steps (the outputs are the same bit for bit; a 100-revolution contact run with rigid links spends about 45 % of its time on them). The sweeps and linkdyn paper run a run per core and set false",
+        ),
         FieldDoc {
             optional: true,
             ..f(

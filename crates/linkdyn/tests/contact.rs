@@ -327,3 +327,28 @@ fn contact_options_run_at_their_defaults() {
         assert_energy_closes(&r);
     }
 }
+
+/// `simulation.output_thread` evaluates the outputs on a second thread from the states the
+/// solver interpolates, in the run's order and with its contact states (switched at each
+/// event): the same outputs, bit for bit, as a run on one thread, through the impacts, with
+/// rigid links and with flexible ones (quasi-static modes).
+#[test]
+fn the_output_thread_gives_the_outputs_of_one_thread() {
+    let mut flexible = Scenario::default();
+    flexible.simulation.mode_cutoff = Some(0.0);
+    for base in [Scenario::rigid(), flexible] {
+        let mut s = contact(base);
+        s.simulation.cycles = 1.5;
+        assert!(s.simulation.output_thread, "the default");
+        let threaded = run(&s);
+        s.simulation.output_thread = false;
+        let single = run(&s);
+        let impacts = threaded.series.impacts.last().copied().unwrap_or(0.0);
+        assert!(impacts >= 5.0, "{impacts} impacts");
+        assert_eq!(threaded.series, single.series);
+        assert_eq!(threaded.poincare, single.poincare);
+        let (mut a, mut b) = (threaded.summary, single.summary);
+        (a.wall_time_s, b.wall_time_s) = (0.0, 0.0);
+        assert_eq!(a, b);
+    }
+}

@@ -132,6 +132,8 @@ pub struct SimulationSettings {
     pub max_steps: usize,
     /// Which integrator the run uses.
     pub integrator: IntegratorChoice,
+    /// Evaluate the outputs on a second thread (`simulation.output_thread`).
+    pub output_thread: bool,
     /// Crank angle of the Poincaré section (rad).
     pub poincare_angle: f64,
     /// Section crossings before this index are transient (revolutions).
@@ -612,6 +614,7 @@ impl Model {
                 mode_cutoff,
                 max_steps,
                 integrator: sim.integrator,
+                output_thread: sim.output_thread,
                 poincare_angle,
                 discard_cycles,
             },

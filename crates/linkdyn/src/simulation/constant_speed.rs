@@ -5,6 +5,7 @@ use super::*;
 
 /// The mechanism with its crank prescribed at constant speed, as a first-order system in
 /// `X = (y, ẏ)`.
+#[derive(Clone)]
 pub struct ConstantSpeed<'m> {
     pub(super) eom: EquationsOfMotion<'m>,
     pub(super) x: Vec<f64>,
@@ -356,6 +357,11 @@ impl RunSystem for ConstantSpeed<'_> {
     fn joint_state_indices(&self) -> (usize, usize) {
         (0, self.free_coordinates())
     }
+    /// A copy: its evaluations depend on the state and the contact states alone.
+    fn output_system(&self) -> Option<Self> {
+        Some(self.clone())
+    }
+
     fn contact_mut(&mut self, site: usize) -> &mut ContactState {
         &mut self.eom.contacts[site]
     }

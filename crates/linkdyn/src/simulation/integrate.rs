@@ -212,6 +212,15 @@ pub(super) trait RunSystem: OdeSystem {
     }
     /// The contact state of joint law `site`.
     fn contact_mut(&mut self, site: usize) -> &mut ContactState;
+    /// A system that evaluates the outputs ([`Self::sample`]) as this one does, given the
+    /// state and the contact states, on another thread (`simulation.output_thread`); `None`
+    /// where the outputs need more of the run than that.
+    fn output_system(&self) -> Option<Self>
+    where
+        Self: Sized,
+    {
+        None
+    }
     /// Whether joint law `site`'s journal is in contact.
     fn in_contact(&self, site: usize) -> bool {
         self.equations().contacts[site].active
@@ -233,7 +242,10 @@ pub(super) fn switch_contact<S: RunSystem>(sys: &mut S, state: &DVector<f64>, si
 /// Integrate a system with Radau IIA, sampling the outputs and the quadratures, and
 /// locating the contact events. The modes are resolved or quasi-static by the model's
 /// [`StructuralPlan`]: resolved ones bound the step, quasi-static ones leave the error test.
-pub(super) fn integrate_dynamic<S: RunSystem>(
+/// With `simulation.output_thread` (a prescribed crank), the outputs are evaluated on a
+/// second thread from the states this one interpolates, in the same order and with the
+/// same contact states: the same outputs, bit for bit.
+pub(super) fn integrate_dynamic<S: RunSystem + Send>(
     mut sys: S,
     recorder: &mut Recorder,
     times: &[f64],
@@ -243,7 +255,6 @@ pub(super) fn integrate_dynamic<S: RunSystem>(
     let model = sys.run_model();
     let settings = &model.simulation;
     let plan = StructuralPlan::new(model);
-    let (position_offset, rate_offset) = sys.coordinate_offsets();
     let dimension = sys.dimension();
     let mode_bound = plan.step_bound(settings.duration);
     let options = RadauOptions {
@@ -254,7 +265,11 @@ pub(super) fn integrate_dynamic<S: RunSystem>(
             .min(mode_bound)
             .min(settings.max_step.unwrap_or(f64::INFINITY)),
         max_steps: settings.max_steps,
-        error_weights: Some(plan.error_weights(dimension, position_offset, rate_offset)),
+        error_weights: Some(plan.error_weights(
+            dimension,
+            sys.coordinate_offsets().0,
+            sys.coordinate_offsets().1,
+        )),
         jacobian_reuse: jacobian_reuse(match sys.fast_components().len() {
             0 => dimension,
             fast => fast,
@@ -262,114 +277,275 @@ pub(super) fn integrate_dynamic<S: RunSystem>(
         max_newton_iterations: NEWTON_ITERATIONS,
         ..RadauOptions::default()
     };
-    let step_limit_reason = step_limit_reason(model, &plan, mode_bound, options.max_step);
-    let end = *times.last().unwrap_or(&0.0);
-    let mut monitor = ModeMonitor::new(&plan, settings.duration, settings.max_steps);
-    let mut revolutions = RevolutionCounter::new(model.drive.speed);
-    let model_gear_km = model.motor.gear_ratio * model.motor.torque_constant;
     let free = model.drive.is_free();
     let starts_on_section =
         free && section_level(model.simulation.poincare_angle, x0[0]).fract() == 0.0;
-    let mut solver = Radau5::new(sys, 0.0, x0.clone(), options)?;
-    let mut work: Work = [0.0; 3];
-    let sample = solver.system_mut().sample(recorder, 0.0, &x0)?;
-    recorder.push(&sample, work);
+    let output_thread = settings.output_thread && !free && times.len() > 1;
+    let mut run = RunLoop {
+        step_limit_reason: step_limit_reason(model, &plan, mode_bound, options.max_step),
+        monitor: ModeMonitor::new(&plan, settings.duration, settings.max_steps),
+        solver: Radau5::new(sys, 0.0, x0.clone(), options)?,
+    };
+    let sample = run.solver.system_mut().sample(recorder, 0.0, &x0)?;
+    recorder.push(&sample, [0.0; 3]);
     if starts_on_section {
-        recorder.push_section(&sample, work);
+        recorder.push_section(&sample, [0.0; 3]);
     }
     recorder.recycle(sample);
-    let b = radau_b();
-    let mut next = 1;
-    let mut dense = x0.clone();
-    let mut start = x0.clone();
-    let mut start_rate = solver.derivative().clone();
-    while next < times.len() {
-        let t_new = solver.step(end).map_err(|e| match e {
-            SolverError::TooManySteps { t, max_steps } => SimulationError::StepLimit {
-                t,
-                max_steps,
-                reason: step_limit_reason.clone(),
-                impacts: recorder.impacts.iter().sum(),
-            },
-            e => SimulationError::Solver(e),
-        })?;
-        let t_old = solver.t_previous();
-        let h = t_new - t_old;
-        revolutions.step(t_new);
-        let current_scale = 1.0 / model_gear_km;
-        let mass = &solver.system().eom().mass;
-        monitor.step(
-            h,
-            |k| start[(k as isize + position_offset) as usize],
-            |k| start_rate[(k as isize + rate_offset) as usize],
-            |k| mass[(0, k)] * current_scale,
-        );
-        // Stage powers of this step. The solver evaluated the right-hand side at every
-        // stage in its last Newton iteration and at the new state: their powers are
-        // reused where recorded, and evaluated (from a copy of the stage) where not.
-        let mut g = [[0.0; 3]; 3];
-        for i in 0..3 {
-            let ts = solver.stages()[i].0;
-            g[i] = match solver.system().recorded_powers(ts) {
-                Some(p) => p,
-                None => {
-                    let ys = solver.stages()[i].1.clone();
-                    solver
-                        .system_mut()
-                        .powers_at(ts, &ys)
-                        .map_err(|source| SimulationError::Kinematics { t: ts, source })?
-                }
+    let sampler = output_thread
+        .then(|| run.solver.system().output_system())
+        .flatten();
+    let counts = match sampler {
+        None => run.steps(&mut Outputs::Direct(recorder), times, progress)?,
+        Some(sampler) => std::thread::scope(|scope| {
+            let (jobs, queue) = std::sync::mpsc::sync_channel(OUTPUT_QUEUE);
+            let worker = scope.spawn(move || evaluate_outputs(sampler, recorder, queue));
+            let mut outputs = Outputs::Thread {
+                queue: jobs,
+                batch: Vec::with_capacity(OUTPUT_BATCH),
             };
-        }
-        // A contact onset or separation inside the step ends it there.
-        let event = locate_event(&solver, t_old, t_new);
-        let t_cut = event.map_or(t_new, |(t, _)| t);
-        while next < times.len() && times[next] <= t_cut {
-            let ts = times[next];
-            let w = collocation_weights((ts - t_old) / h);
-            let mut sample_work = work;
-            for q in 0..3 {
-                sample_work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
-            }
-            solver.interpolate(ts, &mut dense);
-            let sample = solver.system_mut().sample(recorder, ts, &dense)?;
-            recorder.push(&sample, sample_work);
-            recorder.recycle(sample);
-            next += 1;
-        }
-        if free {
-            section_crossings(
-                &mut solver,
-                recorder,
-                t_old,
-                t_cut,
-                start[0],
-                work,
-                &mut dense,
-            )?;
-        }
-        let w = if event.is_some() {
-            collocation_weights((t_cut - t_old) / h)
-        } else {
-            b
+            let stepped = run.steps(&mut outputs, times, progress);
+            drop(outputs);
+            // The worker ends when the queue closes (`Outputs` dropped) or on an error; a
+            // failed output comes before any later failure of the stepping.
+            let evaluated = worker
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p));
+            evaluated.and(stepped)
+        })?,
+    };
+    let mut summary = SolverSummary::from(run.solver.stats());
+    summary.steps_per_revolution = counts;
+    Ok((summary, Some(run.monitor)))
+}
+
+/// Batches of output jobs queued for the output thread: enough to keep it busy through a
+/// run of short steps, small against a run's outputs.
+const OUTPUT_QUEUE: usize = 16;
+
+/// Output jobs per batch: a batch, not a job, wakes the output thread (a wake-up per job
+/// made 32 000 context switches a second of a rigid contact run, and cost more than the
+/// thread saved).
+const OUTPUT_BATCH: usize = 64;
+
+/// What the output thread is asked to do, in the run's order.
+enum OutputJob {
+    /// Sample the outputs at `t` from `state`, with the work integrals `work` there.
+    Sample {
+        t: f64,
+        state: DVector<f64>,
+        work: Work,
+    },
+    /// The joints' contact states from here on, after an event (with the impact it
+    /// counts, if any).
+    Switch {
+        contacts: Vec<ContactState>,
+        impact: Option<usize>,
+    },
+}
+
+/// Where a run's outputs go: straight into the recorder, or to the output thread in
+/// batches.
+enum Outputs<'r, 'm> {
+    Direct(&'r mut Recorder<'m>),
+    Thread {
+        queue: std::sync::mpsc::SyncSender<Vec<OutputJob>>,
+        batch: Vec<OutputJob>,
+    },
+}
+
+impl Outputs<'_, '_> {
+    /// Hand `job` to the output thread (the batch goes when full); false when the thread
+    /// has stopped (on an error, which the run reports).
+    fn send(&mut self, job: OutputJob) -> bool {
+        let Outputs::Thread { queue, batch } = self else {
+            unreachable!("only threaded outputs are sent")
         };
-        for q in 0..3 {
-            work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
+        batch.push(job);
+        if batch.len() >= OUTPUT_BATCH {
+            let full = std::mem::replace(batch, Vec::with_capacity(OUTPUT_BATCH));
+            return queue.send(full).is_ok();
         }
-        if let Some((t_event, site)) = event {
-            solver.interpolate(t_event, &mut dense);
-            if switch_contact(solver.system_mut(), &dense, site) {
-                recorder.impacts[site] += 1;
-            }
-            solver.restart(t_event, dense.clone(), None)?;
-        }
-        start.copy_from(solver.state());
-        start_rate.copy_from(solver.derivative());
-        report(progress, t_cut, end)?;
+        true
     }
-    let mut summary = SolverSummary::from(solver.stats());
-    summary.steps_per_revolution = revolutions.counts;
-    Ok((summary, Some(monitor)))
+}
+
+impl Drop for Outputs<'_, '_> {
+    /// The last batch goes before the queue closes.
+    fn drop(&mut self) {
+        if let Outputs::Thread { queue, batch } = self {
+            if !batch.is_empty() {
+                let _ = queue.send(std::mem::take(batch));
+            }
+        }
+    }
+}
+
+/// The output thread: evaluate each job's outputs with `sys` (a copy of the run's system)
+/// into the recorder, until the queue closes; an error ends it.
+fn evaluate_outputs<S: RunSystem>(
+    mut sys: S,
+    recorder: &mut Recorder,
+    queue: std::sync::mpsc::Receiver<Vec<OutputJob>>,
+) -> Result<(), SimulationError> {
+    for job in queue.into_iter().flatten() {
+        match job {
+            OutputJob::Sample { t, state, work } => {
+                let sample = sys.sample(recorder, t, &state)?;
+                recorder.push(&sample, work);
+                recorder.recycle(sample);
+            }
+            OutputJob::Switch { contacts, impact } => {
+                for (site, c) in contacts.into_iter().enumerate() {
+                    *sys.contact_mut(site) = c;
+                }
+                if let Some(site) = impact {
+                    recorder.impacts[site] += 1;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The stepping of [`integrate_dynamic`]: the solver and what follows its steps.
+struct RunLoop<S: RunSystem> {
+    solver: Radau5<S>,
+    monitor: ModeMonitor,
+    step_limit_reason: String,
+}
+
+impl<S: RunSystem> RunLoop<S> {
+    /// Step to the last output time, handing every output to `outputs`; the accepted
+    /// steps of each revolution.
+    fn steps(
+        &mut self,
+        outputs: &mut Outputs<'_, '_>,
+        times: &[f64],
+        progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    ) -> Result<Vec<usize>, SimulationError> {
+        let solver = &mut self.solver;
+        let model = solver.system().run_model();
+        let (position_offset, rate_offset) = solver.system().coordinate_offsets();
+        let end = *times.last().unwrap_or(&0.0);
+        let mut revolutions = RevolutionCounter::new(model.drive.speed);
+        let model_gear_km = model.motor.gear_ratio * model.motor.torque_constant;
+        let free = model.drive.is_free();
+        let mut impacts = 0;
+        let mut work: Work = [0.0; 3];
+        let x0 = solver.state().clone();
+        let b = radau_b();
+        let mut next = 1;
+        let mut dense = x0.clone();
+        let mut start = x0;
+        let mut start_rate = solver.derivative().clone();
+        while next < times.len() {
+            let t_new = solver.step(end).map_err(|e| match e {
+                SolverError::TooManySteps { t, max_steps } => SimulationError::StepLimit {
+                    t,
+                    max_steps,
+                    reason: self.step_limit_reason.clone(),
+                    impacts,
+                },
+                e => SimulationError::Solver(e),
+            })?;
+            let t_old = solver.t_previous();
+            let h = t_new - t_old;
+            revolutions.step(t_new);
+            let current_scale = 1.0 / model_gear_km;
+            let mass = &solver.system().eom().mass;
+            self.monitor.step(
+                h,
+                |k| start[(k as isize + position_offset) as usize],
+                |k| start_rate[(k as isize + rate_offset) as usize],
+                |k| mass[(0, k)] * current_scale,
+            );
+            // Stage powers of this step. The solver evaluated the right-hand side at every
+            // stage in its last Newton iteration and at the new state: their powers are
+            // reused where recorded, and evaluated (from a copy of the stage) where not.
+            let mut g = [[0.0; 3]; 3];
+            for i in 0..3 {
+                let ts = solver.stages()[i].0;
+                g[i] = match solver.system().recorded_powers(ts) {
+                    Some(p) => p,
+                    None => {
+                        let ys = solver.stages()[i].1.clone();
+                        solver
+                            .system_mut()
+                            .powers_at(ts, &ys)
+                            .map_err(|source| SimulationError::Kinematics { t: ts, source })?
+                    }
+                };
+            }
+            // A contact onset or separation inside the step ends it there.
+            let event = locate_event(solver, t_old, t_new);
+            let t_cut = event.map_or(t_new, |(t, _)| t);
+            while next < times.len() && times[next] <= t_cut {
+                let ts = times[next];
+                let w = collocation_weights((ts - t_old) / h);
+                let mut sample_work = work;
+                for q in 0..3 {
+                    sample_work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
+                }
+                solver.interpolate(ts, &mut dense);
+                match outputs {
+                    Outputs::Direct(recorder) => {
+                        let sample = solver.system_mut().sample(recorder, ts, &dense)?;
+                        recorder.push(&sample, sample_work);
+                        recorder.recycle(sample);
+                    }
+                    Outputs::Thread { .. } => {
+                        let job = OutputJob::Sample {
+                            t: ts,
+                            state: dense.clone(),
+                            work: sample_work,
+                        };
+                        if !outputs.send(job) {
+                            // The output thread stopped on an error, which the run reports.
+                            return Ok(revolutions.counts);
+                        }
+                    }
+                }
+                next += 1;
+            }
+            if free {
+                let Outputs::Direct(recorder) = outputs else {
+                    unreachable!("a free crank's outputs are not threaded")
+                };
+                section_crossings(solver, recorder, t_old, t_cut, start[0], work, &mut dense)?;
+            }
+            let w = if event.is_some() {
+                collocation_weights((t_cut - t_old) / h)
+            } else {
+                b
+            };
+            for q in 0..3 {
+                work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
+            }
+            if let Some((t_event, site)) = event {
+                solver.interpolate(t_event, &mut dense);
+                let impact = switch_contact(solver.system_mut(), &dense, site);
+                impacts += usize::from(impact);
+                match outputs {
+                    Outputs::Direct(recorder) => recorder.impacts[site] += usize::from(impact),
+                    Outputs::Thread { .. } => {
+                        let job = OutputJob::Switch {
+                            contacts: solver.system().eom().contacts.clone(),
+                            impact: impact.then_some(site),
+                        };
+                        if !outputs.send(job) {
+                            return Ok(revolutions.counts);
+                        }
+                    }
+                }
+                solver.restart(t_event, dense.clone(), None)?;
+            }
+            start.copy_from(solver.state());
+            start_rate.copy_from(solver.derivative());
+            report(progress, t_cut, end)?;
+        }
+        Ok(revolutions.counts)
+    }
 }
 
 /// `(θ2 − θ_P)/2π` for the section angle `section_angle`: whole at the section, its floor
