@@ -411,9 +411,10 @@ impl<'m> EquationsOfMotion<'m> {
             let mut schur = m[(from, from)];
             let mut rk = b[0];
             for i in nz..n {
-                let (mri, d) = (m[(from, i)], m[(i, i)]);
-                rk -= mri * b[i - from] / d;
-                schur -= mri * m[(i, from)] / d;
+                let (mri, inv_d) = (m[(from, i)], 1.0 / m[(i, i)]);
+                let scaled = mri * inv_d;
+                rk -= scaled * b[i - from];
+                schur -= scaled * m[(i, from)];
             }
             let rk = if schur > 0.0 { rk / schur } else { f64::NAN };
             a[0] = rk;
@@ -431,13 +432,15 @@ impl<'m> EquationsOfMotion<'m> {
             }
         }
         for i in nz..n {
-            let d = m[(i, i)];
-            let bi = b[i - from];
+            // One division per mode: the scaled column `M[z, i] / d_i`.
+            let inv_d = 1.0 / m[(i, i)];
+            let bi = b[i - from] * inv_d;
             for r in 0..nk {
                 let mri = m[(from + r, i)];
-                rk[r] -= mri * bi / d;
+                rk[r] -= mri * bi;
+                let scaled = mri * inv_d;
                 for c in 0..nk {
-                    schur[r][c] -= mri * m[(i, from + c)] / d;
+                    schur[r][c] -= scaled * m[(i, from + c)];
                 }
             }
         }
