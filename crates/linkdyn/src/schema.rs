@@ -540,7 +540,7 @@ pub fn fields() -> Vec<FieldDoc> {
             "true | false",
             "-",
             Rule::None,
-            "Radau IIA runs at a prescribed crank: evaluate the outputs on a second thread while the solver steps (the outputs are the same bit for bit; a 100-revolution contact run with rigid links spends about 45 % of its time on them). The sweeps and linkdyn paper run a run per core and set false",
+            "Radau IIA runs at a prescribed crank: evaluate the outputs on a second thread while the solver steps (the same outputs: bit for bit where the loops close in closed form, as in the four-bar and the slider-crank, to the loop solve's tolerance where Newton's method closes them, 1e-10 of the current in the six-bar; a 100-revolution contact run with rigid links spends about 45 % of its time on them). The sweeps and linkdyn paper run a run per core and set false",
         ),
         FieldDoc {
             optional: true,

@@ -331,7 +331,9 @@ fn contact_options_run_at_their_defaults() {
 /// `simulation.output_thread` evaluates the outputs on a second thread from the states the
 /// solver interpolates, in the run's order and with its contact states (switched at each
 /// event): the same outputs, bit for bit, as a run on one thread, through the impacts, with
-/// rigid links and with flexible ones (quasi-static modes).
+/// rigid links and with flexible ones (quasi-static modes). (The four-bar's loop closes in
+/// closed form; a loop closed by Newton's method, as in the six-bar, agrees to that
+/// solve's tolerance: 1e-10 of the current, measured.)
 #[test]
 fn the_output_thread_gives_the_outputs_of_one_thread() {
     let mut flexible = Scenario::default();

@@ -244,7 +244,9 @@ pub(super) fn switch_contact<S: RunSystem>(sys: &mut S, state: &DVector<f64>, si
 /// [`StructuralPlan`]: resolved ones bound the step, quasi-static ones leave the error test.
 /// With `simulation.output_thread` (a prescribed crank), the outputs are evaluated on a
 /// second thread from the states this one interpolates, in the same order and with the
-/// same contact states: the same outputs, bit for bit.
+/// same contact states: the same outputs, bit for bit where the loops close in closed form
+/// (a loop solved by Newton's method starts from each system's own last solution: the
+/// outputs then agree to its tolerance, 1e-10 of the current in the six-bar example).
 pub(super) fn integrate_dynamic<S: RunSystem + Send>(
     mut sys: S,
     recorder: &mut Recorder,
