@@ -257,6 +257,7 @@ pub(super) fn integrate_dynamic<S: RunSystem + Send>(
     let model = sys.run_model();
     let settings = &model.simulation;
     let plan = StructuralPlan::new(model);
+    let (position_offset, rate_offset) = sys.coordinate_offsets();
     let dimension = sys.dimension();
     let mode_bound = plan.step_bound(settings.duration);
     let options = RadauOptions {
@@ -267,11 +268,7 @@ pub(super) fn integrate_dynamic<S: RunSystem + Send>(
             .min(mode_bound)
             .min(settings.max_step.unwrap_or(f64::INFINITY)),
         max_steps: settings.max_steps,
-        error_weights: Some(plan.error_weights(
-            dimension,
-            sys.coordinate_offsets().0,
-            sys.coordinate_offsets().1,
-        )),
+        error_weights: Some(plan.error_weights(dimension, position_offset, rate_offset)),
         jacobian_reuse: jacobian_reuse(match sys.fast_components().len() {
             0 => dimension,
             fast => fast,
