@@ -323,8 +323,8 @@ pub(super) fn integrate_dynamic<S: RunSystem + Send>(
 const OUTPUT_QUEUE: usize = 16;
 
 /// Output jobs per batch: a batch, not a job, wakes the output thread (a wake-up per job
-/// made 32 000 context switches a second of a rigid contact run, and cost more than the
-/// thread saved).
+/// made 32 000 context switches in 100 revolutions of rigid contact, and cost more than
+/// the thread saved).
 const OUTPUT_BATCH: usize = 64;
 
 /// What the output thread is asked to do, in the run's order.
