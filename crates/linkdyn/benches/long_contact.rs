@@ -2,7 +2,10 @@
 //! rigid links, and the flexible baseline (EI = 47.4e3 N m², ζ = 0), at the default
 //! tolerance and at rtol 1e-6, with the outputs on their own thread (the default,
 //! `simulation.output_thread`) and, at the default tolerance, on the solver's ("one
-//! thread"). Every run is one to several seconds: ten samples each.
+//! thread"). The flexible baseline condenses its modes above 3.07 kHz by default
+//! (`simulation.condensation_cutoff`); "not condensed" keeps all nine as quasi-static
+//! states, the treatment before the condensation. Every run is one to several seconds:
+//! ten samples each.
 //!
 //! `cargo bench -p linkdyn --bench long_contact`
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -16,11 +19,26 @@ use std::hint::black_box;
 fn long_contact(c: &mut Criterion) {
     let mut group = c.benchmark_group("contact_100_revolutions");
     group.sample_size(10);
-    for (links, base) in [
-        ("rigid", Scenario::rigid()),
-        ("EI=4.74e4", Scenario::default()),
+    let mut not_condensed = Scenario::default();
+    not_condensed.simulation.condensation_cutoff = Some(1e9);
+    for (links, base, variants) in [
+        (
+            "rigid",
+            Scenario::rigid(),
+            &[(None, true), (None, false), (Some(1e-6), true)][..],
+        ),
+        (
+            "EI=4.74e4",
+            Scenario::default(),
+            &[(None, true), (None, false), (Some(1e-6), true)][..],
+        ),
+        (
+            "EI=4.74e4 not condensed",
+            not_condensed,
+            &[(None, true)][..],
+        ),
     ] {
-        for (rtol, output_thread) in [(None, true), (None, false), (Some(1e-6), true)] {
+        for &(rtol, output_thread) in variants {
             let mut s = base.clone();
             s.joint.model = JointKind::Contact;
             s.simulation.cycles = 100.0;

@@ -474,19 +474,48 @@ impl<'m> EquationsOfMotion<'m> {
     /// forces of the joint forces on it, at the last assembled state `x` with
     /// generalised accelerations `a`.
     fn body_residual(&self, j: usize, x: &[f64], a: &[f64]) -> Vector3<f64> {
-        let nz = self.layout.kinematic();
         let link = &self.model.links()[j];
         let frame = &self.frames()[j];
-        let mut p_acc = frame.convective;
-        for k in 0..nz {
-            p_acc += frame.jacobian[k] * a[k];
-        }
+        let p_acc = self.chord_acceleration(j, a);
         let mut r = link.rigid_block(frame.axis, &x[self.layout.modal(j)]) * p_acc;
         for (i, k) in self.layout.modal(j).enumerate() {
             r += link.modal_coupling(frame.axis, i) * a[k];
         }
         let f = &self.link_force[j];
         r - Vector3::new(f[0], f[1], f[2])
+    }
+
+    /// The chord acceleration `(P̈x, P̈y, θ̈)` of body `j` at the last solved kinematics,
+    /// with generalised accelerations `a` (m/s², rad/s²).
+    pub fn chord_acceleration(&self, j: usize, a: &[f64]) -> Vector3<f64> {
+        let frame = &self.frames()[j];
+        let mut p_acc = frame.convective;
+        for (k, column) in frame
+            .jacobian
+            .iter()
+            .enumerate()
+            .take(self.layout.kinematic())
+        {
+            p_acc += column * a[k];
+        }
+        p_acc
+    }
+
+    /// The static deflections of body `j`'s condensed modes ([`crate::link::CondensedMode`])
+    /// at the last solved kinematics with generalised accelerations `a`, appended to `out`.
+    pub fn condensed_deflections(&self, j: usize, a: &[f64], out: &mut Vec<f64>) {
+        let condensed = self.model.condensed_modes_of(j);
+        if condensed.is_empty() {
+            return;
+        }
+        let frame = &self.frames()[j];
+        let acceleration = self.chord_acceleration(j, a);
+        let gravity = self.model.gravity;
+        out.extend(
+            condensed
+                .iter()
+                .map(|m| m.deflection(frame.axis, frame.rate, acceleration, gravity)),
+        );
     }
 
     /// The force that each joint's journal side applies to its bearing side (N), at the
@@ -529,10 +558,29 @@ impl<'m> EquationsOfMotion<'m> {
         self.joint_forces(x, a)[at]
     }
 
-    /// Mid-span deflection `w_j(L_j/2)` of body `j` (m).
-    pub fn mid_span_deflection(&self, j: usize, x: &[f64]) -> f64 {
+    /// Mid-span deflection `w_j(L_j/2)` of body `j` (m) at the last solved kinematics
+    /// with generalised coordinates `x` and accelerations `a`: its integrated modes' and
+    /// its condensed modes' static deflections.
+    pub fn mid_span_deflection(&self, j: usize, x: &[f64], a: &[f64]) -> f64 {
         let link = &self.model.links()[j];
-        link.deflection(0.5 * link.length, &x[self.layout.modal(j)])
+        let mut w = link.deflection(0.5 * link.length, &x[self.layout.modal(j)]);
+        let condensed = self.model.condensed_modes_of(j);
+        if !condensed.is_empty() {
+            let mut q = Vec::with_capacity(condensed.len());
+            self.condensed_deflections(j, a, &mut q);
+            w += q
+                .iter()
+                .zip(condensed)
+                .map(|(q, m)| m.mid_span * q)
+                .sum::<f64>();
+        }
+        w
+    }
+
+    /// Whether body `j` is flexible in the model the run was given (its own modes or
+    /// condensed ones).
+    pub fn is_flexible(&self, j: usize) -> bool {
+        self.model.links()[j].modes() > 0 || !self.model.condensed_modes_of(j).is_empty()
     }
 
     /// Whether body `j` is the crank (its angle the driven coordinate).

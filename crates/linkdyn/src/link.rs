@@ -155,6 +155,28 @@ impl Link {
         )
     }
 
+    /// The same link with its first `modes` modes only (their damping kept), and the
+    /// modes it leaves out as [`CondensedMode`]s, in order.
+    pub fn split_modes(&self, modes: usize) -> (Link, Vec<CondensedMode>) {
+        let mut kept = self.clone();
+        let condensed = (modes..self.modes())
+            .map(|i| CondensedMode {
+                mode: i,
+                stiffness: self.modal_stiffness[i],
+                shape_mean: self.shape_mean[i],
+                shape_moment: self.shape_moment[i],
+                modal_mass: self.modal_mass(),
+                mid_span: ((i + 1) as f64 * 0.5 * PI).sin(),
+            })
+            .collect();
+        kept.modal_stiffness.truncate(modes);
+        kept.natural_frequencies.truncate(modes);
+        kept.damping_coefficients.truncate(modes);
+        kept.shape_mean.truncate(modes);
+        kept.shape_moment.truncate(modes);
+        (kept, condensed)
+    }
+
     /// Number of assumed modes `S` (0 for a rigid link).
     pub fn modes(&self) -> usize {
         self.modal_stiffness.len()
@@ -359,6 +381,47 @@ impl Link {
     }
 }
 
+/// A mode statically condensed out of the integrated state (`crate::structural`): its
+/// inertia and its rate are dropped, so its modal equation
+/// `a_i n·P̈ + b_i θ̈ + (μL/2) q̈_i = θ̇² (μL/2) q_i − g a_i cos θ − k_i q_i − c_i q̇_i`
+/// becomes the static balance of its loads,
+/// `q_i = −(g a_i cos θ + a_i n·P̈ + b_i θ̈)/(k_i − θ̇² μL/2)`,
+/// and the mode carries nothing back into the motion (the chord's inertia is the link's
+/// own, and the mode's terms in the other equations are of order `q_i`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CondensedMode {
+    /// Mode index in its link (0-based).
+    pub mode: usize,
+    /// Modal stiffness `k_i` (N/m).
+    pub stiffness: f64,
+    /// Shape integral `a_i` (kg).
+    pub shape_mean: f64,
+    /// Shape integral `b_i` (kg m).
+    pub shape_moment: f64,
+    /// Modal mass `μL/2` (kg).
+    pub modal_mass: f64,
+    /// The shape at mid-span, `sin(iπ/2)`.
+    pub mid_span: f64,
+}
+
+impl CondensedMode {
+    /// The static modal deflection (m) with the chord along `axis`, turning at `rate`
+    /// (rad/s), accelerating at `(P̈x, P̈y, θ̈)` (m/s², rad/s²), under gravity `gravity`.
+    pub fn deflection(
+        &self,
+        axis: Vector2<f64>,
+        rate: f64,
+        acceleration: Vector3<f64>,
+        gravity: f64,
+    ) -> f64 {
+        let n = normal(axis);
+        let load = -self.shape_mean
+            * (gravity * axis.x + n.x * acceleration.x + n.y * acceleration.y)
+            - self.shape_moment * acceleration.z;
+        load / (self.stiffness - rate * rate * self.modal_mass)
+    }
+}
+
 /// The normal `n = e⊥` (axis turned by +90°).
 pub fn normal(axis: Vector2<f64>) -> Vector2<f64> {
     Vector2::new(-axis.y, axis.x)
@@ -368,4 +431,55 @@ pub fn normal(axis: Vector2<f64>) -> Vector2<f64> {
 pub fn frame(angle: f64) -> (Vector2<f64>, Vector2<f64>) {
     let (s, c) = angle.sin_cos();
     (Vector2::new(c, s), Vector2::new(-s, c))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A condensed mode's deflection is the static balance of the link's own modal equation
+    /// (`Link::forces`, the independent statement of it): with that deflection at rest
+    /// (q̈ = q̇ = 0), the modal row of `M_link p̈ = f_link` holds, `a_i n·P̈ + b_i θ̈ = f_qi`,
+    /// for every mode of a three-mode link in a turning, accelerating chord.
+    #[test]
+    fn a_condensed_mode_sits_at_the_static_balance_of_its_equation() {
+        let link = Link::new(0.305, 1.2, 0.0093, 47.4e3, 3, 0.0);
+        let (_, condensed) = link.split_modes(0);
+        let axis = Vector2::new(0.6_f64.cos(), 0.6_f64.sin());
+        let (rate, acceleration, gravity) = (40.0, Vector3::new(-3.0e3, 1.5e3, 2.0e4), 9.81);
+        let q: Vec<f64> = condensed
+            .iter()
+            .map(|m| m.deflection(axis, rate, acceleration, gravity))
+            .collect();
+        let rates = [0.0; 3];
+        let motion = LinkMotion {
+            origin: Vector2::zeros(),
+            origin_velocity: Vector2::zeros(),
+            axis,
+            rate,
+            modal: &q,
+            modal_rates: &rates,
+        };
+        let mut f = [0.0; 6];
+        link.forces(&motion, gravity, &mut f);
+        let n = normal(axis);
+        for i in 0..3 {
+            let inertial = link.shape_mean()[i] * n.dot(&acceleration.xy())
+                + link.shape_moment()[i] * acceleration.z;
+            assert!(
+                (inertial - f[3 + i]).abs()
+                    <= 1e-12 * link.modal_stiffness()[i] * q[i].abs().max(1e-12),
+                "mode {}: {inertial} against {}",
+                i + 1,
+                f[3 + i]
+            );
+        }
+        // The split keeps the first modes of the link as they were.
+        let (kept, rest) = link.split_modes(1);
+        assert_eq!(kept.modes(), 1);
+        assert_eq!(rest.len(), 2);
+        assert_eq!(kept.natural_frequencies()[0], link.natural_frequencies()[0]);
+        assert_eq!(rest[1].mode, 2);
+        assert_eq!(rest[1].mid_span, (1.5 * PI).sin());
+    }
 }

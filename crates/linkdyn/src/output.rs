@@ -630,6 +630,9 @@ pub struct Summary {
     pub solver: SolverSummary,
     /// Cut-off frequency of the resolved modes (Hz; modes above it are quasi-static).
     pub mode_cutoff_hz: Option<f64>,
+    /// Condensation cut-off (Hz) of a run that condenses modes: the quasi-static modes
+    /// above it are out of the integrated state, at the static balance of their loads.
+    pub condensation_cutoff_hz: Option<f64>,
     /// Numerical damping of each mode's free vibration (empty when nothing is integrated).
     pub numerical_damping: Vec<ModeRetention>,
     /// What the run could not resolve, and what to set (also printed on stderr).

@@ -580,6 +580,12 @@ pub struct SimulationSpec {
     /// when not given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mode_cutoff: Option<f64>,
+    /// Quasi-static modes above this frequency (Hz) are statically condensed: left out of
+    /// the integrated state, their deflection the static balance of their loads; automatic
+    /// (contact runs from the quasi-static start: 10 × the contact's vibration rate, and
+    /// the modes no joint law reaches; none otherwise) when not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub condensation_cutoff: Option<f64>,
     /// Largest number of integrator steps (rejected ones included).
     /// By default 1e6, or 20 000 per simulated revolution for longer runs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -676,6 +682,7 @@ impl Default for Scenario {
                 atol: None,
                 max_step: None,
                 mode_cutoff: None,
+                condensation_cutoff: None,
                 max_steps: None,
                 integrator: IntegratorChoice::Auto,
                 output_thread: true,

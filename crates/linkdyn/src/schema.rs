@@ -525,7 +525,17 @@ pub fn fields() -> Vec<FieldDoc> {
                 "Hz",
                 "f_c",
                 Rule::NonNegative,
-                "Radau IIA runs: structural modes above this frequency are quasi-static (condensed: damped at ζ ≥ 0.1 and out of the error test), those at or below it resolved ({rule}); not set: 3 × the lowest mode, lowered until resolving costs at most 400 000 steps",
+                "Radau IIA runs: structural modes above this frequency are quasi-static (damped at ζ ≥ 0.1 and out of the error test, or condensed above simulation.condensation_cutoff), those at or below it resolved ({rule}); not set: 3 × the lowest mode, lowered until resolving costs at most 400 000 steps",
+            )
+        },
+        FieldDoc {
+            optional: true,
+            ..f(
+                "simulation.condensation_cutoff",
+                "Hz",
+                "f_s",
+                Rule::Positive,
+                "Radau IIA runs: quasi-static modes above this frequency are statically condensed: out of the integrated state, each at the static balance of its loads (its columns computed from the chord accelerations) and rigid in the dynamics ({rule}); a value above the highest mode condenses none. Not set: in runs with a contact joint from the quasi-static start, 10 × the contact's own vibration rate, and every mode of the bodies no joint law reaches (the crank ahead of a clearance at its pin, at a prescribed crank, without friction); none otherwise. Condensed modes are not monitored for numerical damping (docs/model.md, section 7b)",
             )
         },
         f(

@@ -1,8 +1,9 @@
 //! How the structural modes of the flexible links are integrated.
 //!
 //! The pinned–pinned modes are undamped (or lightly damped) oscillators far above the crank
-//! frequency. Each mode gets one of two treatments, chosen by its frequency against the
-//! run's cut-off `f_c` (`simulation.mode_cutoff`, automatic by default):
+//! frequency. Each mode gets one of three treatments, chosen by its frequency against the
+//! run's cut-offs `f_c` (`simulation.mode_cutoff`, automatic by default) and `f_s`
+//! (`simulation.condensation_cutoff`):
 //!
 //! - **resolved** (`f ≤ f_c`): the step is bounded so that the Radau IIA method keeps the
 //!   mode's free vibration. One step of size `h` multiplies it by `|R(i h ω)| ≈ 1 − y⁶/7200`
@@ -18,6 +19,13 @@
 //!   damping's dissipation is part of the energy balance. This is the treatment of modes
 //!   that the excitation does not reach; as `f_c` rises the run converges to the full model
 //!   (tested).
+//! - **condensed** (quasi-static and `f > f_s`): the mode leaves the integrated state
+//!   ([`StructuralPlan::integrated`]); its deflection is the static balance of its loads
+//!   at each output sample ([`crate::link::CondensedMode`]) and it carries nothing back
+//!   into the motion. By default contact runs from the quasi-static start condense above
+//!   [`CONDENSATION_RATIO`] × the contact's own vibration rate, and the modes of the
+//!   bodies no joint law reaches ([`unreached_bodies`]); other runs condense nothing. As
+//!   `f_s` rises the run converges to the quasi-static one (tested).
 //!
 //! These plans apply to the runs integrated by Radau IIA (the clearance link, the contact
 //! joint, the free crank). With an ideal joint at a prescribed crank every mode is a
@@ -37,10 +45,13 @@
 //! damps faster than the physics opens a gap, and the run warns when
 //! `max_n (U_n − D_n) > 1 % · max |i − i_rigid|`.
 
+use crate::dynamics::EquationsOfMotion;
 use crate::integration::oscillation_amplification_squared;
+use crate::joint::JointModel;
 use crate::model::Model;
 use crate::output::ModeRetention;
-use nalgebra::DVector;
+use crate::scenario::InitialDeflection;
+use nalgebra::{DVector, Vector3};
 use std::f64::consts::PI;
 
 /// Share of a resolved mode's free-vibration amplitude that the step bound lets the
@@ -79,6 +90,9 @@ pub struct StructuralMode {
     pub decay: f64,
     /// Resolved (true) or quasi-static.
     pub resolved: bool,
+    /// A quasi-static mode condensed out of the integrated state (above the condensation
+    /// cut-off).
+    pub condensed: bool,
 }
 
 impl StructuralMode {
@@ -98,6 +112,9 @@ impl StructuralMode {
 pub struct StructuralPlan {
     /// Cut-off frequency (Hz): modes at or below it are resolved.
     pub cutoff_hz: f64,
+    /// Condensation cut-off (Hz): quasi-static modes above it are condensed (infinite
+    /// when none is).
+    pub condensation_cutoff_hz: f64,
     /// Every mode, link by link.
     pub modes: Vec<StructuralMode>,
 }
@@ -148,6 +165,82 @@ pub fn automatic_cutoff_hz(omegas: &[f64], duration: f64) -> f64 {
     0.0
 }
 
+/// The automatic condensation condenses the quasi-static modes above this multiple of the
+/// fastest contact's own vibration rate (the journal ringing on its Hertz spring,
+/// `ContactJoint::natural_rate`, 1.02 kHz at the baseline). A condensed mode is not
+/// monitored (it has no state to watch), so the ratio keeps every mode that the impacts
+/// ring by 1 % of the ripple: on 100 revolutions of the default contact scenario with all
+/// nine modes as damped states, the [`ModeMonitor`] warns for modes up to 8988 Hz (8.8 ×
+/// the contact's rate) and not for the next, at 19.8 ×; at EI = 47.4e6 the coupler's first
+/// mode (28.7 kHz, 28 ×), resolved over the first revolution, rings the current by 0.2 A
+/// after the first impact, 0.06 % of that run's ripple (docs/model.md, section 7b).
+pub const CONDENSATION_RATIO: f64 = 10.0;
+
+/// The automatic condensation of a model (`simulation.condensation_cutoff` not set): for a
+/// run with a contact joint from the quasi-static start, [`CONDENSATION_RATIO`] × the
+/// fastest contact's vibration rate (Hz), and the bodies that no joint law reaches
+/// ([`unreached_bodies`]), whose modes follow smooth loads and are condensed at any
+/// frequency; none otherwise (infinity, no body). Every other start rings the modes it
+/// releases, so it condenses none.
+pub fn automatic_condensation(model: &Model) -> (f64, Vec<bool>) {
+    let none = (f64::INFINITY, vec![false; model.links().len()]);
+    if model.initial_deflection != InitialDeflection::QuasiStatic {
+        return none;
+    }
+    let fastest = (0..model.joint_laws.len())
+        .filter(|&site| matches!(model.joint_laws[site].law, JointModel::Contact(_)))
+        .map(|site| {
+            model.joint_laws[site]
+                .law
+                .law()
+                .natural_rate(model.bearing_mass_at(site))
+        })
+        .fold(0.0, f64::max);
+    if fastest > 0.0 {
+        (
+            CONDENSATION_RATIO * fastest / (2.0 * PI),
+            unreached_bodies(model),
+        )
+    } else {
+        none
+    }
+}
+
+/// The bodies whose modes no joint law reaches, at a prescribed crank: a body whose chord
+/// motion does not depend on any joint law's coordinate (its frame's Jacobian columns for
+/// them vanish, as the crank's do ahead of a clearance at its pin) and which carries no
+/// law that loads its end sections (friction). Its modes are driven by the prescribed
+/// motion's smooth loads alone (centrifugal, gravity), never by an impact. With a free
+/// crank every body is reached (θ2 itself follows the joint forces).
+pub fn unreached_bodies(model: &Model) -> Vec<bool> {
+    let n = model.links().len();
+    if model.drive.is_free() || model.joint_coordinates() == 0 {
+        return vec![false; n];
+    }
+    let mut eom = EquationsOfMotion::new(model);
+    let layout = eom.layout().clone();
+    let mut x = vec![0.0; layout.len];
+    let mut v = vec![0.0; layout.len];
+    x[0] = model.drive.initial_angle;
+    v[0] = model.drive.speed;
+    if eom.solve_kinematics(&x, &v).is_err() {
+        return vec![false; n];
+    }
+    let joints = 1..layout.kinematic();
+    (0..n)
+        .map(|b| {
+            let loaded = model.joint_laws.iter().any(|site| {
+                let (journal, bearing) = model.mechanism.joint_bodies(site.at);
+                site.law.law().loads_end_sections() && (journal == Some(b) || bearing == Some(b))
+            });
+            !loaded
+                && eom.frames()[b].jacobian[joints.clone()]
+                    .iter()
+                    .all(|column| *column == Vector3::zeros())
+        })
+        .collect()
+}
+
 impl StructuralPlan {
     /// The plan of a model, with its cut-off or the automatic one.
     pub fn new(model: &Model) -> Self {
@@ -160,11 +253,18 @@ impl StructuralPlan {
             .simulation
             .mode_cutoff
             .unwrap_or_else(|| automatic_cutoff_hz(&omegas, model.simulation.duration));
+        let (condensation_cutoff_hz, unreached) = match model.simulation.condensation_cutoff {
+            Some(cutoff) => (cutoff, vec![false; model.links().len()]),
+            None => automatic_condensation(model),
+        };
         let layout_start = 1 + model.joint_coordinates();
         let mut modes = Vec::new();
         let mut coordinate = layout_start;
         for (j, (link, name)) in model.links().iter().zip(model.body_names()).enumerate() {
+            let first = modes.len();
             for (i, &omega) in link.natural_frequencies().iter().enumerate() {
+                let resolved = omega / (2.0 * PI) <= cutoff_hz
+                    || (model.simulation.mode_cutoff.is_none() && model.starts_mode(j, i));
                 modes.push(StructuralMode {
                     link: j,
                     name: name.to_string(),
@@ -172,25 +272,89 @@ impl StructuralPlan {
                     coordinate,
                     omega,
                     decay: link.modal_damping * omega,
-                    resolved: omega / (2.0 * PI) <= cutoff_hz
-                        || (model.simulation.mode_cutoff.is_none() && model.starts_mode(j, i)),
+                    resolved,
+                    condensed: !resolved
+                        && (omega / (2.0 * PI) > condensation_cutoff_hz || unreached[j])
+                        && !model.starts_mode(j, i),
                 });
                 coordinate += 1;
             }
+            // A link keeps its modes up to the last one that is not condensed (the
+            // frequencies rise with the mode number, so only an explicit start breaks the
+            // order).
+            let link_modes = &mut modes[first..];
+            if let Some(last) = link_modes.iter().rposition(|m| !m.condensed) {
+                for m in &mut link_modes[..last] {
+                    m.condensed = false;
+                }
+            }
         }
-        StructuralPlan { cutoff_hz, modes }
+        StructuralPlan {
+            cutoff_hz,
+            condensation_cutoff_hz,
+            modes,
+        }
     }
 
-    /// The model a run integrates: `model` with every quasi-static mode damped at least
-    /// at [`CONDENSATION_DAMPING`] (its dissipation is part of the run's energy balance).
-    pub fn condensed(&self, model: &Model) -> Model {
-        let mut condensed = model.clone();
-        for m in self.modes.iter().filter(|m| !m.resolved) {
-            condensed
+    /// Whether the plan condenses any mode.
+    pub fn condenses(&self) -> bool {
+        self.modes.iter().any(|m| m.condensed)
+    }
+
+    /// The model a run integrates: `model` without its condensed modes (each body keeps
+    /// its modes up to the first condensed one, [`Model::condensed_modes`] holds the
+    /// rest) and with every other quasi-static mode damped at least at
+    /// [`CONDENSATION_DAMPING`] (its dissipation is part of the run's energy balance).
+    pub fn integrated(&self, model: &Model) -> Model {
+        let mut integrated = model.clone();
+        for m in self.modes.iter().filter(|m| !m.resolved && !m.condensed) {
+            integrated
                 .link_mut(m.link)
                 .damp_mode_at_least(m.mode - 1, CONDENSATION_DAMPING);
         }
-        condensed
+        if self.condenses() {
+            integrated.condensed_modes = vec![Vec::new(); model.links().len()];
+            for j in 0..model.links().len() {
+                let kept = self
+                    .modes
+                    .iter()
+                    .filter(|m| m.link == j && !m.condensed)
+                    .count();
+                let (link, condensed) = integrated.links()[j].split_modes(kept);
+                *integrated.link_mut(j) = link;
+                integrated.condensed_modes[j] = condensed;
+                if let Some(start) = integrated.initial_modes.get_mut(j) {
+                    start.coordinates.truncate(kept);
+                    start.rates.truncate(kept);
+                }
+            }
+        }
+        integrated
+    }
+
+    /// The retention report of the integrated modes (in order) with the condensed modes
+    /// put in their places: `"condensed"`, no free vibration kept (none is monitored: the
+    /// automatic condensation takes only modes that the joints do not ring, see
+    /// [`CONDENSATION_RATIO`] and [`unreached_bodies`]).
+    pub fn with_condensed(&self, integrated: Vec<ModeRetention>) -> Vec<ModeRetention> {
+        let mut integrated = integrated.into_iter();
+        self.modes
+            .iter()
+            .filter_map(|m| {
+                if m.condensed {
+                    Some(ModeRetention {
+                        link: m.name.clone(),
+                        mode: m.mode,
+                        frequency_hz: m.omega / (2.0 * PI),
+                        treatment: "condensed".to_string(),
+                        amplitude_retained: 0.0,
+                        largest_damped_vibration: 0.0,
+                    })
+                } else {
+                    integrated.next()
+                }
+            })
+            .collect()
     }
 
     /// The retention report of a run whose integrator propagates every mode exactly (the
@@ -353,8 +517,8 @@ impl ModeMonitor {
         }
     }
 
-    /// Per-mode retention and the warnings of a run whose largest current ripple
-    /// `|i − i_rigid|` is `ripple` (A).
+    /// Per-mode retention of the integrated modes and the warnings of a run whose largest
+    /// current ripple `|i − i_rigid|` is `ripple` (A).
     pub fn finish(self, ripple: f64) -> (Vec<ModeRetention>, Vec<String>) {
         let mut warnings = Vec::new();
         let mut retention = Vec::new();
@@ -415,6 +579,29 @@ impl ModeMonitor {
 mod tests {
     use super::*;
     use crate::scenario::Scenario;
+
+    /// No joint law reaches the crank ahead of the clearance at its pin at a prescribed
+    /// crank; friction at the pin reaches it through its end section, and a free crank
+    /// (θ2 follows the joint forces) reaches every body. The clearance link at the pin
+    /// leaves the crank alone too; the ideal mechanism has no joint coordinate, and the
+    /// rule does not apply.
+    #[test]
+    fn unreached_bodies_are_those_no_joint_law_moves() {
+        use crate::scenario::{DriveMode, JointKind};
+        let bodies = |s: &Scenario| unreached_bodies(&Model::new(s).unwrap());
+        let mut s = Scenario::default();
+        assert_eq!(bodies(&s), [false; 3]);
+        s.joint.model = JointKind::Contact;
+        assert_eq!(bodies(&s), [true, false, false]);
+        let mut friction = s.clone();
+        friction.joint.friction = 0.1;
+        assert_eq!(bodies(&friction), [false; 3]);
+        let mut free = s.clone();
+        free.drive.mode = DriveMode::Voltage;
+        assert_eq!(bodies(&free), [false; 3]);
+        s.joint.model = JointKind::ClearanceLink;
+        assert_eq!(bodies(&s), [true, false, false]);
+    }
 
     fn plan(cycles: f64, cutoff: Option<f64>) -> StructuralPlan {
         let mut s = Scenario::default();
@@ -494,7 +681,7 @@ mod tests {
         let mut s = Scenario::default();
         s.simulation.mode_cutoff = Some(1000.0);
         let model = Model::new(&s).unwrap();
-        let condensed = p.condensed(&model);
+        let condensed = p.integrated(&model);
         for m in &p.modes {
             let link = &condensed.links()[m.link];
             let c = link.modal_damping_coefficient(m.mode - 1);

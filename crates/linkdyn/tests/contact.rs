@@ -354,3 +354,123 @@ fn the_output_thread_gives_the_outputs_of_one_thread() {
         assert_eq!(a, b);
     }
 }
+
+/// Static condensation converges to the quasi-static model as its cut-off rises. Flexible
+/// contact (EI = 47.4e3, every mode quasi-static by `mode_cutoff = 0`), 0.9 revolution,
+/// before the first impact amplifies differences. Against the run that condenses nothing:
+/// - every mode condensed (500 Hz): the dynamics are the rigid links' (the condensed modes
+///   carry nothing back), so the error is the whole effect of flexibility on the current;
+///   the static deflections agree with the integrated quasi-static modes within 2.2 %
+///   (their inertia, of order (Ω/ω)², and ζ = 0.1 lag) — asserted at 5 %;
+/// - the coupler's first mode (907 Hz) integrated (2500 Hz): 1.4 % of that effect (rms);
+/// - and the rocker's first and the coupler's second (5000 Hz): 0.22 %.
+///
+/// Measured rms errors of the current, in units of the rms of the flexible effect
+/// `i − i_rigid` (0.059 A): 1.0, 0.0145, 0.0022.
+#[test]
+fn static_condensation_converges_as_its_cutoff_rises() {
+    let rms = |a: &[f64], b: &[f64]| {
+        (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
+    };
+    let mut s = contact(Scenario::default());
+    s.simulation.cycles = 0.9;
+    s.simulation.mode_cutoff = Some(0.0);
+    s.simulation.condensation_cutoff = Some(1e9);
+    let full = run(&s);
+    assert!(full.summary.condensation_cutoff_hz.is_none());
+    assert_eq!(full.series.impacts.last(), Some(&0.0), "an impact");
+    let mut rigid = contact(Scenario::rigid());
+    rigid.simulation.cycles = 0.9;
+    let effect = rms(&full.series.current, &run(&rigid).series.current);
+    assert!(effect > 0.01, "the flexible effect {effect} A");
+    let mut errors = Vec::new();
+    for cutoff in [500.0, 2500.0, 5000.0] {
+        s.simulation.condensation_cutoff = Some(cutoff);
+        let r = run(&s);
+        assert_eq!(r.summary.condensation_cutoff_hz, Some(cutoff));
+        let condensed = r
+            .summary
+            .numerical_damping
+            .iter()
+            .filter(|m| m.treatment == "condensed")
+            .count();
+        assert_eq!(
+            condensed,
+            full.summary
+                .numerical_damping
+                .iter()
+                .filter(|m| m.frequency_hz > cutoff)
+                .count()
+        );
+        // Every column is there, the condensed modes' at their static balance.
+        assert_eq!(
+            r.series.modal.iter().map(|(n, _)| n).collect::<Vec<_>>(),
+            full.series.modal.iter().map(|(n, _)| n).collect::<Vec<_>>()
+        );
+        if cutoff == 500.0 {
+            for ((name, q), (_, reference)) in r.series.modal.iter().zip(&full.series.modal) {
+                let largest = reference.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                let worst = q
+                    .iter()
+                    .zip(reference)
+                    .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+                assert!(worst <= 0.05 * largest, "{name}: {worst:e} of {largest:e}");
+            }
+        }
+        errors.push(rms(&r.series.current, &full.series.current) / effect);
+    }
+    assert!((errors[0] - 1.0).abs() < 0.01, "{errors:?}");
+    assert!(errors[1] < 0.03 && errors[2] < 0.005, "{errors:?}");
+}
+
+/// The automatic condensation (contact, quasi-static start) condenses only modes that the
+/// impacts do not ring, since a condensed mode is not monitored: the crank's, which no
+/// joint law reaches at a prescribed crank, and the rocker's third (20 kHz, above 10 × the
+/// contact's 1.02 kHz vibration rate). Over five revolutions with every mode quasi-static,
+/// the run that keeps all nine as damped states warns for the five others (the impacts
+/// ring them by 5–215 A of current) and for none of those four; the condensed run gives the
+/// same five warnings.
+#[test]
+fn the_automatic_condensation_keeps_every_warning() {
+    let mut s = contact(Scenario::default());
+    s.simulation.cycles = 5.0;
+    s.simulation.mode_cutoff = Some(0.0);
+    let condensed = run(&s);
+    s.simulation.condensation_cutoff = Some(1e9);
+    let full = run(&s);
+    let named = |r: &Run| -> Vec<String> {
+        r.summary
+            .warnings
+            .iter()
+            .filter_map(|w| w.split(':').next().filter(|n| n.contains(" mode ")))
+            .map(str::to_string)
+            .collect()
+    };
+    let treated: Vec<String> = condensed
+        .summary
+        .numerical_damping
+        .iter()
+        .filter(|m| m.treatment == "condensed")
+        .map(|m| format!("{} mode {}", m.link, m.mode))
+        .collect();
+    assert_eq!(
+        treated,
+        [
+            "crank mode 1",
+            "crank mode 2",
+            "crank mode 3",
+            "rocker mode 3"
+        ]
+    );
+    assert_eq!(named(&full).len(), 5, "{:?}", full.summary.warnings);
+    assert_eq!(named(&condensed), named(&full));
+    for mode in &treated {
+        assert!(
+            !named(&full)
+                .iter()
+                .any(|w| w.starts_with(&format!("{mode} "))),
+            "{mode} warned: {:?}",
+            full.summary.warnings
+        );
+    }
+}

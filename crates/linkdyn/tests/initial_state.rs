@@ -90,7 +90,7 @@ fn an_explicit_start_at_the_quasi_static_state_is_the_quasi_static_run() {
         let model = Model::new(&s).unwrap();
         let quasi_static = simulate(&model, &mut |_| {}).unwrap();
         let run_model = match model.simulation.mode_cutoff {
-            Some(_) => linkdyn::structural::StructuralPlan::new(&model).condensed(&model),
+            Some(_) => linkdyn::structural::StructuralPlan::new(&model).integrated(&model),
             None => model.clone(),
         };
         let (y, ydot) = ConstantSpeed::new(&run_model).initial_state().unwrap();

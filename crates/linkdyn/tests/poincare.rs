@@ -73,11 +73,26 @@ fn periodic_responses_repeat_on_the_section() {
 /// A section point is the whole state: with the contact joint and flexible links, the
 /// journal's and every mode's coordinate and rate (the rate the integrator carries, so
 /// that ex_rate is the derivative of ex: checked against a difference of the time
-/// series sampled around the section instants).
+/// series sampled around the section instants). Where modes are condensed (the default
+/// contact run condenses the rocker's third mode, among others) the state is the
+/// integrated one: a condensed mode has its coordinate, its static deflection, and no rate.
 #[test]
 fn section_points_hold_the_whole_state() {
     let mut s = Scenario::default();
     s.joint.model = JointKind::Contact;
+    s.simulation.cycles = 1.1;
+    let condensed = run(&s);
+    let names: Vec<&str> = condensed
+        .poincare
+        .columns()
+        .iter()
+        .map(|c| c.name)
+        .collect();
+    for n in ["q_rocker_3", "q_rocker_1_rate", "ex_rate"] {
+        assert!(names.contains(&n), "no {n} in {names:?}");
+    }
+    assert!(!names.contains(&"q_rocker_3_rate"), "{names:?}");
+    s.simulation.condensation_cutoff = Some(1e9);
     s.simulation.cycles = 1.5;
     s.simulation.output_step = 1e-5;
     s.analysis.discard_cycles = Some(0.0);

@@ -208,9 +208,11 @@ fn a_run_out_of_steps_names_the_step_bound_and_the_keys() {
 
 /// The default contact scenario (flexible links, EI = 47.4e3, ζ = 0) runs 100 revolutions
 /// at a flat cost per revolution (the last ten cost at most 1.5 × the first ten; measured
-/// 1.06) with the energy balance closed to 1e-6 of the throughput (measured 4.7e-9): the
-/// automatic cut-off treats every mode quasi-statically over such a span, and the
-/// condensation damping that removes their ringing is part of the balance.
+/// 0.97) with the energy balance closed to 1e-6 of the throughput (measured 3.3e-9): the
+/// automatic cut-off treats every mode quasi-statically over such a span, five of them as
+/// damped states (their damping is part of the balance), the crank's three (no joint law
+/// reaches them) and the rocker's third (20 kHz, above 10 × the contact's 1.02 kHz)
+/// condensed, out of the integrated model whose balance this is.
 #[test]
 fn hundred_revolutions_of_contact_at_flat_cost() {
     let mut s = case(47.4e3, JointKind::Contact);
@@ -225,6 +227,8 @@ fn hundred_revolutions_of_contact_at_flat_cost() {
         "steps per revolution {per_rev:?}"
     );
     assert_energy_closes(&r);
+    let condensed = r.summary.numerical_damping.iter();
+    assert_eq!(condensed.filter(|m| m.treatment == "condensed").count(), 4);
     let contact = r.summary.contact.unwrap();
     assert!(contact.impacts_per_revolution > 1.0, "{contact:?}");
 }

@@ -65,7 +65,7 @@ pub fn explains(message: &str) -> bool {
 }
 
 /// The summary entries that may be absent (`null`).
-const OPTIONAL: [&str; 7] = [
+const OPTIONAL: [&str; 8] = [
     "response",
     "clearance_link",
     "contact",
@@ -73,6 +73,7 @@ const OPTIONAL: [&str; 7] = [
     "settling_time_s",
     "ripple_dominant_frequency_hz",
     "mode_cutoff_hz",
+    "condensation_cutoff_hz",
 ];
 
 /// Paths of the `null` values of `v` outside the optional entries.

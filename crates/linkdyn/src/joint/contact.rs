@@ -148,6 +148,10 @@ impl JointLaw for ContactJoint {
     fn natural_rate(&self, bearing_mass: f64) -> f64 {
         ContactJoint::natural_rate(self, bearing_mass)
     }
+    /// Friction acts on the end sections.
+    fn loads_end_sections(&self) -> bool {
+        self.friction > 0.0
+    }
     /// The penetration `|ε| − c`: positive in contact.
     fn event_level(&self, coords: &[f64]) -> Option<f64> {
         Some(Vector2::new(coords[0], coords[1]).norm() - self.clearance)

@@ -143,6 +143,11 @@ pub trait JointLaw {
     fn eccentricity(&self, coords: &[f64], rates: &[f64]) -> Eccentricity;
     /// The joint's own fastest rate with `bearing_mass` riding on it (rad/s; 0 for none).
     fn natural_rate(&self, bearing_mass: f64) -> f64;
+    /// Whether the law applies moments to its bodies' end sections (friction), which load
+    /// their modes through the sections' slopes.
+    fn loads_end_sections(&self) -> bool {
+        false
+    }
     /// The generalised forces on the joint's coordinates, added to `forces` (one per
     /// coordinate), and the moments it applies to the bodies.
     fn apply(&self, input: &JointInput, forces: &mut [f64]) -> JointOutput;

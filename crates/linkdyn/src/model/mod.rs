@@ -9,7 +9,7 @@ use crate::control::{PiController, VoltageProfile};
 use crate::drive::Motor;
 use crate::joint::JointModel;
 use crate::kinematics::{FourBarGeometry, KinematicsError};
-use crate::link::Link;
+use crate::link::{CondensedMode, Link};
 use crate::mechanism::{self, Mechanism, Template};
 use crate::scenario::{
     Assembly, DriveMode, DriveSpec, DriveStart, InitialDeflection, InitialSpec, IntegratorChoice,
@@ -128,6 +128,8 @@ pub struct SimulationSettings {
     pub max_step: Option<f64>,
     /// Modes above this frequency are quasi-static (Hz); automatic when `None`.
     pub mode_cutoff: Option<f64>,
+    /// Quasi-static modes above this frequency are condensed (Hz); automatic when `None`.
+    pub condensation_cutoff: Option<f64>,
     /// Largest number of integrator steps.
     pub max_steps: usize,
     /// Which integrator the run uses.
@@ -192,6 +194,9 @@ pub struct Model {
     pub initial_modes: Vec<ModalStart>,
     /// Time span and tolerances.
     pub simulation: SimulationSettings,
+    /// The modes statically condensed out of each body, in order after the body's own
+    /// (`StructuralPlan::integrated`); empty for a model built from a scenario.
+    pub condensed_modes: Vec<Vec<CondensedMode>>,
 }
 
 /// Largest explicit modal coordinate, as a fraction of the body's length: the model's
@@ -575,6 +580,10 @@ impl Model {
             .mode_cutoff
             .map(|f| checked("simulation.mode_cutoff", f))
             .transpose()?;
+        let condensation_cutoff = sim
+            .condensation_cutoff
+            .map(|f| checked("simulation.condensation_cutoff", f))
+            .transpose()?;
         let max_steps = match sim.max_steps {
             Some(n) => {
                 checked("simulation.max_steps", n as f64)?;
@@ -612,12 +621,14 @@ impl Model {
                 atol,
                 max_step,
                 mode_cutoff,
+                condensation_cutoff,
                 max_steps,
                 integrator: sim.integrator,
                 output_thread: sim.output_thread,
                 poincare_angle,
                 discard_cycles,
             },
+            condensed_modes: Vec::new(),
         };
         model.check_assembly()?;
         Ok(model)
@@ -720,7 +731,13 @@ impl Model {
         for b in &mut m.mechanism.bodies {
             *b = b.rigid();
         }
+        m.condensed_modes.clear();
         m
+    }
+
+    /// The modes condensed out of body `j` (none for a model built from a scenario).
+    pub fn condensed_modes_of(&self, j: usize) -> &[CondensedMode] {
+        self.condensed_modes.get(j).map_or(&[], Vec::as_slice)
     }
 
     /// Whether the links are rigid and the joints ideal (nothing to integrate).

@@ -207,11 +207,13 @@ pub fn simulate_cancellable(
 ) -> Result<Run, SimulationError> {
     let clock = Instant::now();
     let method = Method::of(model);
-    // Only the Radau IIA runs condense their quasi-static modes.
-    let condensed;
+    // Only the Radau IIA runs treat modes quasi-statically (and condense some).
+    let given = model;
+    let plan = StructuralPlan::new(model);
+    let integrated;
     let model = if method == Method::Radau {
-        condensed = StructuralPlan::new(model).condensed(model);
-        &condensed
+        integrated = plan.integrated(model);
+        &integrated
     } else {
         model
     };
@@ -249,7 +251,8 @@ pub fn simulate_cancellable(
     let mut solver_summary = solver_summary;
     solver_summary.method = method.name().to_string();
     let summary = summarize(
-        model,
+        given,
+        &plan,
         method,
         &recorder.series,
         recorder.throughput,

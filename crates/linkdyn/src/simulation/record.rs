@@ -38,11 +38,20 @@ pub(super) struct Role {
 impl<'m> Recorder<'m> {
     pub(super) fn new(model: &Model, rigid_model: &'m Model, system: &ConstantSpeed) -> Self {
         let mut series = TimeSeries::default();
-        for (name, link) in model.body_names().zip(model.links()) {
+        // Every mode of the scenario's model has its column: the integrated ones, then
+        // each body's condensed ones (its highest).
+        let mut integrated_modes = Vec::new();
+        for (j, (name, link)) in model.body_names().zip(model.links()).enumerate() {
             for i in 0..link.modes() {
+                integrated_modes.push(format!("q_{name}_{}", i + 1));
                 series
                     .modal
                     .push((format!("q_{name}_{}", i + 1), Vec::new()));
+            }
+            for m in model.condensed_modes_of(j) {
+                series
+                    .modal
+                    .push((format!("q_{name}_{}", m.mode + 1), Vec::new()));
             }
         }
         series.set = match model.mechanism.template {
@@ -57,7 +66,7 @@ impl<'m> Recorder<'m> {
         let mut section = series.clone();
         section.rates = (0..model.joint_laws.len())
             .flat_map(|site| site_coordinate_names(model, site))
-            .chain(series.modal.iter().map(|(n, _)| n.clone()))
+            .chain(integrated_modes)
             .map(|n| (format!("{n}_rate"), Vec::new()))
             .collect();
         Recorder {
@@ -90,15 +99,25 @@ impl<'m> Recorder<'m> {
     ) -> Sample {
         let model = eom.model();
         let mut deflections = self.buffer();
-        deflections.extend((0..model.links().len()).map(|j| eom.mid_span_deflection(j, x)));
+        deflections.extend(
+            (0..model.links().len()).map(|j| eom.mid_span_deflection(j, x, &self.full_accel)),
+        );
+        self.modal_values.clear();
+        if model.condensed_modes.is_empty() {
+            self.modal_values
+                .extend_from_slice(&x[1 + eom.layout().joint..]);
+        } else {
+            for j in 0..model.links().len() {
+                self.modal_values
+                    .extend_from_slice(&x[eom.layout().modal(j)]);
+                eom.condensed_deflections(j, &self.full_accel, &mut self.modal_values);
+            }
+        }
         let kinematics = Pose::of(eom, x[0], [self.buffer(), self.buffer()]);
         // The joint forces first: the mechanism's columns read them.
         let joint_force = eom.joint_force_on_coupler(x, &self.full_accel);
         let mut extra = self.buffer();
         mechanism_values(eom, x, &self.full_accel, &self.impacts, &mut extra);
-        self.modal_values.clear();
-        self.modal_values
-            .extend_from_slice(&x[1 + eom.layout().joint..]);
         self.rate_values.clear();
         self.rate_values.extend_from_slice(&v[1..]);
         Sample {
@@ -475,7 +494,7 @@ fn template_columns(model: &Model) -> Vec<(String, &'static str)> {
                             columns.push((format!("theta_{name}"), "rad"));
                             columns.push((format!("omega_{name}"), "rad/s"));
                         }
-                        if link.modes() > 0 {
+                        if link.modes() > 0 || !model.condensed_modes_of(j).is_empty() {
                             columns.push((format!("w_{name}_mid"), "m"));
                         }
                     }
@@ -523,7 +542,7 @@ fn template_values(eom: &mut EquationsOfMotion, x: &[f64], a: &[f64]) -> Vec<f64
             let [position, velocity, acceleration] = slide(&eom.frames()[SLIDER], e, a);
             let guide = eom.joint_forces_at(GUIDE);
             vec![
-                eom.mid_span_deflection(1, x),
+                eom.mid_span_deflection(1, x, a),
                 position,
                 velocity,
                 acceleration,
@@ -534,7 +553,7 @@ fn template_values(eom: &mut EquationsOfMotion, x: &[f64], a: &[f64]) -> Vec<f64
             let topology = &mechanism.topology;
             let driven = topology.driven_body();
             let mut values = Vec::new();
-            for (j, (body, link)) in topology.bodies.iter().zip(&mechanism.bodies).enumerate() {
+            for (j, body) in topology.bodies.iter().enumerate() {
                 let frame = &eom.frames()[j];
                 match body.kind {
                     BodyKind::Bar { .. } => {
@@ -542,8 +561,8 @@ fn template_values(eom: &mut EquationsOfMotion, x: &[f64], a: &[f64]) -> Vec<f64
                             values.push(frame.axis.y.atan2(frame.axis.x));
                             values.push(frame.rate);
                         }
-                        if link.modes() > 0 {
-                            values.push(eom.mid_span_deflection(j, x));
+                        if eom.is_flexible(j) {
+                            values.push(eom.mid_span_deflection(j, x, a));
                         }
                     }
                     BodyKind::Block => values.extend(slide(frame, frame.axis, a)),

@@ -184,6 +184,7 @@ pub(super) fn contact_summary(
 #[allow(clippy::too_many_arguments)]
 pub(super) fn summarize(
     model: &Model,
+    plan: &StructuralPlan,
     method: Method,
     s: &TimeSeries,
     throughput: f64,
@@ -194,9 +195,11 @@ pub(super) fn summarize(
 ) -> Summary {
     let ripple = s.current_deviation();
     let largest_ripple = ripple.iter().fold(0.0, |m: f64, r| m.max(r.abs()));
-    let plan = StructuralPlan::new(model);
     let (numerical_damping, mut warnings) = match monitor {
-        Some(m) => m.finish(largest_ripple),
+        Some(m) => {
+            let (retention, warnings) = m.finish(largest_ripple);
+            (plan.with_condensed(retention), warnings)
+        }
         None if method == Method::Exponential => (plan.exact(), Vec::new()),
         None => Default::default(),
     };
@@ -243,6 +246,8 @@ pub(super) fn summarize(
         },
         solver,
         mode_cutoff_hz: (method == Method::Radau && !model.is_rigid()).then_some(plan.cutoff_hz),
+        condensation_cutoff_hz: (method == Method::Radau && plan.condenses())
+            .then_some(plan.condensation_cutoff_hz),
         numerical_damping,
         warnings,
         clearance_link: clearance_link_summary(s),
