@@ -2,7 +2,8 @@
 //! rigid links, and the flexible baseline (EI = 47.4e3 N m², ζ = 0), at the default
 //! tolerance and at rtol 1e-6, with the outputs on their own thread (the default,
 //! `simulation.output_thread`) and, at the default tolerance, on the solver's ("one
-//! thread"). The flexible baseline condenses its modes above 3.07 kHz by default
+//! thread"). The flexible baseline condenses the crank's modes (no joint law reaches
+//! them) and the rocker's third (above 10 × the contact's vibration rate) by default
 //! (`simulation.condensation_cutoff`); "not condensed" keeps all nine as quasi-static
 //! states, the treatment before the condensation. Every run is one to several seconds:
 //! ten samples each.
