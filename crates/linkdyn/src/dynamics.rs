@@ -504,18 +504,27 @@ impl<'m> EquationsOfMotion<'m> {
     /// The static deflections of body `j`'s condensed modes ([`crate::link::CondensedMode`])
     /// at the last solved kinematics with generalised accelerations `a`, appended to `out`.
     pub fn condensed_deflections(&self, j: usize, a: &[f64], out: &mut Vec<f64>) {
-        let condensed = self.model.condensed_modes_of(j);
-        if condensed.is_empty() {
-            return;
+        if !self.model.condensed_modes_of(j).is_empty() {
+            out.extend(self.condensed_balance(j, a).map(|(_, q)| q));
         }
+    }
+
+    /// Body `j`'s condensed modes with their static deflections (see
+    /// [`Self::condensed_deflections`]).
+    fn condensed_balance<'a>(
+        &'a self,
+        j: usize,
+        a: &[f64],
+    ) -> impl Iterator<Item = (&'a crate::link::CondensedMode, f64)> + 'a {
         let frame = &self.frames()[j];
         let acceleration = self.chord_acceleration(j, a);
         let gravity = self.model.gravity;
-        out.extend(
-            condensed
-                .iter()
-                .map(|m| m.deflection(frame.axis, frame.rate, acceleration, gravity)),
-        );
+        self.model.condensed_modes_of(j).iter().map(move |m| {
+            (
+                m,
+                m.deflection(frame.axis, frame.rate, acceleration, gravity),
+            )
+        })
     }
 
     /// The force that each joint's journal side applies to its bearing side (N), at the
@@ -564,14 +573,10 @@ impl<'m> EquationsOfMotion<'m> {
     pub fn mid_span_deflection(&self, j: usize, x: &[f64], a: &[f64]) -> f64 {
         let link = &self.model.links()[j];
         let mut w = link.deflection(0.5 * link.length, &x[self.layout.modal(j)]);
-        let condensed = self.model.condensed_modes_of(j);
-        if !condensed.is_empty() {
-            let mut q = Vec::with_capacity(condensed.len());
-            self.condensed_deflections(j, a, &mut q);
-            w += q
-                .iter()
-                .zip(condensed)
-                .map(|(q, m)| m.mid_span * q)
+        if !self.model.condensed_modes_of(j).is_empty() {
+            w += self
+                .condensed_balance(j, a)
+                .map(|(m, q)| m.mid_span * q)
                 .sum::<f64>();
         }
         w
