@@ -337,10 +337,16 @@ fn paper(
             .expect("valid template")
             .progress_chars("=> "),
     );
-    let study = linkdyn_study::Study::run(quick, &|case| {
-        bar.inc(1);
-        bar.set_message(case.id());
-    });
+    // Each case's files are written as it finishes, while the others run.
+    let study = linkdyn_study::Study::run_writing(
+        quick,
+        &out,
+        &|case| {
+            bar.inc(1);
+            bar.set_message(case.id());
+        },
+        &std::sync::atomic::AtomicBool::new(false),
+    );
     bar.finish_and_clear();
     let study = study?;
     let files = study.write(&out)?;

@@ -133,8 +133,10 @@ fn a_custom_description_s_errors_name_the_key() {
 }
 
 /// The shipped example: a flexible link and a contact clearance at E. The energy balance
-/// closes to 1e-9 of the throughput, the link vibrates (its ripple is far above the rigid
-/// six-bar's none) and the viewer draws it.
+/// closes within the integrator's relative tolerance (rtol = 1e-8) of the throughput
+/// (measured 1.7e-9 on the five stages that a resolved mode takes, 3.3e-11 on three), the
+/// link vibrates (its ripple is far above the rigid six-bar's none) and the viewer draws
+/// it.
 #[test]
 fn the_six_bar_example_runs_and_closes_its_energy_balance() {
     let dir = temp_dir("example");
@@ -151,7 +153,7 @@ fn the_six_bar_example_runs_and_closes_its_energy_balance() {
         .as_f64()
         .unwrap();
     assert!(
-        relative.abs() < 1e-9,
+        relative.abs() < 1e-8,
         "energy residual {relative:e} of the throughput"
     );
     let w = series.column("w_link_mid");

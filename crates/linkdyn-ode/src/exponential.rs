@@ -95,7 +95,9 @@ fn block_phi(h: f64, w: f64, c: f64) -> [Block; 4] {
     let z2 = Complex::new(re, -im);
     let a = [[0.0, h], [-w * h, -c * h]];
     let f1 = phi(z1);
-    let f2 = phi(z2);
+    // z2 = conj(z1) and φ has real coefficients: φ(z2) = conj(φ(z1)), bit for bit (the
+    // series, exp and the divisions treat conjugates symmetrically).
+    let f2 = f1.map(|v| v.conj());
     let mut out = [Block::default(); 4];
     for k in 0..4 {
         // f(A) = [f(z1)(A − z2 I) − f(z2)(A − z1 I)]/(z1 − z2); the result is real.

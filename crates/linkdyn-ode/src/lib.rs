@@ -1,6 +1,10 @@
 //! Stiff ODE integration: an adaptive Radau IIA method of order 5 (3 stages), after
 //! E. Hairer and G. Wanner's RADAU5 (*Solving Ordinary Differential Equations II*,
-//! section IV.8, and `radau5.f`).
+//! section IV.8, and `radau5.f`), and its five-stage form of order 9 ([`Radau9`], RADAU's
+//! NS = 5) for long runs that resolve lightly damped oscillations: it damps them by
+//! `≈ 2.2e-9 (hω)¹⁰` per step where three stages damp by `(hω)⁶/7200`. Both implement
+//! [`Collocation`], the interface a simulation drives (steps, dense output and its reach,
+//! stages, restarts).
 //!
 //! A crate of its own (nalgebra is its only dependency): linkdyn's mechanism runs use it,
 //! and so can any stiff system. Van der Pol's oscillator at μ = 1000, the classic stiff
@@ -151,9 +155,11 @@
 
 mod exponential;
 mod radau;
+mod radau9;
 
 pub use exponential::{Etdrk4, OscillatorSystem};
 pub use radau::{radau_b, Radau5, RADAU_B, RADAU_C};
+pub use radau9::{oscillation_amplification9_squared, Radau9, RADAU9_C};
 
 /// Amplitude factor `|R(i y)|` of one Radau IIA step on an undamped oscillation
 /// `x'' = −ω² x` with `y = h ω`, where `R(z) = (1 + 2z/5 + z²/20) / (1 − 3z/5 + 3z²/20 − z³/60)`
@@ -366,6 +372,100 @@ impl std::fmt::Display for Time {
         }
     }
 }
+
+/// A Radau IIA method as a simulation drives it: steps, the collocation polynomial of the
+/// last step (dense output, and bounds of its reach for event location), its stages (for
+/// quadratures through the stage values) and restarts after discontinuities. Implemented
+/// by [`Radau5`] (three stages, order 5) and [`Radau9`] (five stages, order 9).
+pub trait Collocation<S: OdeSystem> {
+    /// The nodes `c_i` of the stages (the last is 1).
+    const NODES: &'static [f64];
+    /// `|R(iy)|²`: one step's amplification of an undamped oscillation, `y = h ω`.
+    fn amplification_squared(y: f64) -> f64;
+    /// One accepted step that does not pass `t_stop`; the new time.
+    fn step(&mut self, t_stop: f64) -> Result<f64, SolverError>;
+    /// Start of the last accepted step.
+    fn t_previous(&self) -> f64;
+    /// Current state.
+    fn state(&self) -> &DVector<f64>;
+    /// f(t, x) at the current state.
+    fn derivative(&self) -> &DVector<f64>;
+    /// Counters.
+    fn stats(&self) -> SolverStats;
+    /// The system.
+    fn system(&self) -> &S;
+    /// The system, mutably.
+    fn system_mut(&mut self) -> &mut S;
+    /// Dense output on the last step.
+    fn interpolate(&self, t: f64, out: &mut DVector<f64>);
+    /// One component of the dense output.
+    fn interpolate_component(&self, t: f64, i: usize) -> f64;
+    /// A bound of `|Σ w p_i(t) − Σ w x_i|` over the last step (pairs `(i, w)`).
+    fn combination_reach(&self, weights: &[(usize, f64)]) -> f64;
+    /// [`Collocation::combination_reach`] of one component.
+    fn component_reach(&self, i: usize) -> f64 {
+        self.combination_reach(&[(i, 1.0)])
+    }
+    /// Restart from `x` at `t` (the next step `h`, or the initial-step heuristic).
+    fn restart(&mut self, t: f64, x: DVector<f64>, h: Option<f64>) -> Result<(), SolverError>;
+    /// Stage `i` of the last accepted step: its time and state.
+    fn stage(&self, i: usize) -> (f64, &DVector<f64>);
+}
+
+macro_rules! collocation_impl {
+    ($solver:ident, $nodes:expr, $amplification:path) => {
+        impl<S: OdeSystem> Collocation<S> for $solver<S> {
+            const NODES: &'static [f64] = &$nodes;
+            fn amplification_squared(y: f64) -> f64 {
+                $amplification(y)
+            }
+            fn step(&mut self, t_stop: f64) -> Result<f64, SolverError> {
+                $solver::step(self, t_stop)
+            }
+            fn t_previous(&self) -> f64 {
+                $solver::t_previous(self)
+            }
+            fn state(&self) -> &DVector<f64> {
+                $solver::state(self)
+            }
+            fn derivative(&self) -> &DVector<f64> {
+                $solver::derivative(self)
+            }
+            fn stats(&self) -> SolverStats {
+                $solver::stats(self)
+            }
+            fn system(&self) -> &S {
+                $solver::system(self)
+            }
+            fn system_mut(&mut self) -> &mut S {
+                $solver::system_mut(self)
+            }
+            fn interpolate(&self, t: f64, out: &mut DVector<f64>) {
+                $solver::interpolate(self, t, out)
+            }
+            fn interpolate_component(&self, t: f64, i: usize) -> f64 {
+                $solver::interpolate_component(self, t, i)
+            }
+            fn combination_reach(&self, weights: &[(usize, f64)]) -> f64 {
+                $solver::combination_reach(self, weights)
+            }
+            fn restart(
+                &mut self,
+                t: f64,
+                x: DVector<f64>,
+                h: Option<f64>,
+            ) -> Result<(), SolverError> {
+                $solver::restart(self, t, x, h)
+            }
+            fn stage(&self, i: usize) -> (f64, &DVector<f64>) {
+                self.stages()[i]
+            }
+        }
+    };
+}
+
+collocation_impl!(Radau5, RADAU_C, oscillation_amplification_squared);
+collocation_impl!(Radau9, RADAU9_C, oscillation_amplification9_squared);
 
 #[cfg(test)]
 mod tests {

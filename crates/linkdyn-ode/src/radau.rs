@@ -85,14 +85,14 @@ const TI32: f64 = 2.571_926_949_855_605_429_2;
 const TI33: f64 = -0.596_039_204_828_224_924_97;
 
 /// Unit roundoff as RADAU5's UROUND.
-const UROUND: f64 = f64::EPSILON;
+pub(super) const UROUND: f64 = f64::EPSILON;
 /// Safety factor of the step-size controller.
-const SAFE: f64 = 0.9;
+pub(super) const SAFE: f64 = 0.9;
 /// Bounds of quot = h/h_new: 1/8 <= quot <= 5, i.e. 0.2 <= h_new/h <= 8.
-const FACR: f64 = 1.0 / 8.0;
-const FACL: f64 = 5.0;
+pub(super) const FACR: f64 = 1.0 / 8.0;
+pub(super) const FACL: f64 = 5.0;
 /// Jacobian reuse threshold on the Newton contraction rate (RADAU5's THET).
-const THET: f64 = 0.001;
+pub(super) const THET: f64 = 0.001;
 /// Keep h (and the LU) when QUOT1 <= h_new/h <= QUOT2.
 const QUOT1: f64 = 1.0;
 const QUOT2: f64 = 1.2;
@@ -196,12 +196,12 @@ pub struct Radau5<S: OdeSystem> {
     y2: DVector<f64>,
 }
 
-fn invalid(msg: String) -> SolverError {
+pub(super) fn invalid(msg: String) -> SolverError {
     SolverError::InvalidOptions(msg)
 }
 
 /// Checks the options for a system of dimension `n`.
-fn validate_options(o: &RadauOptions, n: usize) -> Result<(), SolverError> {
+pub(super) fn validate_options(o: &RadauOptions, n: usize) -> Result<(), SolverError> {
     if n == 0 {
         return Err(invalid("system dimension = 0: must be >= 1".into()));
     }
@@ -282,7 +282,12 @@ fn check_components(
     }
 }
 
-fn check_state(t: f64, x: &DVector<f64>, n: usize, name: &str) -> Result<(), SolverError> {
+pub(super) fn check_state(
+    t: f64,
+    x: &DVector<f64>,
+    n: usize,
+    name: &str,
+) -> Result<(), SolverError> {
     if !t.is_finite() {
         return Err(invalid(format!("t = {t}: must be finite")));
     }
@@ -298,19 +303,19 @@ fn check_state(t: f64, x: &DVector<f64>, n: usize, name: &str) -> Result<(), Sol
     Ok(())
 }
 
-fn all_finite(v: &[f64]) -> bool {
+pub(super) fn all_finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
 /// out = a + b.
-fn add(out: &mut [f64], a: &[f64], b: &[f64]) {
+pub(super) fn add(out: &mut [f64], a: &[f64], b: &[f64]) {
     for ((o, &a), &b) in out.iter_mut().zip(a).zip(b) {
         *o = a + b;
     }
 }
 
 /// RMS norm of v_i / scal_i.
-fn rms(v: &DVector<f64>, scal: &DVector<f64>) -> f64 {
+pub(super) fn rms(v: &DVector<f64>, scal: &DVector<f64>) -> f64 {
     let sum: f64 = v
         .iter()
         .zip(scal.iter())
@@ -320,7 +325,7 @@ fn rms(v: &DVector<f64>, scal: &DVector<f64>) -> f64 {
 }
 
 /// RMS norm of w_i v_i / scal_i.
-fn weighted_rms(v: &DVector<f64>, scal: &DVector<f64>, w: &DVector<f64>) -> f64 {
+pub(super) fn weighted_rms(v: &DVector<f64>, scal: &DVector<f64>, w: &DVector<f64>) -> f64 {
     let sum: f64 = v
         .iter()
         .zip(scal.iter())
@@ -328,6 +333,68 @@ fn weighted_rms(v: &DVector<f64>, scal: &DVector<f64>, w: &DVector<f64>) -> f64 
         .map(|((a, s), w)| (w * a / s) * (w * a / s))
         .sum();
     (sum / v.len() as f64).sqrt()
+}
+
+/// Hairer's HINIT (documented at [`Radau5::step`]) for an error estimate of order
+/// `1/exponent − 1`, from (t, x) with f(t, x) = f0 and the error scales `scal`.
+pub(super) struct InitialStep<'a> {
+    pub(super) t: f64,
+    pub(super) x: &'a DVector<f64>,
+    pub(super) f0: &'a DVector<f64>,
+    pub(super) scal: &'a DVector<f64>,
+    pub(super) max_step: f64,
+    pub(super) exponent: f64,
+}
+
+impl InitialStep<'_> {
+    /// The first step toward `t_stop` (one trial evaluation of f into `ftmp`).
+    pub(super) fn size<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        t_stop: f64,
+        ytmp: &mut DVector<f64>,
+        ftmp: &mut DVector<f64>,
+        stats: &mut SolverStats,
+    ) -> f64 {
+        let n = self.x.len();
+        let span = t_stop - self.t;
+        let hmax = self.max_step.min(span);
+        let d0 = rms(self.x, self.scal);
+        let d1 = rms(self.f0, self.scal);
+        let mut h0 = if d0 < 1e-10 || d1 < 1e-10 {
+            1e-6 * span
+        } else {
+            0.01 * d0 / d1
+        };
+        h0 = h0.min(hmax);
+        for i in 0..n {
+            ytmp[i] = self.x[i] + h0 * self.f0[i];
+        }
+        stats.rhs_evaluations += 1;
+        let ok = system.rhs(self.t + h0, ytmp, ftmp).is_ok() && all_finite(ftmp.as_slice());
+        let h = if ok {
+            let mut sum = 0.0;
+            for i in 0..n {
+                let d = (ftmp[i] - self.f0[i]) / self.scal[i];
+                sum += d * d;
+            }
+            let d2 = (sum / n as f64).sqrt() / h0;
+            let dm = d1.max(d2);
+            let h1 = if dm <= 1e-15 {
+                (1e-6 * span).max(h0 * 1e-3)
+            } else {
+                (0.01 / dm).powf(self.exponent)
+            };
+            (100.0 * h0).min(h1).min(hmax)
+        } else {
+            h0
+        };
+        if h.is_finite() && h > 0.0 {
+            h
+        } else {
+            (1e-6 * span).min(hmax)
+        }
+    }
 }
 
 impl<S: OdeSystem> Radau5<S> {
@@ -895,47 +962,21 @@ impl<S: OdeSystem> Radau5<S> {
 
     /// Initial step size heuristic (documented at [`Radau5::step`]).
     fn initial_step_size(&mut self, t_stop: f64) -> f64 {
-        let span = t_stop - self.t;
-        let hmax = self.max_step.min(span);
-        let d0 = rms(&self.x, &self.scal);
-        let d1 = rms(&self.f0, &self.scal);
-        let mut h0 = if d0 < 1e-10 || d1 < 1e-10 {
-            1e-6 * span
-        } else {
-            0.01 * d0 / d1
+        let mut start = InitialStep {
+            t: self.t,
+            x: &self.x,
+            f0: &self.f0,
+            scal: &self.scal,
+            max_step: self.max_step,
+            exponent: 0.25,
         };
-        h0 = h0.min(hmax);
-        for i in 0..self.n {
-            self.ytmp[i] = self.x[i] + h0 * self.f0[i];
-        }
-        self.stats.rhs_evaluations += 1;
-        let ok = self
-            .system
-            .rhs(self.t + h0, &self.ytmp, &mut self.ftmp)
-            .is_ok()
-            && all_finite(self.ftmp.as_slice());
-        let h = if ok {
-            let mut sum = 0.0;
-            for i in 0..self.n {
-                let d = (self.ftmp[i] - self.f0[i]) / self.scal[i];
-                sum += d * d;
-            }
-            let d2 = (sum / self.n as f64).sqrt() / h0;
-            let dm = d1.max(d2);
-            let h1 = if dm <= 1e-15 {
-                (1e-6 * span).max(h0 * 1e-3)
-            } else {
-                (0.01 / dm).powf(0.25)
-            };
-            (100.0 * h0).min(h1).min(hmax)
-        } else {
-            h0
-        };
-        if h.is_finite() && h > 0.0 {
-            h
-        } else {
-            (1e-6 * span).min(hmax)
-        }
+        start.size(
+            &mut self.system,
+            t_stop,
+            &mut self.ytmp,
+            &mut self.ftmp,
+            &mut self.stats,
+        )
     }
 
     /// Forms the Jacobian at (t, x): analytic if the system provides it, else by forward
@@ -1270,7 +1311,7 @@ impl<S: OdeSystem> Radau5<S> {
 /// so the factorised matrices are m × m instead of n × n (a quarter of the storage, an
 /// eighth of the factorisation work, about a third of a solve's).
 #[derive(Clone, Debug)]
-struct Factors {
+pub(super) struct Factors {
     n: usize,
     m1: usize,
     /// `c` of E1, and `(α, β)` of E2, of the current factors.
@@ -1287,7 +1328,7 @@ struct Factors {
 }
 
 impl Factors {
-    fn new(n: usize, m1: usize) -> Self {
+    pub(super) fn new(n: usize, m1: usize) -> Self {
         let m = n - m1;
         Factors {
             n,
@@ -1304,7 +1345,13 @@ impl Factors {
         }
     }
 
-    fn factorize(&mut self, jac: &DMatrix<f64>, gamma: f64, alpha: f64, beta: f64) -> bool {
+    pub(super) fn factorize(
+        &mut self,
+        jac: &DMatrix<f64>,
+        gamma: f64,
+        alpha: f64,
+        beta: f64,
+    ) -> bool {
         let (n, m1) = (self.n, self.m1);
         let m = n - m1;
         (self.gamma, self.alpha, self.beta) = (gamma, alpha, beta);
@@ -1339,8 +1386,38 @@ impl Factors {
             && lu_factor_split(m, &mut self.e2r, &mut self.e2i, &mut self.piv2)
     }
 
+    /// Forms and factorises E2 = (α + iβ) I − J alone (E1 is left as it was): the second
+    /// complex pair of a five-stage method.
+    pub(super) fn factorize_complex(&mut self, jac: &DMatrix<f64>, alpha: f64, beta: f64) -> bool {
+        let (n, m1) = (self.n, self.m1);
+        let m = n - m1;
+        (self.alpha, self.beta) = (alpha, beta);
+        let norm = alpha * alpha + beta * beta;
+        let (inv_r, inv_i) = (alpha / norm, -beta / norm);
+        for j in 0..m {
+            for i in 0..m {
+                self.e2r[j * m + i] = -jac[(m1 + i, m1 + j)];
+                self.e2i[j * m + i] = 0.0;
+            }
+        }
+        for j in 0..m1 {
+            for i in 0..m {
+                let jly = jac[(m1 + i, j)];
+                self.jly[j * m + i] = jly;
+                self.e2r[j * m + i] -= jly * inv_r;
+                self.e2i[j * m + i] -= jly * inv_i;
+            }
+        }
+        for i in 0..m {
+            let d = i * m + i;
+            self.e2r[d] += alpha;
+            self.e2i[d] += beta;
+        }
+        lu_factor_split(m, &mut self.e2r, &mut self.e2i, &mut self.piv2)
+    }
+
     /// Solves `E1 z = b` in place (b of length n).
-    fn solve_real(&self, b: &mut [f64]) {
+    pub(super) fn solve_real(&self, b: &mut [f64]) {
         let (m1, m) = (self.m1, self.n - self.m1);
         let (ry, rl) = b.split_at_mut(m1);
         for (j, &y) in ry.iter().enumerate() {
@@ -1356,7 +1433,7 @@ impl Factors {
     }
 
     /// Solves `E2 z = b` in place, b = br + i bi (each of length n).
-    fn solve_complex(&self, br: &mut [f64], bi: &mut [f64]) {
+    pub(super) fn solve_complex(&self, br: &mut [f64], bi: &mut [f64]) {
         let (m1, m) = (self.m1, self.n - self.m1);
         let norm = self.alpha * self.alpha + self.beta * self.beta;
         let (inv_r, inv_i) = (self.alpha / norm, -self.beta / norm);

@@ -327,8 +327,9 @@ fn paper(
     let outcome = detached(py, &report, |shared| {
         let done = AtomicUsize::new(0);
         pool.install(|| {
-            let study = linkdyn_study::Study::run_cancellable(
+            let study = linkdyn_study::Study::run_writing(
                 quick,
+                &out,
                 &|_| {
                     let d = done.fetch_add(1, Ordering::Relaxed) + 1;
                     shared.set_progress(d as f64, total as f64);

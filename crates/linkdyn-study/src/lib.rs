@@ -73,6 +73,9 @@ pub struct Study {
     pub wall_time_s: f64,
     /// Worker threads used.
     pub threads: usize,
+    /// The case files (`cases/<id>.csv` and `.json`) already written, each as its case
+    /// finished ([`Study::run_writing`]); empty when [`Study::write`] writes them.
+    pub case_files: Vec<PathBuf>,
 }
 
 impl Study {
@@ -90,13 +93,36 @@ impl Study {
         on_case_done: &(dyn Fn(&Case) + Sync),
         cancel: &AtomicBool,
     ) -> Result<Study, StudyError> {
+        Study::run_into(quick, None, on_case_done, cancel)
+    }
+
+    /// [`Study::run_cancellable`] that writes each case's CSV and JSON into `dir/cases`
+    /// as the case finishes, on its worker thread, while the other cases run; then
+    /// [`Study::write`] adds the figures and the report.
+    pub fn run_writing(
+        quick: bool,
+        dir: &Path,
+        on_case_done: &(dyn Fn(&Case) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<Study, StudyError> {
+        let cases_dir = dir.join("cases");
+        create_output_dir(&cases_dir)?;
+        Study::run_into(quick, Some(&cases_dir), on_case_done, cancel)
+    }
+
+    fn run_into(
+        quick: bool,
+        cases_dir: Option<&Path>,
+        on_case_done: &(dyn Fn(&Case) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<Study, StudyError> {
         let start = Instant::now();
         let cases = study_cases();
         let mut order: Vec<usize> = (0..cases.len()).collect();
         order.sort_by_key(|&k| std::cmp::Reverse(cases[k].expected_cost()));
         let next = AtomicUsize::new(0);
-        let slots: Vec<Mutex<Option<Result<CaseResult, StudyError>>>> =
-            cases.iter().map(|_| Mutex::new(None)).collect();
+        type Slot = Option<Result<(CaseResult, Vec<PathBuf>), StudyError>>;
+        let slots: Vec<Mutex<Slot>> = cases.iter().map(|_| Mutex::new(None)).collect();
         let threads = rayon::current_num_threads();
         rayon::scope(|scope| {
             for _ in 0..threads {
@@ -105,7 +131,13 @@ impl Study {
                         if cancel.load(Ordering::Relaxed) {
                             break;
                         }
-                        let result = run_case(cases[k], quick, cancel);
+                        let result = run_case(cases[k], quick, cancel).and_then(|r| {
+                            let files = match cases_dir {
+                                Some(dir) => write_case(dir, &r)?,
+                                None => Vec::new(),
+                            };
+                            Ok((r, files))
+                        });
                         on_case_done(&cases[k]);
                         *slots[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
                     }
@@ -115,19 +147,22 @@ impl Study {
         if cancel.load(Ordering::Relaxed) {
             return Err(StudyError::Cancelled);
         }
-        let results = slots
+        let (results, files): (Vec<_>, Vec<_>) = slots
             .into_iter()
             .map(|slot| {
                 slot.into_inner()
                     .unwrap_or_else(|e| e.into_inner())
                     .expect("every case ran")
             })
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter()
+            .unzip();
         Ok(Study {
             quick,
             results,
             wall_time_s: start.elapsed().as_secs_f64(),
             threads,
+            case_files: files.concat(),
         })
     }
 
@@ -146,25 +181,17 @@ impl Study {
     /// `report.md` and `report.html` (the report with its figures inline and a viewer of
     /// the Fig. 10 contact case) into `dir`; returns the files written.
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
-        let cases_dir = dir.join("cases");
-        create_output_dir(&cases_dir)?;
-        let mut files: Vec<PathBuf> = self
-            .results
-            .par_iter()
-            .map(|r| {
-                // Ids hold dots (`ei2.37e3`): append the extension, never replace one.
-                let id = r.case.id();
-                let (csv, json) = (
-                    cases_dir.join(format!("{id}.csv")),
-                    cases_dir.join(format!("{id}.json")),
-                );
-                linkdyn_io::write_timeseries_csv(&csv, &r.run.series)?;
-                linkdyn_io::write_summary_json(&json, &r.run.summary, &r.scenario)?;
-                Ok(vec![csv, json])
-            })
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(StudyError::Io)?
-            .concat();
+        let mut files = if self.case_files.is_empty() {
+            let cases_dir = dir.join("cases");
+            create_output_dir(&cases_dir)?;
+            self.results
+                .par_iter()
+                .map(|r| write_case(&cases_dir, r))
+                .collect::<Result<Vec<_>, _>>()?
+                .concat()
+        } else {
+            self.case_files.clone()
+        };
         let all = figures::all(self);
         let stems: Vec<&str> = all.iter().map(|(name, _)| *name).collect();
         let figures = all
@@ -187,6 +214,19 @@ impl Study {
         }
         Ok(files)
     }
+}
+
+/// Write `<id>.csv` and `<id>.json` of a case into `cases_dir`.
+fn write_case(cases_dir: &Path, r: &CaseResult) -> Result<Vec<PathBuf>, StudyError> {
+    // Ids hold dots (`ei2.37e3`): append the extension, never replace one.
+    let id = r.case.id();
+    let (csv, json) = (
+        cases_dir.join(format!("{id}.csv")),
+        cases_dir.join(format!("{id}.json")),
+    );
+    linkdyn_io::write_timeseries_csv(&csv, &r.run.series).map_err(StudyError::Io)?;
+    linkdyn_io::write_summary_json(&json, &r.run.summary, &r.scenario).map_err(StudyError::Io)?;
+    Ok(vec![csv, json])
 }
 
 /// Create `dir` (and its parents) for the study's files.

@@ -476,7 +476,8 @@ pub struct EnergySummary {
 pub struct SolverSummary {
     /// Whether the run was integrated (flexible links) or evaluated algebraically (rigid).
     pub integrated: bool,
-    /// `"algebraic"`, `"exponential"` (ETDRK4, every mode exact) or `"radau"` (Radau IIA).
+    /// `"algebraic"`, `"exponential"` (ETDRK4, every mode exact), `"radau"` (Radau IIA,
+    /// three stages) or `"radau9"` (Radau IIA, five stages: runs that resolve a mode).
     pub method: String,
     pub steps: usize,
     pub accepted_steps: usize,

@@ -554,6 +554,10 @@ pub enum IntegratorChoice {
     Auto,
     /// Radau IIA always, with the modes resolved or quasi-static by `mode_cutoff`.
     Radau,
+    /// Radau IIA with five stages (order 9) where `auto` takes Radau IIA: it damps a
+    /// resolved mode by `≈ 2.2e-9 y¹⁰` per step (`y = h ω`) where three stages damp it by
+    /// `y⁶/7200`, so the same amplitude budget allows steps several times longer.
+    Radau9,
 }
 
 /// Time span, output sampling and solver tolerances.

@@ -540,10 +540,10 @@ pub fn fields() -> Vec<FieldDoc> {
         },
         f(
             "simulation.integrator",
-            "\"auto\" | \"radau\"",
+            "\"auto\" | \"radau\" | \"radau9\"",
             "-",
             Rule::None,
-            "auto: the exponential integrator, exact for every mode, with flexible links, an ideal joint and a prescribed crank; Radau IIA otherwise. radau: Radau IIA always",
+            "auto: the exponential integrator, exact for every mode, with flexible links, an ideal joint and a prescribed crank; Radau IIA otherwise, with five stages (order 9) where a mode is resolved and three (order 5) where none is. radau: Radau IIA with three stages always. radau9: Radau IIA with five stages always (docs/model.md, section 7b)",
         ),
         f(
             "simulation.output_thread",

@@ -46,11 +46,10 @@
 //! `max_n (U_n − D_n) > 1 % · max |i − i_rigid|`.
 
 use crate::dynamics::EquationsOfMotion;
-use crate::integration::oscillation_amplification_squared;
 use crate::joint::JointModel;
 use crate::model::Model;
 use crate::output::ModeRetention;
-use crate::scenario::InitialDeflection;
+use crate::scenario::{InitialDeflection, IntegratorChoice};
 use nalgebra::{DVector, Vector3};
 use std::f64::consts::PI;
 
@@ -374,13 +373,30 @@ impl StructuralPlan {
     }
 
     /// Largest step that keeps every resolved mode within [`AMPLITUDE_BUDGET`] over a run
-    /// of `duration` seconds (infinity when none is resolved).
-    pub fn step_bound(&self, duration: f64) -> f64 {
+    /// of `duration` seconds on `integrator` (infinity when none is resolved).
+    pub fn step_bound(&self, duration: f64, five_stages: bool) -> f64 {
         self.modes
             .iter()
             .filter(|m| m.resolved)
-            .map(|m| resolving_step(m.omega, duration))
+            .map(|m| {
+                if five_stages {
+                    resolving_step9(m.omega, duration)
+                } else {
+                    resolving_step(m.omega, duration)
+                }
+            })
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Whether a run integrated by Radau IIA takes its five-stage method: `radau9`, or
+    /// `auto` with a resolved mode (its step bound is several times longer on five
+    /// stages); `radau` and runs without a resolved mode take three.
+    pub fn five_stages(&self, integrator: IntegratorChoice) -> bool {
+        match integrator {
+            IntegratorChoice::Radau9 => true,
+            IntegratorChoice::Radau => false,
+            IntegratorChoice::Auto => self.modes.iter().any(|m| m.resolved),
+        }
     }
 
     /// The resolved mode that sets [`Self::step_bound`], if any.
@@ -415,6 +431,21 @@ pub fn resolving_step(omega: f64, duration: f64) -> f64 {
     y.min(MAX_RESOLVED_STEP) / omega
 }
 
+/// Largest `h ω` of a resolved mode on the five-stage method: the degree-5 polynomial
+/// through a step's six points interpolates a free vibration within
+/// `max|s Π(s − c_i)| (hω)⁶/6! ≈ 1.5e-6 (hω)⁶` of its amplitude inside the step (1.7e-5 at
+/// 1.5). A cap of 2 saves 8 % of the steps of the clearance link at 1 rev/s, whose
+/// amplitude bound then takes over at 1.63.
+pub const MAX_RESOLVED_STEP9: f64 = 1.5;
+
+/// [`resolving_step`] for the five-stage method, whose step keeps `1 − C y¹⁰` of a free
+/// vibration, `C = 4! 5!/(9! 10!)`: `h = min((b/(C T ω))^{1/9}, 1.5)/ω` (s).
+pub fn resolving_step9(omega: f64, duration: f64) -> f64 {
+    const C: f64 = 24.0 * 120.0 / (362_880.0 * 3_628_800.0);
+    let y = (AMPLITUDE_BUDGET / (C * duration * omega)).powf(1.0 / 9.0);
+    y.min(MAX_RESOLVED_STEP9) / omega
+}
+
 /// Watches the modes over the accepted steps of a run (see the module docs).
 pub struct ModeMonitor {
     modes: Vec<StructuralMode>,
@@ -435,12 +466,23 @@ pub struct ModeMonitor {
     /// The run's duration (s) and step limit, for the cost of resolving a mode.
     duration: f64,
     max_steps: usize,
+    /// The integrator's `|R(iy)|²`.
+    amplification_squared: fn(f64) -> f64,
+    /// Whether resolving a mode would run on the five-stage method (the cost of the
+    /// advice to resolve it).
+    advice_five_stages: bool,
 }
 
 impl ModeMonitor {
     /// A monitor for a plan, over a run of `duration` seconds limited to `max_steps`
     /// steps.
-    pub fn new(plan: &StructuralPlan, duration: f64, max_steps: usize) -> Self {
+    pub fn new(
+        plan: &StructuralPlan,
+        duration: f64,
+        max_steps: usize,
+        amplification_squared: fn(f64) -> f64,
+        advice_five_stages: bool,
+    ) -> Self {
         let n = plan.modes.len();
         ModeMonitor {
             modes: plan.modes.clone(),
@@ -454,6 +496,8 @@ impl ModeMonitor {
             largest_displacement: vec![0.0; n],
             duration,
             max_steps,
+            amplification_squared,
+            advice_five_stages,
         }
     }
 
@@ -468,7 +512,7 @@ impl ModeMonitor {
         current: impl Fn(usize) -> f64,
     ) {
         for (k, m) in self.modes.iter().enumerate() {
-            let amplification_squared = oscillation_amplification_squared(h * m.omega);
+            let amplification_squared = (self.amplification_squared)(h * m.omega);
             // Products, not logarithms (this runs every step): renormalised below 1e-300,
             // and no longer tracked once the retained amplitude is 0 in f64.
             if self.retained_exponent[k] < 3.0 {
@@ -502,10 +546,16 @@ impl ModeMonitor {
     }
 
     /// What resolving a mode of frequency `omega` would cost over this run: its step bound
-    /// ([`resolving_step`]) alone takes `T / h` steps, and a run needing more than
+    /// ([`resolving_step`], or [`resolving_step9`] where a run that resolves a mode takes
+    /// five stages) alone takes `T / h` steps, and a run needing more than
     /// `simulation.max_steps` would stop on it.
     fn resolving_cost(&self, omega: f64) -> String {
-        let steps = self.duration / resolving_step(omega, self.duration);
+        let step = if self.advice_five_stages {
+            resolving_step9(omega, self.duration)
+        } else {
+            resolving_step(omega, self.duration)
+        };
+        let steps = self.duration / step;
         if steps > self.max_steps as f64 {
             format!(
                 " (its step bound alone takes about {steps:.1e} steps over this run, more \
@@ -578,6 +628,7 @@ impl ModeMonitor {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::integration::oscillation_amplification_squared;
     use crate::scenario::Scenario;
 
     /// No joint law reaches the crank ahead of the clearance at its pin at a prescribed
@@ -617,7 +668,13 @@ mod tests {
     fn resolving_cost_is_the_step_bound_over_the_run() {
         let omega = 2.0 * PI * 906.8;
         for (duration, raise) in [(2.0, false), (100.0, true)] {
-            let monitor = ModeMonitor::new(&plan(duration, None), duration, 2_000_000);
+            let monitor = ModeMonitor::new(
+                &plan(duration, None),
+                duration,
+                2_000_000,
+                oscillation_amplification_squared,
+                false,
+            );
             let text = monitor.resolving_cost(omega);
             let y = (7200.0 * AMPLITUDE_BUDGET / (duration * omega)).powf(0.2);
             let expected = format!("about {:.1e} steps", duration * omega / y);
@@ -647,13 +704,13 @@ mod tests {
             resolved,
             ["coupler mode 1 (906.8 Hz)", "rocker mode 1 (2246.9 Hz)"]
         );
-        let bound = short.step_bound(2.0);
+        let bound = short.step_bound(2.0, false);
         assert_eq!(short.limiting_mode(2.0).unwrap().link, 2);
         assert!(2.0 / bound <= AUTOMATIC_STEP_BUDGET);
         let long = plan(100.0, None);
         assert_eq!(long.cutoff_hz, 0.0);
         assert!(long.modes.iter().all(|m| !m.resolved));
-        assert_eq!(long.step_bound(100.0), f64::INFINITY);
+        assert_eq!(long.step_bound(100.0, false), f64::INFINITY);
     }
 
     /// The resolving step keeps exactly the budget: T ω y⁵/7200 = b, and y ≤ 0.5.

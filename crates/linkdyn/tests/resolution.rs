@@ -55,12 +55,14 @@ fn case(ei: f64, joint: JointKind) -> Scenario {
 
 /// Runs the paper's three EI with `joint` at default settings and checks the ripple
 /// against the references `<prefix>_<EI>`: within 1 % rms and 1 % in its largest value,
-/// on `method`, with no warning.
-fn assert_defaults_match_the_references(joint: JointKind, prefix: &str, method: &str) {
-    for (ei, label) in [(2.37e3, "2.37e3"), (47.4e3, "47.4e3"), (47.4e6, "47.4e6")] {
+/// on `methods` (one per EI), with no warning.
+fn assert_defaults_match_the_references(joint: JointKind, prefix: &str, methods: [&str; 3]) {
+    let cases = [(2.37e3, "2.37e3"), (47.4e3, "47.4e3"), (47.4e6, "47.4e6")];
+    for ((ei, label), method) in cases.into_iter().zip(methods) {
         let name = format!("{prefix}_{label}");
         let r = run(&case(ei, joint));
         let (rms, max) = errors(&r.series.current_deviation(), &reference(&name));
+        eprintln!("{name}: rms {rms:.1e}, max {max:.1e}");
         assert!(rms < 0.01 && max < 0.01, "{name}: rms {rms:e}, max {max:e}");
         assert_eq!(r.summary.solver.method, method);
         assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
@@ -73,7 +75,7 @@ fn assert_defaults_match_the_references(joint: JointKind, prefix: &str, method: 
 /// mode exactly, so the run resolves all of them and warns of nothing.
 #[test]
 fn fig6_ripple_at_defaults_matches_the_converged_reference() {
-    assert_defaults_match_the_references(JointKind::Ideal, "ideal", "exponential");
+    assert_defaults_match_the_references(JointKind::Ideal, "ideal", ["exponential"; 3]);
 }
 
 /// The Fig. 10 cases (clearance link) at default settings, on Radau IIA with the automatic
@@ -81,7 +83,13 @@ fn fig6_ripple_at_defaults_matches_the_converged_reference() {
 /// (47.4e6).
 #[test]
 fn fig10_ripple_at_defaults_matches_the_converged_reference() {
-    assert_defaults_match_the_references(JointKind::ClearanceLink, "clearance-link", "radau");
+    // The automatic cut-off resolves modes at EI = 2.37e3 and 47.4e3 (five stages), none at
+    // 47.4e6 (every mode above 28 kHz; three stages).
+    assert_defaults_match_the_references(
+        JointKind::ClearanceLink,
+        "clearance-link",
+        ["radau9", "radau9", "radau"],
+    );
 }
 
 /// A run that damps the vibration the user looks at says so: the baseline (EI = 47.4e3)
@@ -281,6 +289,40 @@ fn the_modal_equations_are_the_stated_oscillators() {
                     if wrt_rate { "v" } else { "q" }
                 );
             }
+        }
+    }
+}
+
+/// A run that resolves modes takes five stages by default, and they reproduce the three
+/// stages' solution: the clearance link at EI = 47.4e3 over two revolutions (the coupler's
+/// and the rocker's first modes resolved) agrees with the run forced onto three stages to
+/// 1e-6 of the ripple's rms (measured 9e-8 at rtol 1e-8; both are within 1e-7 of a
+/// reference at rtol 1e-12, docs/work-precision.md), each keeps its resolved modes'
+/// free vibration above 99.5 %, and neither warns.
+#[test]
+fn five_stages_reproduce_three_on_a_resolved_run() {
+    let five = run(&case(47.4e3, JointKind::ClearanceLink));
+    let mut s = case(47.4e3, JointKind::ClearanceLink);
+    s.simulation.integrator = IntegratorChoice::Radau;
+    let three = run(&s);
+    assert_eq!(five.summary.solver.method, "radau9");
+    assert_eq!(three.summary.solver.method, "radau");
+    let (rms, max) = errors(
+        &five.series.current_deviation(),
+        &three.series.current_deviation(),
+    );
+    assert!(rms < 1e-6 && max < 1e-6, "rms {rms:e}, max {max:e}");
+    for r in [&five, &three] {
+        assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
+        let resolved: Vec<_> = r
+            .summary
+            .numerical_damping
+            .iter()
+            .filter(|m| m.treatment == "resolved")
+            .collect();
+        assert_eq!(resolved.len(), 2);
+        for m in resolved {
+            assert!(m.amplitude_retained > 0.995, "{m:?}");
         }
     }
 }

@@ -7,17 +7,51 @@ use super::*;
 /// Quadratures carried along the run: input work, dissipated energy, throughput (J).
 pub(super) type Work = [f64; 3];
 
-/// `∫₀^θ ℓ_i(s) ds` for the Lagrange basis on the Radau nodes.
-pub(super) fn collocation_weights(theta: f64) -> [f64; 3] {
-    let c = RADAU_C;
-    let mut w = [0.0; 3];
-    for i in 0..3 {
-        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
-        let den = (c[i] - c[j]) * (c[i] - c[k]);
-        w[i] =
-            (theta.powi(3) / 3.0 - (c[j] + c[k]) * theta * theta / 2.0 + c[j] * c[k] * theta) / den;
+/// Most stages of the collocation methods ([`crate::integration::Collocation`]).
+pub(super) const MAX_STAGES: usize = 5;
+
+/// `∫₀^θ ℓ_i(s) ds` for the Lagrange basis on the collocation nodes `nodes` (unused
+/// entries 0): in closed form on the three Radau nodes, else by 3-point Gauss–Legendre
+/// on `[0, θ]`, exact for the basis of up to six nodes (degree ≤ 5).
+pub(super) fn collocation_weights(nodes: &[f64], theta: f64) -> [f64; MAX_STAGES] {
+    let mut w = [0.0; MAX_STAGES];
+    if nodes.len() == 3 {
+        let c = RADAU_C;
+        for i in 0..3 {
+            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+            let den = (c[i] - c[j]) * (c[i] - c[k]);
+            w[i] = (theta.powi(3) / 3.0 - (c[j] + c[k]) * theta * theta / 2.0
+                + c[j] * c[k] * theta)
+                / den;
+        }
+        return w;
+    }
+    let r = (0.6f64).sqrt();
+    let gauss = [(-r, 5.0 / 9.0), (0.0, 8.0 / 9.0), (r, 5.0 / 9.0)];
+    for (i, wi) in w.iter_mut().enumerate().take(nodes.len()) {
+        *wi = gauss
+            .iter()
+            .map(|&(x, g)| {
+                let s = 0.5 * theta * (x + 1.0);
+                let basis: f64 = (0..nodes.len())
+                    .filter(|&j| j != i)
+                    .map(|j| (s - nodes[j]) / (nodes[i] - nodes[j]))
+                    .product();
+                0.5 * theta * g * basis
+            })
+            .sum();
     }
     w
+}
+
+/// The weights of a whole step (`θ = 1`): Radau IIA's `b` for three stages.
+pub(super) fn step_weights(nodes: &[f64]) -> [f64; MAX_STAGES] {
+    if nodes.len() == 3 {
+        let b = radau_b();
+        [b[0], b[1], b[2], 0.0, 0.0]
+    } else {
+        collocation_weights(nodes, 1.0)
+    }
 }
 
 /// The quadratures of a run sampled at its output times: the two-point Hermite rule on
@@ -148,5 +182,34 @@ impl PowerHistory {
             .map(|k| self.entries[(self.next + n - k) % n])
             .find(|(te, _)| *te == t)
             .map(|(_, p)| p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integration::RADAU9_C;
+
+    /// The weights integrate every polynomial of degree below the number of nodes exactly
+    /// (`∫₀^θ s^k ds = θ^{k+1}/(k+1)`), on three and on five nodes, and the whole step's
+    /// are Radau IIA's `b` on three.
+    #[test]
+    fn collocation_weights_integrate_the_collocation_polynomials() {
+        for nodes in [&RADAU_C[..], &RADAU9_C[..]] {
+            for theta in [0.3, 0.77, 1.0] {
+                let w = collocation_weights(nodes, theta);
+                for k in 0..nodes.len() as i32 {
+                    let quadrature: f64 = nodes.iter().zip(&w).map(|(c, w)| w * c.powi(k)).sum();
+                    let exact = theta.powi(k + 1) / f64::from(k + 1);
+                    assert!(
+                        (quadrature - exact).abs() < 1e-14,
+                        "{nodes:?} θ={theta} k={k}"
+                    );
+                }
+            }
+        }
+        let b = radau_b();
+        let w = step_weights(&RADAU_C);
+        assert_eq!(&w[..3], &b[..]);
     }
 }

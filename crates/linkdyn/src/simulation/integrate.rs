@@ -259,7 +259,8 @@ pub(super) fn integrate_dynamic<S: RunSystem + Send>(
     let plan = StructuralPlan::new(model);
     let (position_offset, rate_offset) = sys.coordinate_offsets();
     let dimension = sys.dimension();
-    let mode_bound = plan.step_bound(settings.duration);
+    let five_stages = plan.five_stages(settings.integrator);
+    let mode_bound = plan.step_bound(settings.duration, five_stages);
     let options = RadauOptions {
         rtol: settings.rtol,
         atol: settings.atol,
@@ -280,10 +281,70 @@ pub(super) fn integrate_dynamic<S: RunSystem + Send>(
     let starts_on_section =
         free && section_level(model.simulation.poincare_angle, x0[0]).fract() == 0.0;
     let output_thread = settings.output_thread && !free && times.len() > 1;
+    let reason = step_limit_reason(model, &plan, mode_bound, options.max_step);
+    let (summary, monitor) = if five_stages {
+        let solver = Radau9::new(sys, 0.0, x0.clone(), options)?;
+        drive(
+            solver,
+            &plan,
+            reason,
+            x0,
+            starts_on_section,
+            output_thread,
+            recorder,
+            times,
+            progress,
+        )
+    } else {
+        let solver = Radau5::new(sys, 0.0, x0.clone(), options)?;
+        drive(
+            solver,
+            &plan,
+            reason,
+            x0,
+            starts_on_section,
+            output_thread,
+            recorder,
+            times,
+            progress,
+        )
+    }?;
+    let method = if five_stages { "radau9" } else { "radau" };
+    Ok((
+        SolverSummary {
+            method: method.to_string(),
+            ..summary
+        },
+        monitor,
+    ))
+}
+
+/// The run of [`integrate_dynamic`] on its collocation method.
+#[allow(clippy::too_many_arguments)]
+fn drive<S: RunSystem + Send, C: Collocation<S>>(
+    solver: C,
+    plan: &StructuralPlan,
+    step_limit_reason: String,
+    x0: DVector<f64>,
+    starts_on_section: bool,
+    output_thread: bool,
+    recorder: &mut Recorder,
+    times: &[f64],
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<(SolverSummary, Option<ModeMonitor>), SimulationError> {
+    let settings = &solver.system().run_model().simulation;
+    let monitor = ModeMonitor::new(
+        plan,
+        settings.duration,
+        settings.max_steps,
+        C::amplification_squared,
+        settings.integrator != IntegratorChoice::Radau,
+    );
     let mut run = RunLoop {
-        step_limit_reason: step_limit_reason(model, &plan, mode_bound, options.max_step),
-        monitor: ModeMonitor::new(&plan, settings.duration, settings.max_steps),
-        solver: Radau5::new(sys, 0.0, x0.clone(), options)?,
+        step_limit_reason,
+        monitor,
+        solver,
+        system: std::marker::PhantomData,
     };
     let sample = run.solver.system_mut().sample(recorder, 0.0, &x0)?;
     recorder.push(&sample, [0.0; 3]);
@@ -408,13 +469,14 @@ fn evaluate_outputs<S: RunSystem>(
 }
 
 /// The stepping of [`integrate_dynamic`]: the solver and what follows its steps.
-struct RunLoop<S: RunSystem> {
-    solver: Radau5<S>,
+struct RunLoop<S: RunSystem, C: Collocation<S>> {
+    solver: C,
+    system: std::marker::PhantomData<S>,
     monitor: ModeMonitor,
     step_limit_reason: String,
 }
 
-impl<S: RunSystem> RunLoop<S> {
+impl<S: RunSystem, C: Collocation<S>> RunLoop<S, C> {
     /// Step to the last output time, handing every output to `outputs`; the accepted
     /// steps of each revolution.
     fn steps(
@@ -433,7 +495,8 @@ impl<S: RunSystem> RunLoop<S> {
         let mut impacts = 0;
         let mut work: Work = [0.0; 3];
         let x0 = solver.state().clone();
-        let b = radau_b();
+        let b = step_weights(C::NODES);
+        let stages = C::NODES.len();
         let mut next = 1;
         let mut dense = x0.clone();
         let mut start = x0;
@@ -462,13 +525,13 @@ impl<S: RunSystem> RunLoop<S> {
             // Stage powers of this step. The solver evaluated the right-hand side at every
             // stage in its last Newton iteration and at the new state: their powers are
             // reused where recorded, and evaluated (from a copy of the stage) where not.
-            let mut g = [[0.0; 3]; 3];
-            for i in 0..3 {
-                let ts = solver.stages()[i].0;
+            let mut g = [[0.0; 3]; MAX_STAGES];
+            for i in 0..stages {
+                let ts = solver.stage(i).0;
                 g[i] = match solver.system().recorded_powers(ts) {
                     Some(p) => p,
                     None => {
-                        let ys = solver.stages()[i].1.clone();
+                        let ys = solver.stage(i).1.clone();
                         solver
                             .system_mut()
                             .powers_at(ts, &ys)
@@ -481,10 +544,10 @@ impl<S: RunSystem> RunLoop<S> {
             let t_cut = event.map_or(t_new, |(t, _)| t);
             while next < times.len() && times[next] <= t_cut {
                 let ts = times[next];
-                let w = collocation_weights((ts - t_old) / h);
+                let w = collocation_weights(C::NODES, (ts - t_old) / h);
                 let mut sample_work = work;
                 for q in 0..3 {
-                    sample_work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
+                    sample_work[q] += h * (0..stages).map(|i| w[i] * g[i][q]).sum::<f64>();
                 }
                 solver.interpolate(ts, &mut dense);
                 match outputs {
@@ -514,12 +577,12 @@ impl<S: RunSystem> RunLoop<S> {
                 section_crossings(solver, recorder, t_old, t_cut, start[0], work, &mut dense)?;
             }
             let w = if event.is_some() {
-                collocation_weights((t_cut - t_old) / h)
+                collocation_weights(C::NODES, (t_cut - t_old) / h)
             } else {
                 b
             };
             for q in 0..3 {
-                work[q] += h * (0..3).map(|i| w[i] * g[i][q]).sum::<f64>();
+                work[q] += h * (0..stages).map(|i| w[i] * g[i][q]).sum::<f64>();
             }
             if let Some((t_event, site)) = event {
                 solver.interpolate(t_event, &mut dense);
@@ -562,8 +625,8 @@ pub(super) fn section_level(section_angle: f64, theta: f64) -> f64 {
 /// crank angle passes (either way) is bisected on the step's collocation polynomial to
 /// round-off, and the outputs there go to the section (the work at the step start: the
 /// section's energy columns are approximate, its state exact).
-pub(super) fn section_crossings<S: RunSystem>(
-    solver: &mut Radau5<S>,
+pub(super) fn section_crossings<S: RunSystem, C: Collocation<S>>(
+    solver: &mut C,
     recorder: &mut Recorder,
     t_old: f64,
     t_new: f64,
@@ -675,8 +738,8 @@ pub(super) fn step_limit_reason(
 
 /// The first contact onset (free flight) or separation (in contact) of any joint law in
 /// `(t_old, t_new]`, and the law's index: the earliest of [`locate_site_event`]'s.
-pub(super) fn locate_event<S: RunSystem>(
-    solver: &Radau5<S>,
+pub(super) fn locate_event<S: RunSystem, C: Collocation<S>>(
+    solver: &C,
     t_old: f64,
     t_new: f64,
 ) -> Option<(f64, usize)> {
@@ -691,8 +754,8 @@ pub(super) fn locate_event<S: RunSystem>(
 /// step's collocation polynomial and the first change of side is bisected to round-off.
 /// The returned time is on the new side. `None` for a law without events or when nothing
 /// happens.
-fn locate_site_event<S: RunSystem>(
-    solver: &Radau5<S>,
+fn locate_site_event<S: RunSystem, C: Collocation<S>>(
+    solver: &C,
     t_old: f64,
     t_new: f64,
     site: usize,

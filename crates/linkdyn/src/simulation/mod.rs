@@ -44,7 +44,8 @@
 use crate::analysis::dominant_frequency;
 use crate::dynamics::{Energies, EquationsOfMotion};
 use crate::integration::{
-    radau_b, Etdrk4, OdeSystem, OscillatorSystem, Radau5, RadauOptions, SolverError, Time, RADAU_C,
+    radau_b, Collocation, Etdrk4, OdeSystem, OscillatorSystem, Radau5, Radau9, RadauOptions,
+    SolverError, Time, RADAU_C,
 };
 use crate::joint::{ContactState, JointLoad, JointModel, StartContext, StartError};
 use crate::kinematics::KinematicsError;
@@ -249,7 +250,10 @@ pub fn simulate_cancellable(
     let _ = progress(1.0);
     check_finite(&recorder.series)?;
     let mut solver_summary = solver_summary;
-    solver_summary.method = method.name().to_string();
+    // The Radau IIA runs name their stages themselves ("radau", "radau9").
+    if solver_summary.method.is_empty() {
+        solver_summary.method = method.name().to_string();
+    }
     let summary = summarize(
         given,
         &plan,
