@@ -397,6 +397,91 @@ impl InitialStep<'_> {
     }
 }
 
+/// The state of a simplified Newton iteration across its iterations: the last residual
+/// norm and rate ratio (RADAU's DYNOLD and THQOLD).
+#[derive(Default)]
+pub(super) struct NewtonRate {
+    dynold: f64,
+    thqold: f64,
+}
+
+/// What a Newton iteration's rate says.
+pub(super) enum Rate {
+    /// Go on iterating.
+    Going,
+    /// Predicted not to converge in time: retry with h · factor.
+    Slow { factor: f64 },
+    /// Diverging.
+    Diverging,
+}
+
+impl NewtonRate {
+    /// After iteration `newt` (of at most `nit`) with residual norm `dyno`: the rate θ
+    /// and the contraction factor (`theta`, `faccon`), and whether to go on (RADAU's
+    /// convergence test, `fnewt` its tolerance).
+    pub(super) fn update(
+        &mut self,
+        newt: usize,
+        nit: usize,
+        dyno: f64,
+        fnewt: f64,
+        theta: &mut f64,
+        faccon: &mut f64,
+    ) -> Rate {
+        if newt > 1 && newt < nit {
+            let thq = dyno / self.dynold;
+            *theta = if newt == 2 {
+                thq
+            } else {
+                (thq * self.thqold).sqrt()
+            };
+            self.thqold = thq;
+            if *theta < 0.99 {
+                *faccon = *theta / (1.0 - *theta);
+                let remaining = (nit - 1 - newt) as i32;
+                let dyth = *faccon * dyno * theta.powi(remaining) / fnewt;
+                if dyth >= 1.0 {
+                    let qnewt = dyth.clamp(1e-4, 20.0);
+                    let factor = 0.8 * qnewt.powf(-1.0 / (4.0 + remaining as f64));
+                    return Rate::Slow { factor };
+                }
+            } else {
+                return Rate::Diverging;
+            }
+        }
+        self.dynold = dyno.max(UROUND);
+        Rate::Going
+    }
+}
+
+/// The step-size controller's quotient `h/h_new` from the error's root `err_root`
+/// (err^(1/(order of the estimate + 1))) after `newt` of at most `nit` Newton iterations.
+pub(super) fn step_quotient(err_root: f64, newt: usize, nit: usize) -> f64 {
+    let nit = nit as f64;
+    let fac = SAFE.min(SAFE * (1.0 + 2.0 * nit) / (newt as f64 + 2.0 * nit));
+    (err_root / fac).clamp(FACR, FACL)
+}
+
+/// Gustafsson's predictive quotient from the last accepted step `h_acc` and the root of
+/// `err² / err_acc`.
+pub(super) fn gustafsson_quotient(h_acc: f64, h: f64, ratio_root: f64) -> f64 {
+    ((h_acc / h) * ratio_root / SAFE).clamp(FACR, FACL)
+}
+
+/// The step after an accepted one of size `h` whose proposal was `h_new` (already bounded
+/// by max_step): `h` kept (with its Jacobian and LU factors) where Newton's method
+/// converged fast and the proposal is within [1, 1.2] h, else `h_new` (at most `h` after
+/// a rejection).
+pub(super) fn next_step(h: f64, h_new: f64, rejected: bool, theta: f64) -> f64 {
+    let h_new = if rejected { h_new.min(h) } else { h_new };
+    let qt = h_new / h;
+    if theta <= THET && (QUOT1..=QUOT2).contains(&qt) {
+        h
+    } else {
+        h_new
+    }
+}
+
 impl<S: OdeSystem> Radau5<S> {
     /// Creates the solver at (t0, x0). Validates the options (InvalidOptions), checks x0
     /// (NonFiniteState) and evaluates f(t0, x0) (RhsFailure if it fails).
@@ -780,9 +865,7 @@ impl<S: OdeSystem> Radau5<S> {
             };
 
             // Step-size proposal.
-            let nit = self.nit as f64;
-            let fac = SAFE.min(SAFE * (1.0 + 2.0 * nit) / (newt as f64 + 2.0 * nit));
-            let mut quot = (err.sqrt().sqrt() / fac).clamp(FACR, FACL);
+            let mut quot = step_quotient(err.sqrt().sqrt(), newt, self.nit);
             let mut h_new = h / quot;
 
             if err >= 1.0 {
@@ -821,9 +904,8 @@ impl<S: OdeSystem> Radau5<S> {
             // Predictive controller of Gustafsson.
             self.accepted_since_restart += 1;
             if self.accepted_since_restart > 1 {
-                let facgus = ((self.h_acc / h) * (err * err / self.err_acc).sqrt().sqrt() / SAFE)
-                    .clamp(FACR, FACL);
-                quot = quot.max(facgus);
+                let ratio = (err * err / self.err_acc).sqrt().sqrt();
+                quot = quot.max(gustafsson_quotient(self.h_acc, h, ratio));
                 h_new = h / quot;
             }
             self.h_acc = h;
@@ -831,17 +913,8 @@ impl<S: OdeSystem> Radau5<S> {
 
             self.commit(t_new, h);
 
-            h_new = h_new.min(self.max_step);
-            if self.reject {
-                h_new = h_new.min(h);
-            }
+            self.h = next_step(h, h_new.min(self.max_step), self.reject, self.theta);
             self.reject = false;
-            let qt = h_new / h;
-            if self.theta <= THET && (QUOT1..=QUOT2).contains(&qt) {
-                self.h = h; // keep h, the Jacobian and the LU factors
-            } else {
-                self.h = h_new;
-            }
             // A step shortened to land on t_stop says nothing against the planned h.
             if clipped && !rejected_here && self.h < h_plan {
                 self.h = h_plan;
@@ -1131,8 +1204,7 @@ impl<S: OdeSystem> Radau5<S> {
         let mut newt = 0;
         self.faccon = self.faccon.max(UROUND).powf(0.8);
         self.theta = THET;
-        let mut dynold = 0.0;
-        let mut thqold = 0.0;
+        let mut rate = NewtonRate::default();
         loop {
             if newt >= self.nit {
                 return Attempt::Failed(Failure::Newton);
@@ -1196,28 +1268,12 @@ impl<S: OdeSystem> Radau5<S> {
                 return Attempt::Failed(Failure::NonFinite);
             }
             // Convergence rate, divergence and predicted slow convergence.
-            if newt > 1 && newt < self.nit {
-                let thq = dyno / dynold;
-                self.theta = if newt == 2 {
-                    thq
-                } else {
-                    (thq * thqold).sqrt()
-                };
-                thqold = thq;
-                if self.theta < 0.99 {
-                    self.faccon = self.theta / (1.0 - self.theta);
-                    let remaining = (self.nit - 1 - newt) as i32;
-                    let dyth = self.faccon * dyno * self.theta.powi(remaining) / self.fnewt;
-                    if dyth >= 1.0 {
-                        let qnewt = dyth.clamp(1e-4, 20.0);
-                        let factor = 0.8 * qnewt.powf(-1.0 / (4.0 + remaining as f64));
-                        return Attempt::NewtonSlow { factor };
-                    }
-                } else {
-                    return Attempt::Failed(Failure::Newton);
-                }
+            let (theta, faccon) = (&mut self.theta, &mut self.faccon);
+            match rate.update(newt, self.nit, dyno, self.fnewt, theta, faccon) {
+                Rate::Going => {}
+                Rate::Slow { factor } => return Attempt::NewtonSlow { factor },
+                Rate::Diverging => return Attempt::Failed(Failure::Newton),
             }
-            dynold = dyno.max(UROUND);
             {
                 let (z1s, z2s, z3s) = (
                     &mut self.z1.as_mut_slice()[..n],

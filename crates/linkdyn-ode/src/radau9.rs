@@ -23,8 +23,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::radau::{
-    add, all_finite, check_state, invalid, validate_options, weighted_rms, Factors, InitialStep,
-    FACL, FACR, SAFE, THET, UROUND,
+    add, all_finite, check_state, gustafsson_quotient, invalid, next_step, step_quotient,
+    validate_options, weighted_rms, Factors, InitialStep, NewtonRate, Rate, THET, UROUND,
 };
 use super::{OdeSystem, RadauOptions, SolverError, SolverStats};
 
@@ -476,9 +476,7 @@ impl<S: OdeSystem> Radau9<S> {
                     continue;
                 }
             };
-            let nit = self.nit as f64;
-            let fac = SAFE.min(SAFE * (1.0 + 2.0 * nit) / (newt as f64 + 2.0 * nit));
-            let mut quot = (err.powf(expo) / fac).clamp(FACR, FACL);
+            let mut quot = step_quotient(err.powf(expo), newt, self.nit);
             let mut h_new = h / quot;
             if err >= 1.0 {
                 self.stats.rejected += 1;
@@ -503,25 +501,15 @@ impl<S: OdeSystem> Radau9<S> {
             }
             self.accepted_since_restart += 1;
             if self.accepted_since_restart > 1 {
-                let facgus = ((self.h_acc / h) * (err * err / self.err_acc).powf(expo) / SAFE)
-                    .clamp(FACR, FACL);
-                quot = quot.max(facgus);
+                let ratio = (err * err / self.err_acc).powf(expo);
+                quot = quot.max(gustafsson_quotient(self.h_acc, h, ratio));
                 h_new = h / quot;
             }
             self.h_acc = h;
             self.err_acc = err.max(1e-2);
             self.commit(t_new, h);
-            h_new = h_new.min(self.max_step);
-            if self.reject {
-                h_new = h_new.min(h);
-            }
+            self.h = next_step(h, h_new.min(self.max_step), self.reject, self.theta);
             self.reject = false;
-            let qt = h_new / h;
-            self.h = if self.theta <= THET && (1.0..=1.2).contains(&qt) {
-                h
-            } else {
-                h_new
-            };
             self.need_jac = self.theta > self.jacobian_reuse;
             return Ok(self.t);
         }
@@ -689,7 +677,7 @@ impl<S: OdeSystem> Radau9<S> {
         newt: &mut usize,
     ) -> Option<Attempt> {
         let n = self.n;
-        let (mut dynold, mut thqold) = (0.0, 0.0);
+        let mut rate = NewtonRate::default();
         loop {
             if *newt >= self.nit {
                 return Some(Attempt::Failed);
@@ -736,28 +724,12 @@ impl<S: OdeSystem> Radau9<S> {
             if !dyno.is_finite() {
                 return Some(Attempt::Failed);
             }
-            if *newt > 1 && *newt < self.nit {
-                let thq = dyno / dynold;
-                self.theta = if *newt == 2 {
-                    thq
-                } else {
-                    (thq * thqold).sqrt()
-                };
-                thqold = thq;
-                if self.theta < 0.99 {
-                    self.faccon = self.theta / (1.0 - self.theta);
-                    let remaining = (self.nit - 1 - *newt) as i32;
-                    let dyth = self.faccon * dyno * self.theta.powi(remaining) / self.fnewt;
-                    if dyth >= 1.0 {
-                        let qnewt = dyth.clamp(1e-4, 20.0);
-                        let factor = 0.8 * qnewt.powf(-1.0 / (4.0 + remaining as f64));
-                        return Some(Attempt::NewtonSlow { factor });
-                    }
-                } else {
-                    return Some(Attempt::Failed);
-                }
+            let (theta, faccon) = (&mut self.theta, &mut self.faccon);
+            match rate.update(*newt, self.nit, dyno, self.fnewt, theta, faccon) {
+                Rate::Going => {}
+                Rate::Slow { factor } => return Some(Attempt::NewtonSlow { factor }),
+                Rate::Diverging => return Some(Attempt::Failed),
             }
-            dynold = dyno.max(UROUND);
             for (wi, gi) in self.w.iter_mut().zip(g.iter()) {
                 *wi += gi;
             }

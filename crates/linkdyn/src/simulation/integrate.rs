@@ -282,32 +282,18 @@ pub(super) fn integrate_dynamic<S: RunSystem + Send>(
         free && section_level(model.simulation.poincare_angle, x0[0]).fract() == 0.0;
     let output_thread = settings.output_thread && !free && times.len() > 1;
     let reason = step_limit_reason(model, &plan, mode_bound, options.max_step);
+    let setup = RunSetup {
+        plan: &plan,
+        step_limit_reason: reason,
+        starts_on_section,
+        output_thread,
+    };
     let (summary, monitor) = if five_stages {
         let solver = Radau9::new(sys, 0.0, x0.clone(), options)?;
-        drive(
-            solver,
-            &plan,
-            reason,
-            x0,
-            starts_on_section,
-            output_thread,
-            recorder,
-            times,
-            progress,
-        )
+        drive(solver, setup, x0, recorder, times, progress)
     } else {
         let solver = Radau5::new(sys, 0.0, x0.clone(), options)?;
-        drive(
-            solver,
-            &plan,
-            reason,
-            x0,
-            starts_on_section,
-            output_thread,
-            recorder,
-            times,
-            progress,
-        )
+        drive(solver, setup, x0, recorder, times, progress)
     }?;
     let method = if five_stages { "radau9" } else { "radau" };
     Ok((
@@ -319,20 +305,30 @@ pub(super) fn integrate_dynamic<S: RunSystem + Send>(
     ))
 }
 
-/// The run of [`integrate_dynamic`] on its collocation method.
-#[allow(clippy::too_many_arguments)]
-fn drive<S: RunSystem + Send, C: Collocation<S>>(
-    solver: C,
-    plan: &StructuralPlan,
+/// What [`drive`] needs of [`integrate_dynamic`]'s setup besides the solver.
+struct RunSetup<'p> {
+    plan: &'p StructuralPlan,
     step_limit_reason: String,
-    x0: DVector<f64>,
     starts_on_section: bool,
     output_thread: bool,
+}
+
+/// The run of [`integrate_dynamic`] on its collocation method, from `x0`.
+fn drive<S: RunSystem + Send, C: Collocation<S>>(
+    solver: C,
+    setup: RunSetup<'_>,
+    x0: DVector<f64>,
     recorder: &mut Recorder,
     times: &[f64],
     progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<(SolverSummary, Option<ModeMonitor>), SimulationError> {
     let settings = &solver.system().run_model().simulation;
+    let RunSetup {
+        plan,
+        step_limit_reason,
+        starts_on_section,
+        output_thread,
+    } = setup;
     let monitor = ModeMonitor::new(
         plan,
         settings.duration,
