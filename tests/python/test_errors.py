@@ -81,7 +81,9 @@ def test_a_solver_failure_raises_solver_error_with_time_and_cause(cli):
     expected, e = failing_run(cli, {"joint.model": "contact", "simulation.max_steps": 100})
     assert str(e) == expected and isinstance(e, RuntimeError)
     assert e.kind == "step-limit"
-    assert 0.0 < e.time < 0.01 and f"t = {e.time:.4g}" in str(e)
+    # 100 steps of at most 1.06e-4 s (the five-stage bound of the rocker's resolved
+    # 2247 Hz mode over one revolution) end before 0.0106 s.
+    assert 0.0 < e.time < 0.011 and f"t = {e.time:.4g}" in str(e)
     assert "simulation.max_steps = 100 steps used up" in e.cause
     back = pickle.loads(pickle.dumps(e))
     assert (str(back), back.time, back.cause, back.kind) == (str(e), e.time, e.cause, e.kind)

@@ -140,25 +140,10 @@ pub struct Radau5<S: OdeSystem> {
     /// f(t, x).
     f0: DVector<f64>,
     t_prev: f64,
-    /// Step size to try next (controller proposal, before max_step and t_stop).
-    h: f64,
+    /// The step-size and Newton control.
+    ctl: Control,
     /// `h` still has to be chosen by the initial-step heuristic.
     h_pending: bool,
-    /// Last accepted step size (0 before any step).
-    h_old: f64,
-    /// Gustafsson controller history.
-    h_acc: f64,
-    err_acc: f64,
-    accepted_since_restart: usize,
-    /// No step accepted since the start / the last restart.
-    first: bool,
-    /// A rejection happened since the last accepted step.
-    reject: bool,
-    faccon: f64,
-    theta: f64,
-    need_jac: bool,
-    /// The Jacobian was evaluated at the current (t, x) (RADAU5's CALJAC).
-    jac_current: bool,
     /// The system's fast components ([`OdeSystem::fast_components`]).
     fast: Vec<usize>,
     /// A whole Jacobian was formed since the last restart.
@@ -169,10 +154,6 @@ pub struct Radau5<S: OdeSystem> {
     partial_last: bool,
     /// Steps accepted since the last refresh.
     accepted_since_jac: usize,
-    /// h of the current LU factors (NaN: none).
-    lu_h: f64,
-    /// A collocation polynomial of an accepted step is stored.
-    has_poly: bool,
     stats: SolverStats,
 
     // Work storage.
@@ -397,6 +378,116 @@ impl InitialStep<'_> {
     }
 }
 
+/// The step-size and Newton control of a Radau IIA solver (RADAU's), the same for every
+/// number of stages.
+#[derive(Clone, Debug)]
+pub(super) struct Control {
+    /// Step size to try next (controller proposal, before max_step and t_stop).
+    pub(super) h: f64,
+    /// Last accepted step size (0 before any step).
+    pub(super) h_old: f64,
+    /// Gustafsson controller history.
+    pub(super) h_acc: f64,
+    pub(super) err_acc: f64,
+    pub(super) accepted_since_restart: usize,
+    /// No step accepted since the start / the last restart.
+    pub(super) first: bool,
+    /// A rejection happened since the last accepted step.
+    pub(super) reject: bool,
+    pub(super) faccon: f64,
+    pub(super) theta: f64,
+    pub(super) need_jac: bool,
+    /// The Jacobian was evaluated at the current (t, x) (RADAU5's CALJAC).
+    pub(super) jac_current: bool,
+    /// h of the current LU factors (NaN: none).
+    pub(super) lu_h: f64,
+    /// A collocation polynomial of an accepted step is stored.
+    pub(super) has_poly: bool,
+}
+
+impl Control {
+    /// The control at a start or a restart, with `h` to try first (NaN: to be chosen).
+    pub(super) fn new(h: f64) -> Self {
+        Control {
+            h,
+            h_old: 0.0,
+            h_acc: 0.0,
+            err_acc: 1e-2,
+            accepted_since_restart: 0,
+            first: true,
+            reject: false,
+            faccon: 1.0,
+            theta: THET,
+            need_jac: true,
+            jac_current: false,
+            lu_h: f64::NAN,
+            has_poly: false,
+        }
+    }
+}
+
+/// Where a finite-difference Jacobian is formed: (t, x) with f(t, x) = f0 and the
+/// components' natural scales.
+pub(super) struct DifferencePoint<'a> {
+    pub(super) t: f64,
+    pub(super) x: &'a DVector<f64>,
+    pub(super) f0: &'a DVector<f64>,
+    pub(super) scale: &'a DVector<f64>,
+}
+
+impl DifferencePoint<'_> {
+    /// Columns `columns` of the Jacobian by forward differences (documented at
+    /// [`Radau5`]'s `compute_jacobian`), the backward one where f fails forward.
+    pub(super) fn columns<S: OdeSystem>(
+        &self,
+        system: &mut S,
+        columns: &[usize],
+        jac: &mut DMatrix<f64>,
+        ytmp: &mut DVector<f64>,
+        gtmp: &mut DVector<f64>,
+        stats: &mut SolverStats,
+    ) -> Result<(), SolverError> {
+        let n = self.x.len();
+        ytmp.copy_from(self.x);
+        for &j in columns {
+            let xj = self.x[j];
+            let s = self.scale[j];
+            let r = xj.abs() / s;
+            let delta = s * (UROUND * r.max(1e-5) * r.max(1.0)).sqrt();
+            let mut column_ok = false;
+            let mut message = String::new();
+            for sign in [1.0, -1.0] {
+                let xp = xj + sign * delta;
+                let d = xp - xj; // the increment actually represented
+                ytmp[j] = xp;
+                stats.rhs_evaluations += 1;
+                match system.rhs(self.t, ytmp, gtmp) {
+                    Ok(()) if all_finite(gtmp.as_slice()) => {
+                        for i in 0..n {
+                            jac[(i, j)] = (gtmp[i] - self.f0[i]) / d;
+                        }
+                        column_ok = true;
+                        break;
+                    }
+                    Ok(()) => message = "non-finite derivative".into(),
+                    Err(m) => message = m,
+                }
+            }
+            ytmp[j] = xj;
+            if !column_ok {
+                return Err(SolverError::RhsFailure {
+                    t: self.t,
+                    message: format!(
+                        "{message} (finite-difference Jacobian, column {j}, \
+                         perturbation {delta:e})"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The state of a simplified Newton iteration across its iterations: the last residual
 /// norm and rate ratio (RADAU's DYNOLD and THQOLD).
 #[derive(Default)]
@@ -549,25 +640,13 @@ impl<S: OdeSystem> Radau5<S> {
             x: x0.clone(),
             f0,
             t_prev: t0,
-            h: options.initial_step.unwrap_or(f64::NAN),
+            ctl: Control::new(options.initial_step.unwrap_or(f64::NAN)),
             h_pending: options.initial_step.is_none(),
-            h_old: 0.0,
-            h_acc: 0.0,
-            err_acc: 1e-2,
-            accepted_since_restart: 0,
-            first: true,
-            reject: false,
-            faccon: 1.0,
-            theta: THET,
-            need_jac: true,
-            jac_current: false,
             fast,
             jac_whole: false,
             partial_current: false,
             partial_last: false,
             accepted_since_jac: 0,
-            lu_h: f64::NAN,
-            has_poly: false,
             stats: SolverStats {
                 rhs_evaluations: 1,
                 ..SolverStats::default()
@@ -631,7 +710,7 @@ impl<S: OdeSystem> Radau5<S> {
 
     /// Last accepted step size (0 before any step and after a restart).
     pub fn step_size(&self) -> f64 {
-        self.h_old
+        self.ctl.h_old
     }
 
     /// Work counters.
@@ -654,7 +733,7 @@ impl<S: OdeSystem> Radau5<S> {
     /// (i = 0, 1, 2; the last is the new state). Before any step (or after a restart)
     /// all three are (t, x).
     pub fn stages(&self) -> [(f64, &DVector<f64>); 3] {
-        let h = self.h_old;
+        let h = self.ctl.h_old;
         [
             (self.t_prev + C1 * h, &self.y1),
             (self.t_prev + C2 * h, &self.y2),
@@ -667,11 +746,11 @@ impl<S: OdeSystem> Radau5<S> {
     /// polynomial (before any step, after a restart, after a stop closer than the
     /// smallest resolvable step) it returns the current state.
     pub fn interpolate(&self, t: f64, out: &mut DVector<f64>) {
-        if !self.has_poly {
+        if !self.ctl.has_poly {
             out.copy_from(&self.x);
             return;
         }
-        let s = (t - self.t) / self.h_old;
+        let s = (t - self.t) / self.ctl.h_old;
         for i in 0..self.n {
             out[i] = self.x[i]
                 + s * (self.cont1[i] + (s - C2M1) * (self.cont2[i] + (s - C1M1) * self.cont3[i]));
@@ -681,10 +760,10 @@ impl<S: OdeSystem> Radau5<S> {
     /// Component `i` of [`Radau5::interpolate`] alone (for event functions that need few
     /// components of a large state).
     pub fn interpolate_component(&self, t: f64, i: usize) -> f64 {
-        if !self.has_poly {
+        if !self.ctl.has_poly {
             return self.x[i];
         }
-        let s = (t - self.t) / self.h_old;
+        let s = (t - self.t) / self.ctl.h_old;
         self.x[i] + s * (self.cont1[i] + (s - C2M1) * (self.cont2[i] + (s - C1M1) * self.cont3[i]))
     }
 
@@ -701,7 +780,7 @@ impl<S: OdeSystem> Radau5<S> {
     /// `|Σ w p_i(t) − Σ w x_i| ≤ reach` over the last step. A projection onto a direction
     /// bounds a motion along it without the motion across it.
     pub fn combination_reach(&self, weights: &[(usize, f64)]) -> f64 {
-        if !self.has_poly {
+        if !self.ctl.has_poly {
             return 0.0;
         }
         let combine = |c: &DVector<f64>| weights.iter().map(|&(i, w)| w * c[i]).sum::<f64>();
@@ -716,12 +795,12 @@ impl<S: OdeSystem> Radau5<S> {
     /// Time derivative of the collocation polynomial at t (same interval as
     /// [`Radau5::interpolate`]). Where there is no polynomial it returns f(t, x).
     pub fn interpolate_derivative(&self, t: f64, out: &mut DVector<f64>) {
-        if !self.has_poly {
+        if !self.ctl.has_poly {
             out.copy_from(&self.f0);
             return;
         }
-        let s = (t - self.t) / self.h_old;
-        let inv_h = 1.0 / self.h_old;
+        let s = (t - self.t) / self.ctl.h_old;
+        let inv_h = 1.0 / self.ctl.h_old;
         for i in 0..self.n {
             // p(s) = s r(s), r = k1 + (s - c2m1) q, q = k2 + (s - c1m1) k3.
             let k3 = self.cont3[i];
@@ -756,30 +835,11 @@ impl<S: OdeSystem> Radau5<S> {
         self.y1.copy_from(&x);
         self.y2.copy_from(&x);
         self.x = x;
-        match h.or(self.initial_step) {
-            Some(h) => {
-                self.h = h;
-                self.h_pending = false;
-            }
-            None => {
-                self.h = f64::NAN;
-                self.h_pending = true;
-            }
-        }
-        self.h_old = 0.0;
-        self.h_acc = 0.0;
-        self.err_acc = 1e-2;
-        self.accepted_since_restart = 0;
-        self.first = true;
-        self.reject = false;
-        self.faccon = 1.0;
-        self.theta = THET;
-        self.need_jac = true;
-        self.jac_current = false;
+        let next = h.or(self.initial_step);
+        self.ctl = Control::new(next.unwrap_or(f64::NAN));
+        self.h_pending = next.is_none();
         self.jac_whole = false;
         self.partial_current = false;
-        self.lu_h = f64::NAN;
-        self.has_poly = false;
         self.update_scal();
         Ok(())
     }
@@ -808,10 +868,10 @@ impl<S: OdeSystem> Radau5<S> {
             return self.snap_to(t_stop);
         }
         if self.h_pending {
-            self.h = self.initial_step_size(t_stop);
+            self.ctl.h = self.initial_step_size(t_stop);
             self.h_pending = false;
         }
-        let h_plan = self.h.min(self.max_step);
+        let h_plan = self.ctl.h.min(self.max_step);
         let mut rejected_here = false;
         let mut last_failure: Option<Failure> = None;
         loop {
@@ -821,7 +881,7 @@ impl<S: OdeSystem> Radau5<S> {
                     max_steps: self.max_steps,
                 });
             }
-            let mut h = self.h.min(self.max_step);
+            let mut h = self.ctl.h.min(self.max_step);
             let clipped = self.t + 1.0001 * h >= t_stop;
             if clipped {
                 h = t_stop - self.t;
@@ -829,16 +889,16 @@ impl<S: OdeSystem> Radau5<S> {
             if 0.1 * h <= self.t.abs() * UROUND || h < f64::MIN_POSITIVE {
                 return Err(self.too_small_error(h, last_failure));
             }
-            if self.need_jac {
+            if self.ctl.need_jac {
                 self.compute_jacobian()?;
             }
             self.stats.steps += 1;
-            if self.lu_h != h {
+            if self.ctl.lu_h != h {
                 self.stats.lu_decompositions += 1;
                 if self.factorize(h) {
-                    self.lu_h = h;
+                    self.ctl.lu_h = h;
                 } else {
-                    self.lu_h = f64::NAN;
+                    self.ctl.lu_h = f64::NAN;
                     self.unexpected_rejection(h);
                     rejected_here = true;
                     last_failure = Some(Failure::Singular);
@@ -849,10 +909,10 @@ impl<S: OdeSystem> Radau5<S> {
                 Attempt::Converged { newt, err } => (newt, err),
                 Attempt::NewtonSlow { factor } => {
                     self.stats.rejected += 1;
-                    self.h = h * factor;
-                    self.reject = true;
+                    self.ctl.h = h * factor;
+                    self.ctl.reject = true;
                     rejected_here = true;
-                    self.need_jac = !self.jac_current;
+                    self.ctl.need_jac = !self.ctl.jac_current;
                     last_failure = Some(Failure::Newton);
                     continue;
                 }
@@ -871,11 +931,11 @@ impl<S: OdeSystem> Radau5<S> {
             if err >= 1.0 {
                 // Rejected by the error test.
                 self.stats.rejected += 1;
-                self.reject = true;
+                self.ctl.reject = true;
                 rejected_here = true;
-                self.h = if self.first { 0.1 * h } else { h_new };
+                self.ctl.h = if self.ctl.first { 0.1 * h } else { h_new };
                 // The error test says nothing against a partial refresh made here.
-                self.need_jac = !(self.jac_current || self.partial_current);
+                self.ctl.need_jac = !(self.ctl.jac_current || self.partial_current);
                 last_failure = None;
                 continue;
             }
@@ -902,24 +962,24 @@ impl<S: OdeSystem> Radau5<S> {
             }
 
             // Predictive controller of Gustafsson.
-            self.accepted_since_restart += 1;
-            if self.accepted_since_restart > 1 {
-                let ratio = (err * err / self.err_acc).sqrt().sqrt();
-                quot = quot.max(gustafsson_quotient(self.h_acc, h, ratio));
+            self.ctl.accepted_since_restart += 1;
+            if self.ctl.accepted_since_restart > 1 {
+                let ratio = (err * err / self.ctl.err_acc).sqrt().sqrt();
+                quot = quot.max(gustafsson_quotient(self.ctl.h_acc, h, ratio));
                 h_new = h / quot;
             }
-            self.h_acc = h;
-            self.err_acc = err.max(1e-2);
+            self.ctl.h_acc = h;
+            self.ctl.err_acc = err.max(1e-2);
 
             self.commit(t_new, h);
 
-            self.h = next_step(h, h_new.min(self.max_step), self.reject, self.theta);
-            self.reject = false;
+            self.ctl.h = next_step(h, h_new.min(self.max_step), self.ctl.reject, self.ctl.theta);
+            self.ctl.reject = false;
             // A step shortened to land on t_stop says nothing against the planned h.
-            if clipped && !rejected_here && self.h < h_plan {
-                self.h = h_plan;
+            if clipped && !rejected_here && self.ctl.h < h_plan {
+                self.ctl.h = h_plan;
             }
-            self.need_jac = self.theta > self.jacobian_reuse;
+            self.ctl.need_jac = self.ctl.theta > self.jacobian_reuse;
             return Ok(self.t);
         }
     }
@@ -946,9 +1006,9 @@ impl<S: OdeSystem> Radau5<S> {
         self.y2.copy_from(&self.x);
         self.t_prev = self.t;
         self.t = t_stop;
-        self.h_old = dt;
-        self.has_poly = false;
-        self.jac_current = false;
+        self.ctl.h_old = dt;
+        self.ctl.has_poly = false;
+        self.ctl.jac_current = false;
         self.partial_current = false;
         self.stats.steps += 1;
         self.stats.accepted += 1;
@@ -959,9 +1019,9 @@ impl<S: OdeSystem> Radau5<S> {
     /// Halves h after a failure that is not an error-test rejection (RADAU5's label 78).
     fn unexpected_rejection(&mut self, h: f64) {
         self.stats.rejected += 1;
-        self.h = 0.5 * h;
-        self.reject = true;
-        self.need_jac = !self.jac_current;
+        self.ctl.h = 0.5 * h;
+        self.ctl.reject = true;
+        self.ctl.need_jac = !self.ctl.jac_current;
     }
 
     fn too_small_error(&self, h: f64, last_failure: Option<Failure>) -> SolverError {
@@ -1023,10 +1083,10 @@ impl<S: OdeSystem> Radau5<S> {
         std::mem::swap(&mut self.f0, &mut self.ftmp);
         self.t_prev = self.t;
         self.t = t_new;
-        self.h_old = h;
-        self.first = false;
-        self.has_poly = true;
-        self.jac_current = false;
+        self.ctl.h_old = h;
+        self.ctl.first = false;
+        self.ctl.has_poly = true;
+        self.ctl.jac_current = false;
         self.partial_current = false;
         self.accepted_since_jac += 1;
         self.stats.accepted += 1;
@@ -1091,54 +1151,31 @@ impl<S: OdeSystem> Radau5<S> {
         } else {
             self.jac_whole = true;
         }
-        self.need_jac = false;
-        self.jac_current = !partial;
+        self.ctl.need_jac = false;
+        self.ctl.jac_current = !partial;
         self.partial_current = partial;
         self.partial_last = partial;
         self.accepted_since_jac = 0;
-        self.lu_h = f64::NAN;
+        self.ctl.lu_h = f64::NAN;
         Ok(())
     }
 
     /// Finite-difference columns `columns` of the Jacobian at (t, x).
     fn difference_columns(&mut self, columns: &[usize]) -> Result<(), SolverError> {
-        self.ytmp.copy_from(&self.x);
-        for &j in columns {
-            let xj = self.x[j];
-            let s = self.scale[j];
-            let r = xj.abs() / s;
-            let delta = s * (UROUND * r.max(1e-5) * r.max(1.0)).sqrt();
-            let mut column_ok = false;
-            let mut message = String::new();
-            for sign in [1.0, -1.0] {
-                let xp = xj + sign * delta;
-                let d = xp - xj; // the increment actually represented
-                self.ytmp[j] = xp;
-                self.stats.rhs_evaluations += 1;
-                match self.system.rhs(self.t, &self.ytmp, &mut self.gtmp) {
-                    Ok(()) if all_finite(self.gtmp.as_slice()) => {
-                        for i in 0..self.n {
-                            self.jac[(i, j)] = (self.gtmp[i] - self.f0[i]) / d;
-                        }
-                        column_ok = true;
-                        break;
-                    }
-                    Ok(()) => message = "non-finite derivative".into(),
-                    Err(m) => message = m,
-                }
-            }
-            self.ytmp[j] = xj;
-            if !column_ok {
-                return Err(SolverError::RhsFailure {
-                    t: self.t,
-                    message: format!(
-                        "{message} (finite-difference Jacobian, column {j}, \
-                         perturbation {delta:e})"
-                    ),
-                });
-            }
-        }
-        Ok(())
+        let at = DifferencePoint {
+            t: self.t,
+            x: &self.x,
+            f0: &self.f0,
+            scale: &self.scale,
+        };
+        at.columns(
+            &mut self.system,
+            columns,
+            &mut self.jac,
+            &mut self.ytmp,
+            &mut self.gtmp,
+            &mut self.stats,
+        )
     }
 
     /// Forms and factorises E1 = gamma/h I - J and E2 = (alpha + i beta)/h I - J (reduced
@@ -1160,7 +1197,7 @@ impl<S: OdeSystem> Radau5<S> {
         // Starting values.
         // Extrapolation beyond 8 times the last step (more than the controller can
         // propose; only after a step shortened to land on t_stop) is not trusted.
-        if self.first || !self.has_poly || h > 8.0 * self.h_old {
+        if self.ctl.first || !self.ctl.has_poly || h > 8.0 * self.ctl.h_old {
             self.z1.fill(0.0);
             self.z2.fill(0.0);
             self.z3.fill(0.0);
@@ -1168,7 +1205,7 @@ impl<S: OdeSystem> Radau5<S> {
             self.w2.fill(0.0);
             self.w3.fill(0.0);
         } else {
-            let c3q = h / self.h_old;
+            let c3q = h / self.ctl.h_old;
             let c1q = C1 * c3q;
             let c2q = C2 * c3q;
             let (k1, k2, k3) = (
@@ -1202,8 +1239,8 @@ impl<S: OdeSystem> Radau5<S> {
 
         // Simplified Newton iteration.
         let mut newt = 0;
-        self.faccon = self.faccon.max(UROUND).powf(0.8);
-        self.theta = THET;
+        self.ctl.faccon = self.ctl.faccon.max(UROUND).powf(0.8);
+        self.ctl.theta = THET;
         let mut rate = NewtonRate::default();
         loop {
             if newt >= self.nit {
@@ -1268,7 +1305,7 @@ impl<S: OdeSystem> Radau5<S> {
                 return Attempt::Failed(Failure::NonFinite);
             }
             // Convergence rate, divergence and predicted slow convergence.
-            let (theta, faccon) = (&mut self.theta, &mut self.faccon);
+            let (theta, faccon) = (&mut self.ctl.theta, &mut self.ctl.faccon);
             match rate.update(newt, self.nit, dyno, self.fnewt, theta, faccon) {
                 Rate::Going => {}
                 Rate::Slow { factor } => return Attempt::NewtonSlow { factor },
@@ -1297,7 +1334,7 @@ impl<S: OdeSystem> Radau5<S> {
                     z3s[i] = T31 * f1 + T32 * f2 + T33 * f3;
                 }
             }
-            if self.faccon * dyno <= self.fnewt {
+            if self.ctl.faccon * dyno <= self.fnewt {
                 break;
             }
         }
@@ -1326,7 +1363,7 @@ impl<S: OdeSystem> Radau5<S> {
         if !err.is_finite() {
             return Attempt::Failed(Failure::NonFinite);
         }
-        if err >= 1.0 && (self.first || self.reject) {
+        if err >= 1.0 && (self.ctl.first || self.ctl.reject) {
             add(
                 self.ytmp.as_mut_slice(),
                 self.x.as_slice(),

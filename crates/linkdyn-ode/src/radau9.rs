@@ -24,7 +24,8 @@ use nalgebra::{DMatrix, DVector};
 
 use super::radau::{
     add, all_finite, check_state, gustafsson_quotient, invalid, next_step, step_quotient,
-    validate_options, weighted_rms, Factors, InitialStep, NewtonRate, Rate, THET, UROUND,
+    validate_options, weighted_rms, Control, DifferencePoint, Factors, InitialStep, NewtonRate,
+    Rate, THET, UROUND,
 };
 use super::{OdeSystem, RadauOptions, SolverError, SolverStats};
 
@@ -174,19 +175,9 @@ pub struct Radau9<S: OdeSystem> {
     x: DVector<f64>,
     f0: DVector<f64>,
     t_prev: f64,
-    h: f64,
-    h_old: f64,
-    h_acc: f64,
-    err_acc: f64,
-    accepted_since_restart: usize,
-    first: bool,
-    reject: bool,
-    faccon: f64,
-    theta: f64,
-    need_jac: bool,
-    jac_current: bool,
-    lu_h: f64,
-    has_poly: bool,
+    /// The step-size and Newton control (h NaN: to be chosen by the initial-step
+    /// heuristic).
+    ctl: Control,
     stats: SolverStats,
     scal: DVector<f64>,
     jac: DMatrix<f64>,
@@ -260,19 +251,7 @@ impl<S: OdeSystem> Radau9<S> {
             x: x0.clone(),
             f0,
             t_prev: t0,
-            h: options.initial_step.unwrap_or(f64::NAN),
-            h_old: 0.0,
-            h_acc: 0.0,
-            err_acc: 1e-2,
-            accepted_since_restart: 0,
-            first: true,
-            reject: false,
-            faccon: 1.0,
-            theta: THET,
-            need_jac: true,
-            jac_current: false,
-            lu_h: f64::NAN,
-            has_poly: false,
+            ctl: Control::new(options.initial_step.unwrap_or(f64::NAN)),
             stats: SolverStats {
                 rhs_evaluations: 1,
                 ..SolverStats::default()
@@ -332,7 +311,7 @@ impl<S: OdeSystem> Radau9<S> {
     /// The stages of the last accepted step: times `t_prev + c_i h` and states (the last
     /// is the new state).
     pub fn stages(&self) -> [(f64, &DVector<f64>); STAGES] {
-        let h = self.h_old;
+        let h = self.ctl.h_old;
         std::array::from_fn(|i| {
             let state = if i + 1 < STAGES {
                 &self.stage_states[i]
@@ -352,10 +331,10 @@ impl<S: OdeSystem> Radau9<S> {
 
     /// Component `i` of [`Radau9::interpolate`].
     pub fn interpolate_component(&self, t: f64, i: usize) -> f64 {
-        if !self.has_poly {
+        if !self.ctl.has_poly {
             return self.x[i];
         }
-        let s = (t - self.t) / self.h_old;
+        let s = (t - self.t) / self.ctl.h_old;
         let k = |j: usize| self.cont[j][i];
         let c = |j: usize| RADAU9_C[j] - 1.0;
         self.x[i]
@@ -368,7 +347,7 @@ impl<S: OdeSystem> Radau9<S> {
     /// `p − x = s (k1 + (s − c4 + 1)(k2 + (s − c3 + 1)(k3 + (s − c2 + 1)(k4 + (s − c1 + 1) k5))))`
     /// and `|s − c_j + 1| ≤ max(c_j, 1 − c_j)` there. Zero without a polynomial.
     pub fn combination_reach(&self, weights: &[(usize, f64)]) -> f64 {
-        if !self.has_poly {
+        if !self.ctl.has_poly {
             return 0.0;
         }
         let k = |j: usize| {
@@ -397,19 +376,7 @@ impl<S: OdeSystem> Radau9<S> {
             y.copy_from(&x);
         }
         self.x = x;
-        self.h = h.unwrap_or(f64::NAN);
-        self.h_old = 0.0;
-        self.h_acc = 0.0;
-        self.err_acc = 1e-2;
-        self.accepted_since_restart = 0;
-        self.first = true;
-        self.reject = false;
-        self.faccon = 1.0;
-        self.theta = THET;
-        self.need_jac = true;
-        self.jac_current = false;
-        self.lu_h = f64::NAN;
-        self.has_poly = false;
+        self.ctl = Control::new(h.unwrap_or(f64::NAN));
         self.update_scal();
         Ok(())
     }
@@ -428,8 +395,8 @@ impl<S: OdeSystem> Radau9<S> {
         if 0.1 * (t_stop - self.t) <= self.t.abs() * UROUND {
             return self.snap_to(t_stop);
         }
-        if self.h.is_nan() {
-            self.h = self.initial_step_size(t_stop);
+        if self.ctl.h.is_nan() {
+            self.ctl.h = self.initial_step_size(t_stop);
         }
         let expo = 1.0 / (STAGES as f64 + 1.0);
         loop {
@@ -439,7 +406,7 @@ impl<S: OdeSystem> Radau9<S> {
                     max_steps: self.max_steps,
                 });
             }
-            let mut h = self.h.min(self.max_step);
+            let mut h = self.ctl.h.min(self.max_step);
             let clipped = self.t + 1.0001 * h >= t_stop;
             if clipped {
                 h = t_stop - self.t;
@@ -447,28 +414,28 @@ impl<S: OdeSystem> Radau9<S> {
             if 0.1 * h <= self.t.abs() * UROUND || h < f64::MIN_POSITIVE {
                 return Err(SolverError::StepSizeTooSmall { t: self.t, h });
             }
-            if self.need_jac {
+            if self.ctl.need_jac {
                 self.compute_jacobian()?;
             }
             self.stats.steps += 1;
-            if self.lu_h != h {
+            if self.ctl.lu_h != h {
                 self.stats.lu_decompositions += 1;
                 let ok = self.factors[0].factorize(&self.jac, GAMMA / h, ALPHA[0] / h, BETA[0] / h)
                     && self.factors[1].factorize_complex(&self.jac, ALPHA[1] / h, BETA[1] / h);
                 if !ok {
-                    self.lu_h = f64::NAN;
+                    self.ctl.lu_h = f64::NAN;
                     self.unexpected_rejection(h);
                     continue;
                 }
-                self.lu_h = h;
+                self.ctl.lu_h = h;
             }
             let (newt, err) = match self.attempt(h) {
                 Attempt::Converged { newt, err } => (newt, err),
                 Attempt::NewtonSlow { factor } => {
                     self.stats.rejected += 1;
-                    self.h = h * factor;
-                    self.reject = true;
-                    self.need_jac = !self.jac_current;
+                    self.ctl.h = h * factor;
+                    self.ctl.reject = true;
+                    self.ctl.need_jac = !self.ctl.jac_current;
                     continue;
                 }
                 Attempt::Failed => {
@@ -480,9 +447,9 @@ impl<S: OdeSystem> Radau9<S> {
             let mut h_new = h / quot;
             if err >= 1.0 {
                 self.stats.rejected += 1;
-                self.reject = true;
-                self.h = if self.first { 0.1 * h } else { h_new };
-                self.need_jac = !self.jac_current;
+                self.ctl.reject = true;
+                self.ctl.h = if self.ctl.first { 0.1 * h } else { h_new };
+                self.ctl.need_jac = !self.ctl.jac_current;
                 continue;
             }
             let t_new = if clipped { t_stop } else { self.t + h };
@@ -499,18 +466,18 @@ impl<S: OdeSystem> Radau9<S> {
                 self.unexpected_rejection(h);
                 continue;
             }
-            self.accepted_since_restart += 1;
-            if self.accepted_since_restart > 1 {
-                let ratio = (err * err / self.err_acc).powf(expo);
-                quot = quot.max(gustafsson_quotient(self.h_acc, h, ratio));
+            self.ctl.accepted_since_restart += 1;
+            if self.ctl.accepted_since_restart > 1 {
+                let ratio = (err * err / self.ctl.err_acc).powf(expo);
+                quot = quot.max(gustafsson_quotient(self.ctl.h_acc, h, ratio));
                 h_new = h / quot;
             }
-            self.h_acc = h;
-            self.err_acc = err.max(1e-2);
+            self.ctl.h_acc = h;
+            self.ctl.err_acc = err.max(1e-2);
             self.commit(t_new, h);
-            self.h = next_step(h, h_new.min(self.max_step), self.reject, self.theta);
-            self.reject = false;
-            self.need_jac = self.theta > self.jacobian_reuse;
+            self.ctl.h = next_step(h, h_new.min(self.max_step), self.ctl.reject, self.ctl.theta);
+            self.ctl.reject = false;
+            self.ctl.need_jac = self.ctl.theta > self.jacobian_reuse;
             return Ok(self.t);
         }
     }
@@ -536,9 +503,9 @@ impl<S: OdeSystem> Radau9<S> {
         }
         self.t_prev = self.t;
         self.t = t_stop;
-        self.h_old = dt;
-        self.has_poly = false;
-        self.jac_current = false;
+        self.ctl.h_old = dt;
+        self.ctl.has_poly = false;
+        self.ctl.jac_current = false;
         self.stats.steps += 1;
         self.stats.accepted += 1;
         self.update_scal();
@@ -547,9 +514,9 @@ impl<S: OdeSystem> Radau9<S> {
 
     fn unexpected_rejection(&mut self, h: f64) {
         self.stats.rejected += 1;
-        self.h = 0.5 * h;
-        self.reject = true;
-        self.need_jac = !self.jac_current;
+        self.ctl.h = 0.5 * h;
+        self.ctl.reject = true;
+        self.ctl.need_jac = !self.ctl.jac_current;
     }
 
     fn update_scal(&mut self) {
@@ -588,31 +555,28 @@ impl<S: OdeSystem> Radau9<S> {
             .system
             .jacobian(self.t, &self.x, &self.f0, &mut self.jac)
         {
-            self.ytmp.copy_from(&self.x);
-            for j in 0..self.n {
-                let xj = self.x[j];
-                let s = self.scale[j];
-                let r = xj.abs() / s;
-                let delta = s * (UROUND * r.max(1e-5) * r.max(1.0)).sqrt();
-                let xp = xj + delta;
-                let d = xp - xj;
-                self.ytmp[j] = xp;
-                self.stats.rhs_evaluations += 1;
-                if let Err(message) = self.system.rhs(self.t, &self.ytmp, &mut self.ftmp) {
-                    return Err(SolverError::RhsFailure { t: self.t, message });
-                }
-                for i in 0..self.n {
-                    self.jac[(i, j)] = (self.ftmp[i] - self.f0[i]) / d;
-                }
-                self.ytmp[j] = xj;
-            }
+            let at = DifferencePoint {
+                t: self.t,
+                x: &self.x,
+                f0: &self.f0,
+                scale: &self.scale,
+            };
+            let columns: Vec<usize> = (0..self.n).collect();
+            at.columns(
+                &mut self.system,
+                &columns,
+                &mut self.jac,
+                &mut self.ytmp,
+                &mut self.ftmp,
+                &mut self.stats,
+            )?;
         }
         if !all_finite(self.jac.as_slice()) {
             return Err(SolverError::NonFiniteState { t: self.t });
         }
-        self.need_jac = false;
-        self.jac_current = true;
-        self.lu_h = f64::NAN;
+        self.ctl.need_jac = false;
+        self.ctl.jac_current = true;
+        self.ctl.lu_h = f64::NAN;
         Ok(())
     }
 
@@ -634,12 +598,12 @@ impl<S: OdeSystem> Radau9<S> {
     fn attempt(&mut self, h: f64) -> Attempt {
         let n = self.n;
         // Starting values: the last step's collocation polynomial, extrapolated.
-        if self.first || !self.has_poly || h > 8.0 * self.h_old {
+        if self.ctl.first || !self.ctl.has_poly || h > 8.0 * self.ctl.h_old {
             for v in self.z.iter_mut().chain(self.w.iter_mut()) {
                 v.fill(0.0);
             }
         } else {
-            let ratio = h / self.h_old;
+            let ratio = h / self.ctl.h_old;
             let c = |j: usize| RADAU9_C[j] - 1.0;
             for i in 0..STAGES {
                 let s = RADAU9_C[i] * ratio;
@@ -656,8 +620,8 @@ impl<S: OdeSystem> Radau9<S> {
             Self::transform(&TI, &self.z, &mut self.w);
         }
         let mut newt = 0;
-        self.faccon = self.faccon.max(UROUND).powf(0.8);
-        self.theta = THET;
+        self.ctl.faccon = self.ctl.faccon.max(UROUND).powf(0.8);
+        self.ctl.theta = THET;
         let (mut f, mut g) = (std::mem::take(&mut self.f), std::mem::take(&mut self.g));
         let outcome = self.newton(h, &mut f, &mut g, &mut newt);
         (self.f, self.g) = (f, g);
@@ -724,7 +688,7 @@ impl<S: OdeSystem> Radau9<S> {
             if !dyno.is_finite() {
                 return Some(Attempt::Failed);
             }
-            let (theta, faccon) = (&mut self.theta, &mut self.faccon);
+            let (theta, faccon) = (&mut self.ctl.theta, &mut self.ctl.faccon);
             match rate.update(*newt, self.nit, dyno, self.fnewt, theta, faccon) {
                 Rate::Going => {}
                 Rate::Slow { factor } => return Some(Attempt::NewtonSlow { factor }),
@@ -734,7 +698,7 @@ impl<S: OdeSystem> Radau9<S> {
                 *wi += gi;
             }
             Self::transform(&T, &self.w, &mut self.z);
-            if self.faccon * dyno <= self.fnewt {
+            if self.ctl.faccon * dyno <= self.fnewt {
                 return None;
             }
         }
@@ -751,7 +715,7 @@ impl<S: OdeSystem> Radau9<S> {
         }
         self.factors[0].solve_real(self.etmp.as_mut_slice());
         let mut err = weighted_rms(&self.etmp, &self.scal, &self.error_weights).max(1e-10);
-        if err >= 1.0 && (self.first || self.reject) {
+        if err >= 1.0 && (self.ctl.first || self.ctl.reject) {
             add(
                 self.ytmp.as_mut_slice(),
                 self.x.as_slice(),
@@ -815,10 +779,10 @@ impl<S: OdeSystem> Radau9<S> {
         std::mem::swap(&mut self.f0, &mut self.ftmp);
         self.t_prev = self.t;
         self.t = t_new;
-        self.h_old = h;
-        self.first = false;
-        self.has_poly = true;
-        self.jac_current = false;
+        self.ctl.h_old = h;
+        self.ctl.first = false;
+        self.ctl.has_poly = true;
+        self.ctl.jac_current = false;
         self.stats.accepted += 1;
         self.update_scal();
     }
