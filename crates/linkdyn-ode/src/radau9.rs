@@ -1,5 +1,5 @@
-//! Radau IIA with five stages (order 9): a prototype for runs that resolve lightly damped
-//! modes for long times.
+//! Radau IIA with five stages (order 9), for runs that resolve lightly damped modes for
+//! long times (linkdyn takes it for every run that resolves a mode).
 //!
 //! Why: the three-stage method keeps a free vibration by `|R(iy)| ≈ 1 − y⁶/7200` per step
 //! (`y = h ω`), so resolving a mode over `N` periods within an amplitude budget `b` needs
