@@ -378,6 +378,32 @@ impl InitialStep<'_> {
     }
 }
 
+/// The explicit Euler update `x += (t_stop − t) f(t, x)` of a stop closer than the
+/// smallest resolvable step, with f at the new state: `(x, f0)` become the new state and
+/// its derivative (`(ytmp, ftmp)` are work storage).
+pub(super) fn euler_snap<S: OdeSystem>(
+    system: &mut S,
+    (t, t_stop): (f64, f64),
+    (x, f0): (&mut DVector<f64>, &mut DVector<f64>),
+    (ytmp, ftmp): (&mut DVector<f64>, &mut DVector<f64>),
+    stats: &mut SolverStats,
+) -> Result<(), SolverError> {
+    let dt = t_stop - t;
+    for ((y, &xi), &f) in ytmp.iter_mut().zip(x.iter()).zip(f0.iter()) {
+        *y = xi + dt * f;
+    }
+    stats.rhs_evaluations += 1;
+    if let Err(message) = system.rhs(t_stop, ytmp, ftmp) {
+        return Err(SolverError::RhsFailure { t, message });
+    }
+    if !all_finite(ftmp.as_slice()) {
+        return Err(SolverError::NonFiniteState { t });
+    }
+    std::mem::swap(x, ytmp);
+    std::mem::swap(f0, ftmp);
+    Ok(())
+}
+
 /// The step-size and Newton control of a Radau IIA solver (RADAU's), the same for every
 /// number of stages.
 #[derive(Clone, Debug)]
@@ -990,18 +1016,13 @@ impl<S: OdeSystem> Radau5<S> {
     /// is the constant new state.
     fn snap_to(&mut self, t_stop: f64) -> Result<f64, SolverError> {
         let dt = t_stop - self.t;
-        for ((y, &x), &f) in self.ytmp.iter_mut().zip(self.x.iter()).zip(self.f0.iter()) {
-            *y = x + dt * f;
-        }
-        self.stats.rhs_evaluations += 1;
-        if let Err(message) = self.system.rhs(t_stop, &self.ytmp, &mut self.ftmp) {
-            return Err(SolverError::RhsFailure { t: self.t, message });
-        }
-        if !all_finite(self.ftmp.as_slice()) {
-            return Err(SolverError::NonFiniteState { t: self.t });
-        }
-        std::mem::swap(&mut self.x, &mut self.ytmp);
-        std::mem::swap(&mut self.f0, &mut self.ftmp);
+        euler_snap(
+            &mut self.system,
+            (self.t, t_stop),
+            (&mut self.x, &mut self.f0),
+            (&mut self.ytmp, &mut self.ftmp),
+            &mut self.stats,
+        )?;
         self.y1.copy_from(&self.x);
         self.y2.copy_from(&self.x);
         self.t_prev = self.t;

@@ -23,9 +23,9 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::radau::{
-    add, all_finite, check_state, gustafsson_quotient, invalid, next_step, step_quotient,
-    validate_options, weighted_rms, Control, DifferencePoint, Factors, InitialStep, NewtonRate,
-    Rate, THET, UROUND,
+    add, all_finite, check_state, euler_snap, gustafsson_quotient, invalid, next_step,
+    step_quotient, validate_options, weighted_rms, Control, DifferencePoint, Factors, InitialStep,
+    NewtonRate, Rate, THET, UROUND,
 };
 use super::{OdeSystem, RadauOptions, SolverError, SolverStats};
 
@@ -486,18 +486,13 @@ impl<S: OdeSystem> Radau9<S> {
     /// Euler update, as [`crate::Radau5`] does (the dense output there is the new state).
     fn snap_to(&mut self, t_stop: f64) -> Result<f64, SolverError> {
         let dt = t_stop - self.t;
-        for ((y, &x), &f) in self.ytmp.iter_mut().zip(self.x.iter()).zip(self.f0.iter()) {
-            *y = x + dt * f;
-        }
-        self.stats.rhs_evaluations += 1;
-        if let Err(message) = self.system.rhs(t_stop, &self.ytmp, &mut self.ftmp) {
-            return Err(SolverError::RhsFailure { t: self.t, message });
-        }
-        if !all_finite(self.ftmp.as_slice()) {
-            return Err(SolverError::NonFiniteState { t: self.t });
-        }
-        std::mem::swap(&mut self.x, &mut self.ytmp);
-        std::mem::swap(&mut self.f0, &mut self.ftmp);
+        euler_snap(
+            &mut self.system,
+            (self.t, t_stop),
+            (&mut self.x, &mut self.f0),
+            (&mut self.ytmp, &mut self.ftmp),
+            &mut self.stats,
+        )?;
         for y in &mut self.stage_states {
             y.copy_from(&self.x);
         }
