@@ -2,9 +2,11 @@
 //! E. Hairer and G. Wanner's RADAU5 (*Solving Ordinary Differential Equations II*,
 //! section IV.8, and `radau5.f`), and its five-stage form of order 9 ([`Radau9`], RADAU's
 //! NS = 5) for long runs that resolve lightly damped oscillations: it damps them by
-//! `≈ 2.2e-9 (hω)¹⁰` per step where three stages damp by `(hω)⁶/7200`. Both implement
-//! [`Collocation`], the interface a simulation drives (steps, dense output and its reach,
-//! stages, restarts).
+//! `≈ 2.2e-9 (hω)¹⁰` per step where three stages damp by `(hω)⁶/7200`. Both are one solver,
+//! [`RadauIIA`], with a different [`Scheme`] (the coefficients and the arithmetic of a
+//! step; the step-size and Newton control, the Jacobians and the restarts are shared), and
+//! implement [`Collocation`], the interface a simulation drives (steps, dense output and
+//! its reach, stages, restarts).
 //!
 //! A crate of its own (nalgebra is its only dependency): linkdyn's mechanism runs use it,
 //! and so can any stiff system. Van der Pol's oscillator at μ = 1000, the classic stiff
@@ -154,12 +156,21 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the equations
 
 mod exponential;
+mod kernel;
 mod radau;
+mod radau5;
 mod radau9;
 
 pub use exponential::{Etdrk4, OscillatorSystem};
-pub use radau::{radau_b, Radau5, RADAU_B, RADAU_C};
-pub use radau9::{oscillation_amplification9_squared, Radau9, RADAU9_C};
+pub use radau::{RadauIIA, Scheme};
+pub use radau5::{radau_b, ThreeStages, RADAU_B, RADAU_C};
+pub use radau9::{oscillation_amplification9_squared, FiveStages, RADAU9_C};
+
+/// Radau IIA with three stages (order 5): Hairer and Wanner's RADAU5.
+pub type Radau5<S> = RadauIIA<S, ThreeStages>;
+
+/// Radau IIA with five stages (order 9): RADAU with NS = 5.
+pub type Radau9<S> = RadauIIA<S, FiveStages>;
 
 /// Amplitude factor `|R(i y)|` of one Radau IIA step on an undamped oscillation
 /// `x'' = −ω² x` with `y = h ω`, where `R(z) = (1 + 2z/5 + z²/20) / (1 − 3z/5 + 3z²/20 − z³/60)`
@@ -206,7 +217,7 @@ pub trait OdeSystem {
     /// Components whose Jacobian columns change fast along the solution (a contact law's
     /// coordinates, say), while the others change slowly; empty (the default): all alike.
     /// Where Newton's method slows down, the solver then refreshes these columns only,
-    /// and all of them when that did not restore the contraction (see [`crate::Radau5`]).
+    /// and all of them when that did not restore the contraction (see [`crate::RadauIIA`]).
     /// Asked once, when the solver is built.
     fn fast_components(&self) -> Vec<usize> {
         Vec::new()
@@ -225,7 +236,7 @@ pub trait OdeSystem {
     }
 }
 
-/// Options of [`Radau5`].
+/// Options of [`RadauIIA`] ([`Radau5`], [`Radau9`]).
 #[derive(Clone, Debug)]
 pub struct RadauOptions {
     /// Relative tolerance as the user gives it (e.g. 1e-6); must be in (10 eps, 1).
@@ -238,7 +249,7 @@ pub struct RadauOptions {
     /// the size of the finite-difference perturbations of the Jacobian.
     pub scale: Option<DVector<f64>>,
     /// First step size; `None` selects it with the heuristic described at
-    /// [`Radau5::step`].
+    /// [`RadauIIA::step`].
     pub initial_step: Option<f64>,
     /// Upper bound of the step size (default infinity).
     pub max_step: f64,
@@ -255,6 +266,10 @@ pub struct RadauOptions {
     /// step (RADAU5's THET, default 0.001). Hairer and Wanner advise raising it (e.g. to
     /// 0.1) when a Jacobian is expensive relative to a step; must be in [0, 1).
     pub jacobian_reuse: f64,
+    /// Refresh only the system's fast components ([`OdeSystem::fast_components`]) where
+    /// Newton's method slows down, the whole Jacobian only where that did not restore the
+    /// contraction (default true); false makes every refresh whole.
+    pub partial_jacobians: bool,
 }
 
 impl Default for RadauOptions {
@@ -269,11 +284,12 @@ impl Default for RadauOptions {
             max_newton_iterations: 7,
             error_weights: None,
             jacobian_reuse: 0.001,
+            partial_jacobians: true,
         }
     }
 }
 
-/// Work counters of [`Radau5`].
+/// Work counters of [`RadauIIA`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct SolverStats {
     /// Attempted steps (`accepted + rejected`).
@@ -296,7 +312,7 @@ pub struct SolverStats {
     pub lu_decompositions: usize,
 }
 
-/// Failures of [`Radau5`].
+/// Failures of [`RadauIIA`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum SolverError {
     /// The step size fell below 10 u |t| (u the unit roundoff) at time `t`.
@@ -412,60 +428,48 @@ pub trait Collocation<S: OdeSystem> {
     fn stage(&self, i: usize) -> (f64, &DVector<f64>);
 }
 
-macro_rules! collocation_impl {
-    ($solver:ident, $nodes:expr, $amplification:path) => {
-        impl<S: OdeSystem> Collocation<S> for $solver<S> {
-            const NODES: &'static [f64] = &$nodes;
-            fn amplification_squared(y: f64) -> f64 {
-                $amplification(y)
-            }
-            fn step(&mut self, t_stop: f64) -> Result<f64, SolverError> {
-                $solver::step(self, t_stop)
-            }
-            fn t_previous(&self) -> f64 {
-                $solver::t_previous(self)
-            }
-            fn state(&self) -> &DVector<f64> {
-                $solver::state(self)
-            }
-            fn derivative(&self) -> &DVector<f64> {
-                $solver::derivative(self)
-            }
-            fn stats(&self) -> SolverStats {
-                $solver::stats(self)
-            }
-            fn system(&self) -> &S {
-                $solver::system(self)
-            }
-            fn system_mut(&mut self) -> &mut S {
-                $solver::system_mut(self)
-            }
-            fn interpolate(&self, t: f64, out: &mut DVector<f64>) {
-                $solver::interpolate(self, t, out)
-            }
-            fn interpolate_component(&self, t: f64, i: usize) -> f64 {
-                $solver::interpolate_component(self, t, i)
-            }
-            fn combination_reach(&self, weights: &[(usize, f64)]) -> f64 {
-                $solver::combination_reach(self, weights)
-            }
-            fn restart(
-                &mut self,
-                t: f64,
-                x: DVector<f64>,
-                h: Option<f64>,
-            ) -> Result<(), SolverError> {
-                $solver::restart(self, t, x, h)
-            }
-            fn stage(&self, i: usize) -> (f64, &DVector<f64>) {
-                self.stages()[i]
-            }
-        }
-    };
+impl<S: OdeSystem, M: Scheme> Collocation<S> for RadauIIA<S, M> {
+    const NODES: &'static [f64] = M::NODES;
+    fn amplification_squared(y: f64) -> f64 {
+        M::amplification_squared(y)
+    }
+    fn step(&mut self, t_stop: f64) -> Result<f64, SolverError> {
+        RadauIIA::step(self, t_stop)
+    }
+    fn t_previous(&self) -> f64 {
+        RadauIIA::t_previous(self)
+    }
+    fn state(&self) -> &DVector<f64> {
+        RadauIIA::state(self)
+    }
+    fn derivative(&self) -> &DVector<f64> {
+        RadauIIA::derivative(self)
+    }
+    fn stats(&self) -> SolverStats {
+        RadauIIA::stats(self)
+    }
+    fn system(&self) -> &S {
+        RadauIIA::system(self)
+    }
+    fn system_mut(&mut self) -> &mut S {
+        RadauIIA::system_mut(self)
+    }
+    fn interpolate(&self, t: f64, out: &mut DVector<f64>) {
+        RadauIIA::interpolate(self, t, out)
+    }
+    fn interpolate_component(&self, t: f64, i: usize) -> f64 {
+        RadauIIA::interpolate_component(self, t, i)
+    }
+    fn combination_reach(&self, weights: &[(usize, f64)]) -> f64 {
+        RadauIIA::combination_reach(self, weights)
+    }
+    fn restart(&mut self, t: f64, x: DVector<f64>, h: Option<f64>) -> Result<(), SolverError> {
+        RadauIIA::restart(self, t, x, h)
+    }
+    fn stage(&self, i: usize) -> (f64, &DVector<f64>) {
+        RadauIIA::stage(self, i)
+    }
 }
-
-collocation_impl!(Radau5, RADAU_C, oscillation_amplification_squared);
-collocation_impl!(Radau9, RADAU9_C, oscillation_amplification9_squared);
 
 #[cfg(test)]
 mod tests {

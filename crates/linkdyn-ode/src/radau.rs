@@ -1,5 +1,9 @@
-//! Radau IIA (order 5) integrator: implementation. See the module documentation of
-//! `integration` for the method.
+//! Radau IIA integrators: the solver [`RadauIIA`] that RADAU's step-size and Newton
+//! control, Jacobians, restarts and dense output make the same for every stage count, and
+//! the pieces both stage counts share (the control state, the Newton rate, the
+//! finite-difference Jacobian, the initial step, the factorisations). The coefficients and
+//! the arithmetic of a step are the scheme's: `radau5.rs` (three stages, order 5),
+//! `radau9.rs` (five stages, order 9). See the crate documentation for the method.
 //!
 //! Linear algebra: the two iteration matrices are factorised with a small in-place dense
 //! LU with partial pivoting (LINPACK's DGEFA/DGESL, column-major), real for
@@ -12,77 +16,16 @@
 //! 2n x 2n system `[[alpha/h I - J, -beta/h I], [beta/h I, alpha/h I - J]]`, 6.5 us for
 //! nalgebra's (allocating) complex `lu()` + solve. The split complex LU is kept.
 
-// The method constants are written with all the digits of radau5.f (or of a 40-digit
-// evaluation), so that they can be checked against the source; f64 rounds them.
-#![allow(clippy::excessive_precision)]
-
 use std::ops::{AddAssign, Div, Mul, Neg};
 
 #[cfg(test)]
 use nalgebra::Complex;
 use nalgebra::{DMatrix, DVector};
 
+use super::kernel::{Attempt, Core, Failure, Kernel};
+use super::radau5::ThreeStages;
+use super::radau9::FiveStages;
 use super::{OdeSystem, RadauOptions, SolverError, SolverStats};
-
-#[cfg(test)]
-const SQ6: f64 = 2.449_489_742_783_178_098_197_284_074_705_891_391_965_947_480_656_67;
-
-/// Radau IIA nodes c_1 = (4 - sqrt 6)/10, c_2 = (4 + sqrt 6)/10, c_3 = 1.
-pub const RADAU_C: [f64; 3] = [
-    0.155_051_025_721_682_190_180_271_592_529_410_860_803_4,
-    0.644_948_974_278_317_809_819_728_407_470_589_139_196_6,
-    1.0,
-];
-
-/// Radau IIA weights b_1 = (16 - sqrt 6)/36, b_2 = (16 + sqrt 6)/36, b_3 = 1/9 (the last row
-/// of A). A quadrature of g over an accepted step is h * sum_i b_i g(t_n + c_i h, Y_i).
-pub const RADAU_B: [f64; 3] = [
-    0.376_403_062_700_467_275_050_075_442_369_280_794_667_6,
-    0.512_485_826_188_421_613_838_813_446_519_608_094_221_3,
-    0.111_111_111_111_111_111_111_111_111_111_111_111_111_1,
-];
-
-/// The Radau IIA weights [`RADAU_B`].
-pub fn radau_b() -> [f64; 3] {
-    RADAU_B
-}
-
-const C1: f64 = RADAU_C[0];
-const C2: f64 = RADAU_C[1];
-const C1M1: f64 = C1 - 1.0;
-const C2M1: f64 = C2 - 1.0;
-const C1MC2: f64 = C1 - C2;
-
-/// Real eigenvalue of A^-1 (Hairer's U1 after inversion).
-const GAMMA: f64 = 3.637_834_252_744_495_732_208_418_513_577_775_797_946;
-/// Complex pair alpha +- i beta of eigenvalues of A^-1.
-const ALPHA: f64 = 2.681_082_873_627_752_133_895_790_743_211_112_101_027;
-const BETA: f64 = 3.050_430_199_247_410_569_426_377_624_787_567_904_441;
-
-/// Error-estimate coefficients d_i (ESTRAD's DD1..DD3).
-const DD1: f64 = -10.048_809_399_827_415_562_460_329_507_647_079_914_59;
-const DD2: f64 = 1.382_142_733_160_748_895_793_662_840_980_413_247_921;
-const DD3: f64 = -1.0 / 3.0;
-
-// Hairer's transformation T and its inverse: T^-1 A^-1 T = [[g,0,0],[0,a,-b],[0,b,a]].
-const T11: f64 = 9.123_239_487_089_294_279_2e-2;
-const T12: f64 = -0.141_255_295_020_954_208_43;
-const T13: f64 = -3.002_919_410_514_742_449_2e-2;
-const T21: f64 = 0.241_717_932_707_107_018_96;
-const T22: f64 = 0.204_129_352_293_799_931_99;
-const T23: f64 = 0.382_942_112_757_261_937_79;
-const T31: f64 = 0.966_048_182_615_092_936_19;
-const T32: f64 = 1.0;
-const T33: f64 = 0.0;
-const TI11: f64 = 4.325_579_890_063_155_351_0;
-const TI12: f64 = 0.339_199_251_815_809_869_54;
-const TI13: f64 = 0.541_770_539_935_874_871_19;
-const TI21: f64 = -4.178_718_591_551_904_727_3;
-const TI22: f64 = -0.327_682_820_761_062_387_08;
-const TI23: f64 = 0.476_623_554_500_550_451_96;
-const TI31: f64 = -0.502_872_634_945_786_875_95;
-const TI32: f64 = 2.571_926_949_855_605_429_2;
-const TI33: f64 = -0.596_039_204_828_224_924_97;
 
 /// Unit roundoff as RADAU5's UROUND.
 pub(super) const UROUND: f64 = f64::EPSILON;
@@ -96,86 +39,6 @@ pub(super) const THET: f64 = 0.001;
 /// Keep h (and the LU) when QUOT1 <= h_new/h <= QUOT2.
 const QUOT1: f64 = 1.0;
 const QUOT2: f64 = 1.2;
-
-/// Why a step attempt failed before its error test.
-#[derive(Clone, Debug)]
-enum Failure {
-    Rhs(String),
-    NonFinite,
-    Newton,
-    Singular,
-}
-
-/// Result of one step attempt (Newton iteration plus error estimate).
-enum Attempt {
-    /// Newton converged after `newt` iterations; `err` is the scaled error estimate.
-    Converged { newt: usize, err: f64 },
-    /// Predicted convergence too slow: retry with h * factor.
-    NewtonSlow { factor: f64 },
-    /// Unexpected failure: retry with h / 2.
-    Failed(Failure),
-}
-
-/// Adaptive Radau IIA integrator of order 5 (RADAU5 with identity mass matrix).
-pub struct Radau5<S: OdeSystem> {
-    system: S,
-    n: usize,
-    // Internal (transformed) tolerances.
-    rtol: f64,
-    atol: DVector<f64>,
-    scale: DVector<f64>,
-    /// Weights of the error norm (all 1 unless given).
-    error_weights: DVector<f64>,
-    max_step: f64,
-    max_steps: usize,
-    /// Jacobian reuse threshold (RADAU5's THET).
-    jacobian_reuse: f64,
-    nit: usize,
-    fnewt: f64,
-    initial_step: Option<f64>,
-
-    // Integration state.
-    t: f64,
-    x: DVector<f64>,
-    /// f(t, x).
-    f0: DVector<f64>,
-    t_prev: f64,
-    /// The step-size and Newton control.
-    ctl: Control,
-    /// `h` still has to be chosen by the initial-step heuristic.
-    h_pending: bool,
-    /// The system's fast components ([`OdeSystem::fast_components`]).
-    fast: Vec<usize>,
-    /// A whole Jacobian was formed since the last restart.
-    jac_whole: bool,
-    /// The last refresh was partial, and made at the current (t, x).
-    partial_current: bool,
-    /// The last refresh was partial.
-    partial_last: bool,
-    /// Steps accepted since the last refresh.
-    accepted_since_jac: usize,
-    stats: SolverStats,
-
-    // Work storage.
-    scal: DVector<f64>,
-    jac: DMatrix<f64>,
-    factors: Factors,
-    z1: DVector<f64>,
-    z2: DVector<f64>,
-    z3: DVector<f64>,
-    w1: DVector<f64>,
-    w2: DVector<f64>,
-    w3: DVector<f64>,
-    cont1: DVector<f64>,
-    cont2: DVector<f64>,
-    cont3: DVector<f64>,
-    ytmp: DVector<f64>,
-    ftmp: DVector<f64>,
-    etmp: DVector<f64>,
-    gtmp: DVector<f64>,
-    y1: DVector<f64>,
-    y2: DVector<f64>,
-}
 
 pub(super) fn invalid(msg: String) -> SolverError {
     SolverError::InvalidOptions(msg)
@@ -407,7 +270,7 @@ pub(super) fn euler_snap<S: OdeSystem>(
 /// The step-size and Newton control of a Radau IIA solver (RADAU's), the same for every
 /// number of stages.
 #[derive(Clone, Debug)]
-pub(super) struct Control {
+pub struct Control {
     /// Step size to try next (controller proposal, before max_step and t_stop).
     pub(super) h: f64,
     /// Last accepted step size (0 before any step).
@@ -599,7 +462,24 @@ pub(super) fn next_step(h: f64, h_new: f64, rejected: bool, theta: f64) -> f64 {
     }
 }
 
-impl<S: OdeSystem> Radau5<S> {
+/// A Radau IIA method with the stage count of its [`Scheme`]: [`crate::Radau5`] (three
+/// stages, order 5) or [`crate::Radau9`] (five stages, order 9). RADAU's step-size and
+/// Newton control, Jacobians (finite differences, analytic or partial), restarts and dense
+/// output are the same for every stage count; the scheme brings the coefficients and the
+/// arithmetic of a step.
+pub struct RadauIIA<S: OdeSystem, M: Scheme> {
+    core: Core<S>,
+    scheme: M,
+}
+
+/// The stage count of a [`RadauIIA`] method (sealed: [`crate::radau5::ThreeStages`] and
+/// [`crate::radau9::FiveStages`]).
+pub trait Scheme: Kernel {}
+
+impl Scheme for ThreeStages {}
+impl Scheme for FiveStages {}
+
+impl<S: OdeSystem, M: Scheme> RadauIIA<S, M> {
     /// Creates the solver at (t0, x0). Validates the options (InvalidOptions), checks x0
     /// (NonFiniteState) and evaluates f(t0, x0) (RhsFailure if it fails).
     pub fn new(
@@ -620,8 +500,8 @@ impl<S: OdeSystem> Radau5<S> {
         }
         fast.sort_unstable();
         fast.dedup();
-        if fast.len() == n {
-            // Every column is fast: every refresh is whole.
+        if fast.len() == n || !options.partial_jacobians {
+            // Every column is fast, or partial refreshes are off: every refresh is whole.
             fast.clear();
         }
         if 2 * m1 > n {
@@ -630,11 +510,11 @@ impl<S: OdeSystem> Radau5<S> {
             )));
         }
 
-        // RADAU5's tolerance transformation, applied to rtol and atol alike (RADAU5 scales
-        // atol by rtol'/rtol, which loosens a fixed atol as rtol tightens; both forms agree
-        // when atol = rtol).
-        let rtol = 0.1 * options.rtol.powf(2.0 / 3.0);
-        let atol_internal = 0.1 * options.atol.powf(2.0 / 3.0);
+        // RADAU's tolerance transformation for the stage count, applied to rtol and atol
+        // alike (RADAU5 scales atol by rtol'/rtol, which loosens a fixed atol as rtol
+        // tightens; both forms agree when atol = rtol).
+        let rtol = 0.1 * options.rtol.powf(M::TOLERANCE_EXPONENT);
+        let atol_internal = 0.1 * options.atol.powf(M::TOLERANCE_EXPONENT);
         let scale = options
             .scale
             .clone()
@@ -649,65 +529,57 @@ impl<S: OdeSystem> Radau5<S> {
         let mut f0 = DVector::zeros(n);
         let rhs_result = system.rhs(t0, &x0, &mut f0);
         let zeros = DVector::zeros(n);
-        let mut solver = Self {
-            system,
-            n,
-            rtol,
-            atol,
-            scale,
-            error_weights,
-            max_step: options.max_step,
-            max_steps: options.max_steps,
-            jacobian_reuse: options.jacobian_reuse,
-            nit: options.max_newton_iterations,
-            fnewt,
-            initial_step: options.initial_step,
-            t: t0,
-            x: x0.clone(),
-            f0,
-            t_prev: t0,
-            ctl: Control::new(options.initial_step.unwrap_or(f64::NAN)),
-            h_pending: options.initial_step.is_none(),
-            fast,
-            jac_whole: false,
-            partial_current: false,
-            partial_last: false,
-            accepted_since_jac: 0,
-            stats: SolverStats {
-                rhs_evaluations: 1,
-                ..SolverStats::default()
+        let mut solver = RadauIIA {
+            scheme: M::new(n, m1, &x0),
+            core: Core {
+                system,
+                n,
+                rtol,
+                atol,
+                scale,
+                error_weights,
+                max_step: options.max_step,
+                max_steps: options.max_steps,
+                jacobian_reuse: options.jacobian_reuse,
+                nit: options.max_newton_iterations,
+                fnewt,
+                initial_step: options.initial_step,
+                t: t0,
+                x: x0,
+                f0,
+                t_prev: t0,
+                ctl: Control::new(options.initial_step.unwrap_or(f64::NAN)),
+                h_pending: options.initial_step.is_none(),
+                fast,
+                jac_whole: false,
+                partial_current: false,
+                partial_last: false,
+                accepted_since_jac: 0,
+                stats: SolverStats {
+                    rhs_evaluations: 1,
+                    ..SolverStats::default()
+                },
+                scal: zeros.clone(),
+                jac: DMatrix::zeros(n, n),
+                ytmp: zeros.clone(),
+                ftmp: zeros.clone(),
+                etmp: zeros.clone(),
+                gtmp: zeros,
             },
-            scal: zeros.clone(),
-            jac: DMatrix::zeros(n, n),
-            factors: Factors::new(n, m1),
-            z1: zeros.clone(),
-            z2: zeros.clone(),
-            z3: zeros.clone(),
-            w1: zeros.clone(),
-            w2: zeros.clone(),
-            w3: zeros.clone(),
-            cont1: zeros.clone(),
-            cont2: zeros.clone(),
-            cont3: zeros.clone(),
-            ytmp: zeros.clone(),
-            ftmp: zeros.clone(),
-            etmp: zeros.clone(),
-            gtmp: zeros,
-            y1: x0.clone(),
-            y2: x0,
         };
+        let core = &mut solver.core;
         if let Err(message) = rhs_result {
             return Err(SolverError::RhsFailure { t: t0, message });
         }
-        if !all_finite(solver.f0.as_slice()) {
+        if !all_finite(core.f0.as_slice()) {
             return Err(SolverError::NonFiniteState { t: t0 });
         }
-        if let Some(i) = (0..m1).find(|&i| solver.f0[i] != solver.x[m1 + i]) {
+        if let Some(i) = (0..m1).find(|&i| core.f0[i] != core.x[m1 + i]) {
             return Err(invalid(format!(
                 "second_order() = {m1}, but f_{i}(t0, x0) = {} differs from x0[{}] = {}",
-                solver.f0[i],
+                core.f0[i],
                 m1 + i,
-                solver.x[m1 + i]
+                core.x[m1 + i]
             )));
         }
         solver.update_scal();
@@ -716,55 +588,59 @@ impl<S: OdeSystem> Radau5<S> {
 
     /// Current time.
     pub fn t(&self) -> f64 {
-        self.t
+        self.core.t
     }
 
     /// f(t, x) at the current time and state.
     pub fn derivative(&self) -> &DVector<f64> {
-        &self.f0
+        &self.core.f0
     }
 
     /// Current state.
     pub fn state(&self) -> &DVector<f64> {
-        &self.x
+        &self.core.x
     }
 
     /// Start time of the last accepted step (== t() before any step and after a restart).
     pub fn t_previous(&self) -> f64 {
-        self.t_prev
+        self.core.t_prev
     }
 
     /// Last accepted step size (0 before any step and after a restart).
     pub fn step_size(&self) -> f64 {
-        self.ctl.h_old
+        self.core.ctl.h_old
     }
 
     /// Work counters.
     pub fn stats(&self) -> SolverStats {
-        self.stats
+        self.core.stats
     }
 
     /// The system.
     pub fn system(&self) -> &S {
-        &self.system
+        &self.core.system
     }
 
-    /// The system, mutably (e.g. to change a parameter; call [`Radau5::restart`] after a
-    /// discontinuous change).
+    /// The system, mutably (e.g. to change a parameter; call [`RadauIIA::restart`] after
+    /// a discontinuous change).
     pub fn system_mut(&mut self) -> &mut S {
-        &mut self.system
+        &mut self.core.system
     }
 
-    /// The stages of the last accepted step: times t_prev + c_i h and states Y_i
-    /// (i = 0, 1, 2; the last is the new state). Before any step (or after a restart)
-    /// all three are (t, x).
-    pub fn stages(&self) -> [(f64, &DVector<f64>); 3] {
-        let h = self.ctl.h_old;
-        [
-            (self.t_prev + C1 * h, &self.y1),
-            (self.t_prev + C2 * h, &self.y2),
-            (self.t, &self.x),
-        ]
+    /// Stage `i` of the last accepted step: its time t_prev + c_i h and state Y_i (the
+    /// last is the new state). Before any step (or after a restart) every stage is (t, x).
+    pub fn stage(&self, i: usize) -> (f64, &DVector<f64>) {
+        let last = M::NODES.len() - 1;
+        if i == last {
+            return (self.core.t, &self.core.x);
+        }
+        let time = self.core.t_prev + M::NODES[i] * self.core.ctl.h_old;
+        (time, self.scheme.stage_state(i))
+    }
+
+    /// Every stage of the last accepted step ([`RadauIIA::stage`]).
+    pub fn stages(&self) -> Vec<(f64, &DVector<f64>)> {
+        (0..M::NODES.len()).map(|i| self.stage(i)).collect()
     }
 
     /// Dense output: the collocation polynomial of the last accepted step, valid for t
@@ -772,32 +648,30 @@ impl<S: OdeSystem> Radau5<S> {
     /// polynomial (before any step, after a restart, after a stop closer than the
     /// smallest resolvable step) it returns the current state.
     pub fn interpolate(&self, t: f64, out: &mut DVector<f64>) {
-        if !self.ctl.has_poly {
-            out.copy_from(&self.x);
+        if !self.core.ctl.has_poly {
+            out.copy_from(&self.core.x);
             return;
         }
-        let s = (t - self.t) / self.ctl.h_old;
-        for i in 0..self.n {
-            out[i] = self.x[i]
-                + s * (self.cont1[i] + (s - C2M1) * (self.cont2[i] + (s - C1M1) * self.cont3[i]));
+        let s = (t - self.core.t) / self.core.ctl.h_old;
+        for i in 0..self.core.n {
+            out[i] = self.scheme.interpolate_component(&self.core.x, s, i);
         }
     }
 
-    /// Component `i` of [`Radau5::interpolate`] alone (for event functions that need few
+    /// Component `i` of [`RadauIIA::interpolate`] alone (for event functions that need few
     /// components of a large state).
     pub fn interpolate_component(&self, t: f64, i: usize) -> f64 {
-        if !self.ctl.has_poly {
-            return self.x[i];
+        if !self.core.ctl.has_poly {
+            return self.core.x[i];
         }
-        let s = (t - self.t) / self.ctl.h_old;
-        self.x[i] + s * (self.cont1[i] + (s - C2M1) * (self.cont2[i] + (s - C1M1) * self.cont3[i]))
+        let s = (t - self.core.t) / self.core.ctl.h_old;
+        self.scheme.interpolate_component(&self.core.x, s, i)
     }
 
     /// A bound on how far component `i` of the collocation polynomial strays from its
     /// value at the end of the last step, over that step: `|p_i(t) − x_i| ≤ reach` for
-    /// every t in [t_previous, t]. With `s = (t − t_new)/h ∈ [−1, 0]`,
-    /// `p_i = x_i + s (k1 + (s − c2 + 1)(k2 + (s − c1 + 1) k3))`, and on that interval
-    /// `|s| ≤ 1`, `|s − c2 + 1| ≤ c2`, `|s − c1 + 1| ≤ 1 − c1`. Zero without a polynomial.
+    /// every t in [t_previous, t] (from the polynomial's Newton form on its nodes). Zero
+    /// without a polynomial.
     pub fn component_reach(&self, i: usize) -> f64 {
         self.combination_reach(&[(i, 1.0)])
     }
@@ -806,35 +680,10 @@ impl<S: OdeSystem> Radau5<S> {
     /// `|Σ w p_i(t) − Σ w x_i| ≤ reach` over the last step. A projection onto a direction
     /// bounds a motion along it without the motion across it.
     pub fn combination_reach(&self, weights: &[(usize, f64)]) -> f64 {
-        if !self.ctl.has_poly {
+        if !self.core.ctl.has_poly {
             return 0.0;
         }
-        let combine = |c: &DVector<f64>| weights.iter().map(|&(i, w)| w * c[i]).sum::<f64>();
-        let (k1, k2, k3) = (
-            combine(&self.cont1).abs(),
-            combine(&self.cont2).abs(),
-            combine(&self.cont3).abs(),
-        );
-        k1 + (1.0 + C2M1) * (k2 + (-C1M1) * k3)
-    }
-
-    /// Time derivative of the collocation polynomial at t (same interval as
-    /// [`Radau5::interpolate`]). Where there is no polynomial it returns f(t, x).
-    pub fn interpolate_derivative(&self, t: f64, out: &mut DVector<f64>) {
-        if !self.ctl.has_poly {
-            out.copy_from(&self.f0);
-            return;
-        }
-        let s = (t - self.t) / self.ctl.h_old;
-        let inv_h = 1.0 / self.ctl.h_old;
-        for i in 0..self.n {
-            // p(s) = s r(s), r = k1 + (s - c2m1) q, q = k2 + (s - c1m1) k3.
-            let k3 = self.cont3[i];
-            let q = self.cont2[i] + (s - C1M1) * k3;
-            let r = self.cont1[i] + (s - C2M1) * q;
-            let dr = q + (s - C2M1) * k3;
-            out[i] = (r + s * dr) * inv_h;
-        }
+        self.scheme.combination_reach(weights)
     }
 
     /// Restart from a new state at time t (after a discontinuity): forgets the Jacobian,
@@ -842,30 +691,30 @@ impl<S: OdeSystem> Radau5<S> {
     /// `h` or, if `None`, the initial-step heuristic (or `options.initial_step`).
     /// Evaluates f(t, x): RhsFailure if it fails (the solver is then left unchanged).
     pub fn restart(&mut self, t: f64, x: DVector<f64>, h: Option<f64>) -> Result<(), SolverError> {
-        check_state(t, &x, self.n, "x")?;
+        let core = &mut self.core;
+        check_state(t, &x, core.n, "x")?;
         if let Some(h) = h {
             if !(h > 0.0 && h.is_finite()) {
                 return Err(invalid(format!("h = {h}: must be finite and > 0")));
             }
         }
-        self.stats.rhs_evaluations += 1;
-        if let Err(message) = self.system.rhs(t, &x, &mut self.ftmp) {
+        core.stats.rhs_evaluations += 1;
+        if let Err(message) = core.system.rhs(t, &x, &mut core.ftmp) {
             return Err(SolverError::RhsFailure { t, message });
         }
-        if !all_finite(self.ftmp.as_slice()) {
+        if !all_finite(core.ftmp.as_slice()) {
             return Err(SolverError::NonFiniteState { t });
         }
-        std::mem::swap(&mut self.f0, &mut self.ftmp);
-        self.t = t;
-        self.t_prev = t;
-        self.y1.copy_from(&x);
-        self.y2.copy_from(&x);
-        self.x = x;
-        let next = h.or(self.initial_step);
-        self.ctl = Control::new(next.unwrap_or(f64::NAN));
-        self.h_pending = next.is_none();
-        self.jac_whole = false;
-        self.partial_current = false;
+        std::mem::swap(&mut core.f0, &mut core.ftmp);
+        core.t = t;
+        core.t_prev = t;
+        self.scheme.reset_stages(&x);
+        core.x = x;
+        let next = h.or(core.initial_step);
+        core.ctl = Control::new(next.unwrap_or(f64::NAN));
+        core.h_pending = next.is_none();
+        core.jac_whole = false;
+        core.partial_current = false;
         self.update_scal();
         Ok(())
     }
@@ -875,70 +724,72 @@ impl<S: OdeSystem> Radau5<S> {
     /// t_stop == t() it returns t() without stepping; t_stop < t() is an error.
     ///
     /// Initial step (when neither `options.initial_step` nor a restart `h` is given),
-    /// Hairer's HINIT heuristic, in the internal weighted RMS norm, for an error
-    /// estimate of order 4: d0 = ||x0||, d1 = ||f0||, h0 = 0.01 d0/d1 (1e-6 (t_stop - t0)
-    /// if either is < 1e-10), one explicit Euler trial x1 = x0 + h0 f0 gives
-    /// d2 = ||f(t0 + h0, x1) - f0||/h0, h1 = (0.01/max(d1, d2))^(1/4) (or max(1e-6 span,
-    /// 1e-3 h0) if both are <= 1e-15), h = min(100 h0, h1, max_step, t_stop - t0).
+    /// Hairer's HINIT heuristic, in the internal weighted RMS norm, for the scheme's error
+    /// estimate of order k (4 for three stages, 5 for five): d0 = ||x0||, d1 = ||f0||,
+    /// h0 = 0.01 d0/d1 (1e-6 (t_stop - t0) if either is < 1e-10), one explicit Euler
+    /// trial x1 = x0 + h0 f0 gives d2 = ||f(t0 + h0, x1) - f0||/h0,
+    /// h1 = (0.01/max(d1, d2))^(1/(k + 1)) (or max(1e-6 span, 1e-3 h0) if both are
+    /// <= 1e-15), h = min(100 h0, h1, max_step, t_stop - t0).
     pub fn step(&mut self, t_stop: f64) -> Result<f64, SolverError> {
-        if !(t_stop.is_finite() && t_stop >= self.t) {
+        if !(t_stop.is_finite() && t_stop >= self.core.t) {
             return Err(invalid(format!(
                 "t_stop = {t_stop}: must be finite and >= the current time t = {}",
-                self.t
+                self.core.t
             )));
         }
-        if t_stop == self.t {
-            return Ok(self.t);
+        if t_stop == self.core.t {
+            return Ok(self.core.t);
         }
-        if 0.1 * (t_stop - self.t) <= self.t.abs() * UROUND {
+        if 0.1 * (t_stop - self.core.t) <= self.core.t.abs() * UROUND {
             return self.snap_to(t_stop);
         }
-        if self.h_pending {
-            self.ctl.h = self.initial_step_size(t_stop);
-            self.h_pending = false;
+        if self.core.h_pending {
+            self.core.ctl.h = self.initial_step_size(t_stop);
+            self.core.h_pending = false;
         }
-        let h_plan = self.ctl.h.min(self.max_step);
+        let h_plan = self.core.ctl.h.min(self.core.max_step);
         let mut rejected_here = false;
         let mut last_failure: Option<Failure> = None;
         loop {
-            if self.stats.steps >= self.max_steps {
+            if self.core.stats.steps >= self.core.max_steps {
                 return Err(SolverError::TooManySteps {
-                    t: self.t,
-                    max_steps: self.max_steps,
+                    t: self.core.t,
+                    max_steps: self.core.max_steps,
                 });
             }
-            let mut h = self.ctl.h.min(self.max_step);
-            let clipped = self.t + 1.0001 * h >= t_stop;
+            let mut h = self.core.ctl.h.min(self.core.max_step);
+            let clipped = self.core.t + 1.0001 * h >= t_stop;
             if clipped {
-                h = t_stop - self.t;
+                h = t_stop - self.core.t;
             }
-            if 0.1 * h <= self.t.abs() * UROUND || h < f64::MIN_POSITIVE {
+            if 0.1 * h <= self.core.t.abs() * UROUND || h < f64::MIN_POSITIVE {
                 return Err(self.too_small_error(h, last_failure));
             }
-            if self.ctl.need_jac {
+            if self.core.ctl.need_jac {
                 self.compute_jacobian()?;
             }
-            self.stats.steps += 1;
-            if self.ctl.lu_h != h {
-                self.stats.lu_decompositions += 1;
-                if self.factorize(h) {
-                    self.ctl.lu_h = h;
+            self.core.stats.steps += 1;
+            if self.core.ctl.lu_h != h {
+                self.core.stats.lu_decompositions += 1;
+                if self.scheme.factorize(&self.core.jac, h) {
+                    self.core.ctl.lu_h = h;
                 } else {
-                    self.ctl.lu_h = f64::NAN;
+                    self.core.ctl.lu_h = f64::NAN;
                     self.unexpected_rejection(h);
                     rejected_here = true;
                     last_failure = Some(Failure::Singular);
                     continue;
                 }
             }
-            let (newt, err) = match self.attempt(h) {
+            let (newt, err) = match self.scheme.attempt(&mut self.core, h) {
                 Attempt::Converged { newt, err } => (newt, err),
                 Attempt::NewtonSlow { factor } => {
-                    self.stats.rejected += 1;
-                    self.ctl.h = h * factor;
-                    self.ctl.reject = true;
+                    let ctl = &mut self.core.ctl;
+                    self.core.stats.rejected += 1;
+                    ctl.h = h * factor;
+                    ctl.reject = true;
                     rejected_here = true;
-                    self.ctl.need_jac = !self.ctl.jac_current;
+                    ctl.need_jac = !ctl.jac_current;
                     last_failure = Some(Failure::Newton);
                     continue;
                 }
@@ -951,63 +802,69 @@ impl<S: OdeSystem> Radau5<S> {
             };
 
             // Step-size proposal.
-            let mut quot = step_quotient(err.sqrt().sqrt(), newt, self.nit);
+            let mut quot = step_quotient(M::error_root(err), newt, self.core.nit);
             let mut h_new = h / quot;
 
             if err >= 1.0 {
                 // Rejected by the error test.
-                self.stats.rejected += 1;
-                self.ctl.reject = true;
+                let core = &mut self.core;
+                core.stats.rejected += 1;
+                core.ctl.reject = true;
                 rejected_here = true;
-                self.ctl.h = if self.ctl.first { 0.1 * h } else { h_new };
+                core.ctl.h = if core.ctl.first { 0.1 * h } else { h_new };
                 // The error test says nothing against a partial refresh made here.
-                self.ctl.need_jac = !(self.ctl.jac_current || self.partial_current);
+                core.ctl.need_jac = !(core.ctl.jac_current || core.partial_current);
                 last_failure = None;
                 continue;
             }
 
             // Accepted by the error test: the new state and f there.
-            let t_new = if clipped { t_stop } else { self.t + h };
-            add(
-                self.ytmp.as_mut_slice(),
-                self.x.as_slice(),
-                self.z3.as_slice(),
-            );
-            self.stats.rhs_evaluations += 1;
-            if let Err(message) = self.system.rhs(t_new, &self.ytmp, &mut self.ftmp) {
+            let t_new = if clipped { t_stop } else { self.core.t + h };
+            if let Err(failure) = self.new_state(t_new) {
                 self.unexpected_rejection(h);
                 rejected_here = true;
-                last_failure = Some(Failure::Rhs(message));
-                continue;
-            }
-            if !all_finite(self.ytmp.as_slice()) || !all_finite(self.ftmp.as_slice()) {
-                self.unexpected_rejection(h);
-                rejected_here = true;
-                last_failure = Some(Failure::NonFinite);
+                last_failure = Some(failure);
                 continue;
             }
 
             // Predictive controller of Gustafsson.
-            self.ctl.accepted_since_restart += 1;
-            if self.ctl.accepted_since_restart > 1 {
-                let ratio = (err * err / self.ctl.err_acc).sqrt().sqrt();
-                quot = quot.max(gustafsson_quotient(self.ctl.h_acc, h, ratio));
+            let ctl = &mut self.core.ctl;
+            ctl.accepted_since_restart += 1;
+            if ctl.accepted_since_restart > 1 {
+                let ratio = M::error_root(err * err / ctl.err_acc);
+                quot = quot.max(gustafsson_quotient(ctl.h_acc, h, ratio));
                 h_new = h / quot;
             }
-            self.ctl.h_acc = h;
-            self.ctl.err_acc = err.max(1e-2);
+            ctl.h_acc = h;
+            ctl.err_acc = err.max(1e-2);
 
             self.commit(t_new, h);
 
-            self.ctl.h = next_step(h, h_new.min(self.max_step), self.ctl.reject, self.ctl.theta);
-            self.ctl.reject = false;
+            let max_step = self.core.max_step;
+            let ctl = &mut self.core.ctl;
+            ctl.h = next_step(h, h_new.min(max_step), ctl.reject, ctl.theta);
+            ctl.reject = false;
             // A step shortened to land on t_stop says nothing against the planned h.
-            if clipped && !rejected_here && self.ctl.h < h_plan {
-                self.ctl.h = h_plan;
+            if clipped && !rejected_here && ctl.h < h_plan {
+                ctl.h = h_plan;
             }
-            self.ctl.need_jac = self.ctl.theta > self.jacobian_reuse;
-            return Ok(self.t);
+            ctl.need_jac = ctl.theta > self.core.jacobian_reuse;
+            return Ok(self.core.t);
         }
+    }
+
+    /// The converged attempt's new state `x + z_s` into `ytmp` and f there into `ftmp`.
+    fn new_state(&mut self, t_new: f64) -> Result<(), Failure> {
+        let core = &mut self.core;
+        core.stage_point(self.scheme.last_increment());
+        core.stats.rhs_evaluations += 1;
+        core.system
+            .rhs(t_new, &core.ytmp, &mut core.ftmp)
+            .map_err(Failure::Rhs)?;
+        if !all_finite(core.ytmp.as_slice()) || !all_finite(core.ftmp.as_slice()) {
+            return Err(Failure::NonFinite);
+        }
+        Ok(())
     }
 
     /// Advances to a t_stop closer than the smallest resolvable step (10 u |t|) by one
@@ -1015,54 +872,57 @@ impl<S: OdeSystem> Radau5<S> {
     /// of the state. Counted as an accepted step; the dense output on the (tiny) interval
     /// is the constant new state.
     fn snap_to(&mut self, t_stop: f64) -> Result<f64, SolverError> {
-        let dt = t_stop - self.t;
+        let core = &mut self.core;
+        let dt = t_stop - core.t;
         euler_snap(
-            &mut self.system,
-            (self.t, t_stop),
-            (&mut self.x, &mut self.f0),
-            (&mut self.ytmp, &mut self.ftmp),
-            &mut self.stats,
+            &mut core.system,
+            (core.t, t_stop),
+            (&mut core.x, &mut core.f0),
+            (&mut core.ytmp, &mut core.ftmp),
+            &mut core.stats,
         )?;
-        self.y1.copy_from(&self.x);
-        self.y2.copy_from(&self.x);
-        self.t_prev = self.t;
-        self.t = t_stop;
-        self.ctl.h_old = dt;
-        self.ctl.has_poly = false;
-        self.ctl.jac_current = false;
-        self.partial_current = false;
-        self.stats.steps += 1;
-        self.stats.accepted += 1;
+        self.scheme.reset_stages(&core.x);
+        core.t_prev = core.t;
+        core.t = t_stop;
+        core.ctl.h_old = dt;
+        core.ctl.has_poly = false;
+        core.ctl.jac_current = false;
+        core.partial_current = false;
+        core.stats.steps += 1;
+        core.stats.accepted += 1;
         self.update_scal();
-        Ok(self.t)
+        Ok(self.core.t)
     }
 
     /// Halves h after a failure that is not an error-test rejection (RADAU5's label 78).
     fn unexpected_rejection(&mut self, h: f64) {
-        self.stats.rejected += 1;
-        self.ctl.h = 0.5 * h;
-        self.ctl.reject = true;
-        self.ctl.need_jac = !self.ctl.jac_current;
+        let ctl = &mut self.core.ctl;
+        self.core.stats.rejected += 1;
+        ctl.h = 0.5 * h;
+        ctl.reject = true;
+        ctl.need_jac = !ctl.jac_current;
     }
 
     fn too_small_error(&self, h: f64, last_failure: Option<Failure>) -> SolverError {
+        let t = self.core.t;
         match last_failure {
             Some(Failure::Rhs(message)) => SolverError::RhsFailure {
-                t: self.t,
+                t,
                 message: format!("{message} (repeated failures reduced the step size to {h:e})"),
             },
-            Some(Failure::NonFinite) => SolverError::NonFiniteState { t: self.t },
-            _ => SolverError::StepSizeTooSmall { t: self.t, h },
+            Some(Failure::NonFinite) => SolverError::NonFiniteState { t },
+            _ => SolverError::StepSizeTooSmall { t, h },
         }
     }
 
     fn update_scal(&mut self) {
-        let rtol = self.rtol;
-        for ((s, &a), &x) in self
+        let core = &mut self.core;
+        let rtol = core.rtol;
+        for ((s, &a), &x) in core
             .scal
             .iter_mut()
-            .zip(self.atol.iter())
-            .zip(self.x.iter())
+            .zip(core.atol.iter())
+            .zip(core.x.iter())
         {
             // Floored so that atol = 0 with x_i = 0 does not divide by zero.
             *s = (a + rtol * x.abs()).max(f64::MIN_POSITIVE);
@@ -1072,64 +932,39 @@ impl<S: OdeSystem> Radau5<S> {
     /// Accepts the step of size h to t_new: stages, dense-output coefficients, state.
     /// Expects x_{n+1} in `ytmp` and f(t_new, x_{n+1}) in `ftmp`.
     fn commit(&mut self, t_new: f64, h: f64) {
-        let n = self.n;
-        let (z1s, z2s, z3s) = (
-            &self.z1.as_slice()[..n],
-            &self.z2.as_slice()[..n],
-            &self.z3.as_slice()[..n],
-        );
-        let (k1, k2, k3) = (
-            &mut self.cont1.as_mut_slice()[..n],
-            &mut self.cont2.as_mut_slice()[..n],
-            &mut self.cont3.as_mut_slice()[..n],
-        );
-        let (y1, y2, x) = (
-            &mut self.y1.as_mut_slice()[..n],
-            &mut self.y2.as_mut_slice()[..n],
-            &self.x.as_slice()[..n],
-        );
-        for i in 0..n {
-            let (z1, z2, z3) = (z1s[i], z2s[i], z3s[i]);
-            y1[i] = x[i] + z1;
-            y2[i] = x[i] + z2;
-            let c1 = (z2 - z3) / C2M1;
-            let ak = (z1 - z2) / C1MC2;
-            let acont3 = (ak - z1 / C1) / C2;
-            let c2 = (ak - c1) / C1M1;
-            k1[i] = c1;
-            k2[i] = c2;
-            k3[i] = c2 - acont3;
-        }
-        std::mem::swap(&mut self.x, &mut self.ytmp);
-        std::mem::swap(&mut self.f0, &mut self.ftmp);
-        self.t_prev = self.t;
-        self.t = t_new;
-        self.ctl.h_old = h;
-        self.ctl.first = false;
-        self.ctl.has_poly = true;
-        self.ctl.jac_current = false;
-        self.partial_current = false;
-        self.accepted_since_jac += 1;
-        self.stats.accepted += 1;
+        let core = &mut self.core;
+        self.scheme.commit(&core.x);
+        std::mem::swap(&mut core.x, &mut core.ytmp);
+        std::mem::swap(&mut core.f0, &mut core.ftmp);
+        core.t_prev = core.t;
+        core.t = t_new;
+        core.ctl.h_old = h;
+        core.ctl.first = false;
+        core.ctl.has_poly = true;
+        core.ctl.jac_current = false;
+        core.partial_current = false;
+        core.accepted_since_jac += 1;
+        core.stats.accepted += 1;
         self.update_scal();
     }
 
-    /// Initial step size heuristic (documented at [`Radau5::step`]).
+    /// Initial step size heuristic (documented at [`RadauIIA::step`]).
     fn initial_step_size(&mut self, t_stop: f64) -> f64 {
+        let core = &mut self.core;
         let mut start = InitialStep {
-            t: self.t,
-            x: &self.x,
-            f0: &self.f0,
-            scal: &self.scal,
-            max_step: self.max_step,
-            exponent: 0.25,
+            t: core.t,
+            x: &core.x,
+            f0: &core.f0,
+            scal: &core.scal,
+            max_step: core.max_step,
+            exponent: M::ERROR_EXPONENT,
         };
         start.size(
-            &mut self.system,
+            &mut core.system,
             t_stop,
-            &mut self.ytmp,
-            &mut self.ftmp,
-            &mut self.stats,
+            &mut core.ytmp,
+            &mut core.ftmp,
+            &mut core.stats,
         )
     }
 
@@ -1141,271 +976,87 @@ impl<S: OdeSystem> Radau5<S> {
     /// sqrt(u) |x_j| for larger values. If f fails at x + delta_j e_j, the backward
     /// difference is used.
     fn compute_jacobian(&mut self) -> Result<(), SolverError> {
-        self.stats.jacobian_evaluations += 1;
+        let core = &mut self.core;
+        core.stats.jacobian_evaluations += 1;
         // A partial refresh (the fast columns only) where a whole Jacobian exists and the
         // last refresh was not a partial one that Newton outran at once: made here, or
         // followed by fewer than two accepted steps.
-        let partial = !self.fast.is_empty()
-            && self.jac_whole
-            && !(self.partial_last && self.accepted_since_jac < 2);
+        let partial = !core.fast.is_empty()
+            && core.jac_whole
+            && !(core.partial_last && core.accepted_since_jac < 2);
         let analytic = !partial
-            && self
+            && core
                 .system
-                .jacobian(self.t, &self.x, &self.f0, &mut self.jac);
+                .jacobian(core.t, &core.x, &core.f0, &mut core.jac);
         if !analytic {
             let columns = if partial {
-                std::mem::take(&mut self.fast)
+                std::mem::take(&mut core.fast)
             } else {
-                (0..self.n).collect()
+                (0..core.n).collect()
             };
-            let result = self.difference_columns(&columns);
+            let result = Self::difference_columns(core, &columns);
             if partial {
-                self.fast = columns;
+                core.fast = columns;
             }
             result?;
         }
-        if !all_finite(self.jac.as_slice()) {
-            return Err(SolverError::NonFiniteState { t: self.t });
+        if !all_finite(core.jac.as_slice()) {
+            return Err(SolverError::NonFiniteState { t: core.t });
         }
         if partial {
-            self.stats.partial_jacobians += 1;
+            core.stats.partial_jacobians += 1;
         } else {
-            self.jac_whole = true;
+            core.jac_whole = true;
         }
-        self.ctl.need_jac = false;
-        self.ctl.jac_current = !partial;
-        self.partial_current = partial;
-        self.partial_last = partial;
-        self.accepted_since_jac = 0;
-        self.ctl.lu_h = f64::NAN;
+        core.ctl.need_jac = false;
+        core.ctl.jac_current = !partial;
+        core.partial_current = partial;
+        core.partial_last = partial;
+        core.accepted_since_jac = 0;
+        core.ctl.lu_h = f64::NAN;
         Ok(())
     }
 
     /// Finite-difference columns `columns` of the Jacobian at (t, x).
-    fn difference_columns(&mut self, columns: &[usize]) -> Result<(), SolverError> {
+    fn difference_columns(core: &mut Core<S>, columns: &[usize]) -> Result<(), SolverError> {
         let at = DifferencePoint {
-            t: self.t,
-            x: &self.x,
-            f0: &self.f0,
-            scale: &self.scale,
+            t: core.t,
+            x: &core.x,
+            f0: &core.f0,
+            scale: &core.scale,
         };
         at.columns(
-            &mut self.system,
+            &mut core.system,
             columns,
-            &mut self.jac,
-            &mut self.ytmp,
-            &mut self.gtmp,
-            &mut self.stats,
+            &mut core.jac,
+            &mut core.ytmp,
+            &mut core.gtmp,
+            &mut core.stats,
         )
     }
+}
 
-    /// Forms and factorises E1 = gamma/h I - J and E2 = (alpha + i beta)/h I - J (reduced
-    /// to the lower block for a second-order system, see [`Factors`]). Returns false if
-    /// one of them is singular.
-    fn factorize(&mut self, h: f64) -> bool {
-        self.factors
-            .factorize(&self.jac, GAMMA / h, ALPHA / h, BETA / h)
+#[cfg(test)]
+impl<S: OdeSystem, M: Scheme> RadauIIA<S, M> {
+    /// Tolerances of 1 (for tests of fixed steps that no error test may shorten).
+    pub(crate) fn loosen_error_test(&mut self) {
+        self.core.rtol = 1.0;
+        self.core.atol.fill(1.0);
+        self.update_scal();
     }
+}
 
-    /// One step attempt of size h from (t, x): simplified Newton iteration and error
-    /// estimate. The LU factors for h must be current.
-    fn attempt(&mut self, h: f64) -> Attempt {
-        let n = self.n;
-        let fac1 = GAMMA / h;
-        let alphn = ALPHA / h;
-        let betan = BETA / h;
-
-        // Starting values.
-        // Extrapolation beyond 8 times the last step (more than the controller can
-        // propose; only after a step shortened to land on t_stop) is not trusted.
-        if self.ctl.first || !self.ctl.has_poly || h > 8.0 * self.ctl.h_old {
-            self.z1.fill(0.0);
-            self.z2.fill(0.0);
-            self.z3.fill(0.0);
-            self.w1.fill(0.0);
-            self.w2.fill(0.0);
-            self.w3.fill(0.0);
-        } else {
-            let c3q = h / self.ctl.h_old;
-            let c1q = C1 * c3q;
-            let c2q = C2 * c3q;
-            let (k1, k2, k3) = (
-                &self.cont1.as_slice()[..n],
-                &self.cont2.as_slice()[..n],
-                &self.cont3.as_slice()[..n],
-            );
-            let (z1s, z2s, z3s) = (
-                &mut self.z1.as_mut_slice()[..n],
-                &mut self.z2.as_mut_slice()[..n],
-                &mut self.z3.as_mut_slice()[..n],
-            );
-            let (w1s, w2s, w3s) = (
-                &mut self.w1.as_mut_slice()[..n],
-                &mut self.w2.as_mut_slice()[..n],
-                &mut self.w3.as_mut_slice()[..n],
-            );
-            for i in 0..n {
-                let (ak1, ak2, ak3) = (k1[i], k2[i], k3[i]);
-                let z1 = c1q * (ak1 + (c1q - C2M1) * (ak2 + (c1q - C1M1) * ak3));
-                let z2 = c2q * (ak1 + (c2q - C2M1) * (ak2 + (c2q - C1M1) * ak3));
-                let z3 = c3q * (ak1 + (c3q - C2M1) * (ak2 + (c3q - C1M1) * ak3));
-                z1s[i] = z1;
-                z2s[i] = z2;
-                z3s[i] = z3;
-                w1s[i] = TI11 * z1 + TI12 * z2 + TI13 * z3;
-                w2s[i] = TI21 * z1 + TI22 * z2 + TI23 * z3;
-                w3s[i] = TI31 * z1 + TI32 * z2 + TI33 * z3;
-            }
+impl<S: OdeSystem> RadauIIA<S, ThreeStages> {
+    /// Time derivative of the collocation polynomial at t (same interval as
+    /// [`RadauIIA::interpolate`]). Where there is no polynomial it returns f(t, x).
+    pub fn interpolate_derivative(&self, t: f64, out: &mut DVector<f64>) {
+        if !self.core.ctl.has_poly {
+            out.copy_from(&self.core.f0);
+            return;
         }
-
-        // Simplified Newton iteration.
-        let mut newt = 0;
-        self.ctl.faccon = self.ctl.faccon.max(UROUND).powf(0.8);
-        self.ctl.theta = THET;
-        let mut rate = NewtonRate::default();
-        loop {
-            if newt >= self.nit {
-                return Attempt::Failed(Failure::Newton);
-            }
-            // F_i = f(t + c_i h, x + Z_i), written into Z_i.
-            for (stage, c) in RADAU_C.iter().enumerate() {
-                let z = match stage {
-                    0 => &mut self.z1,
-                    1 => &mut self.z2,
-                    _ => &mut self.z3,
-                };
-                add(self.ytmp.as_mut_slice(), self.x.as_slice(), z.as_slice());
-                self.stats.rhs_evaluations += 1;
-                if let Err(message) = self.system.rhs(self.t + c * h, &self.ytmp, z) {
-                    return Attempt::Failed(Failure::Rhs(message));
-                }
-            }
-            // Right-hand sides of the transformed linear systems (SLVRAD).
-            {
-                let (z1s, z2s, z3s) = (
-                    &mut self.z1.as_mut_slice()[..n],
-                    &mut self.z2.as_mut_slice()[..n],
-                    &mut self.z3.as_mut_slice()[..n],
-                );
-                let (w1s, w2s, w3s) = (
-                    &self.w1.as_slice()[..n],
-                    &self.w2.as_slice()[..n],
-                    &self.w3.as_slice()[..n],
-                );
-                for i in 0..n {
-                    let (a1, a2, a3) = (z1s[i], z2s[i], z3s[i]);
-                    let g1 = TI11 * a1 + TI12 * a2 + TI13 * a3;
-                    let g2 = TI21 * a1 + TI22 * a2 + TI23 * a3;
-                    let g3 = TI31 * a1 + TI32 * a2 + TI33 * a3;
-                    let (w2, w3) = (w2s[i], w3s[i]);
-                    z1s[i] = g1 - fac1 * w1s[i];
-                    z2s[i] = g2 - alphn * w2 + betan * w3;
-                    z3s[i] = g3 - alphn * w3 - betan * w2;
-                }
-            }
-            self.factors.solve_real(self.z1.as_mut_slice());
-            self.factors
-                .solve_complex(self.z2.as_mut_slice(), self.z3.as_mut_slice());
-            newt += 1;
-            let mut sum = 0.0;
-            {
-                let (z1s, z2s, z3s) = (
-                    &self.z1.as_slice()[..n],
-                    &self.z2.as_slice()[..n],
-                    &self.z3.as_slice()[..n],
-                );
-                let scal = &self.scal.as_slice()[..n];
-                for i in 0..n {
-                    let r = 1.0 / scal[i];
-                    let (a, b, c) = (z1s[i] * r, z2s[i] * r, z3s[i] * r);
-                    sum += a * a + b * b + c * c;
-                }
-            }
-            let dyno = (sum / (3 * n) as f64).sqrt();
-            if !dyno.is_finite() {
-                return Attempt::Failed(Failure::NonFinite);
-            }
-            // Convergence rate, divergence and predicted slow convergence.
-            let (theta, faccon) = (&mut self.ctl.theta, &mut self.ctl.faccon);
-            match rate.update(newt, self.nit, dyno, self.fnewt, theta, faccon) {
-                Rate::Going => {}
-                Rate::Slow { factor } => return Attempt::NewtonSlow { factor },
-                Rate::Diverging => return Attempt::Failed(Failure::Newton),
-            }
-            {
-                let (z1s, z2s, z3s) = (
-                    &mut self.z1.as_mut_slice()[..n],
-                    &mut self.z2.as_mut_slice()[..n],
-                    &mut self.z3.as_mut_slice()[..n],
-                );
-                let (w1s, w2s, w3s) = (
-                    &mut self.w1.as_mut_slice()[..n],
-                    &mut self.w2.as_mut_slice()[..n],
-                    &mut self.w3.as_mut_slice()[..n],
-                );
-                for i in 0..n {
-                    let f1 = w1s[i] + z1s[i];
-                    let f2 = w2s[i] + z2s[i];
-                    let f3 = w3s[i] + z3s[i];
-                    w1s[i] = f1;
-                    w2s[i] = f2;
-                    w3s[i] = f3;
-                    z1s[i] = T11 * f1 + T12 * f2 + T13 * f3;
-                    z2s[i] = T21 * f1 + T22 * f2 + T23 * f3;
-                    z3s[i] = T31 * f1 + T32 * f2 + T33 * f3;
-                }
-            }
-            if self.ctl.faccon * dyno <= self.fnewt {
-                break;
-            }
-        }
-
-        // Error estimate (ESTRAD, identity mass matrix).
-        let (hee1, hee2, hee3) = (DD1 / h, DD2 / h, DD3 / h);
-        {
-            let (z1s, z2s, z3s) = (
-                &self.z1.as_slice()[..n],
-                &self.z2.as_slice()[..n],
-                &self.z3.as_slice()[..n],
-            );
-            let (fs, es, f0) = (
-                &mut self.ftmp.as_mut_slice()[..n],
-                &mut self.etmp.as_mut_slice()[..n],
-                &self.f0.as_slice()[..n],
-            );
-            for i in 0..n {
-                let f2 = hee1 * z1s[i] + hee2 * z2s[i] + hee3 * z3s[i];
-                fs[i] = f2;
-                es[i] = f2 + f0[i];
-            }
-        }
-        self.factors.solve_real(self.etmp.as_mut_slice());
-        let mut err = weighted_rms(&self.etmp, &self.scal, &self.error_weights).max(1e-10);
-        if !err.is_finite() {
-            return Attempt::Failed(Failure::NonFinite);
-        }
-        if err >= 1.0 && (self.ctl.first || self.ctl.reject) {
-            add(
-                self.ytmp.as_mut_slice(),
-                self.x.as_slice(),
-                self.etmp.as_slice(),
-            );
-            self.stats.rhs_evaluations += 1;
-            if self.system.rhs(self.t, &self.ytmp, &mut self.gtmp).is_ok() {
-                add(
-                    self.etmp.as_mut_slice(),
-                    self.gtmp.as_slice(),
-                    self.ftmp.as_slice(),
-                );
-                self.factors.solve_real(self.etmp.as_mut_slice());
-                let refined = weighted_rms(&self.etmp, &self.scal, &self.error_weights).max(1e-10);
-                // A non-finite refinement keeps the (rejecting) first estimate.
-                if refined.is_finite() {
-                    err = refined;
-                }
-            }
-        }
-        Attempt::Converged { newt, err }
+        let s = (t - self.core.t) / self.core.ctl.h_old;
+        self.scheme
+            .interpolate_derivative(s, 1.0 / self.core.ctl.h_old, out);
     }
 }
 
@@ -1425,7 +1076,7 @@ impl<S: OdeSystem> Radau5<S> {
 /// so the factorised matrices are m × m instead of n × n (a quarter of the storage, an
 /// eighth of the factorisation work, about a third of a solve's).
 #[derive(Clone, Debug)]
-pub(super) struct Factors {
+pub struct Factors {
     n: usize,
     m1: usize,
     /// `c` of E1, and `(α, β)` of E2, of the current factors.
@@ -1772,6 +1423,8 @@ fn lu_solve_split(n: usize, ar: &[f64], ai: &[f64], piv: &[usize], br: &mut [f64
 #[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
+    use crate::radau5::*;
+    use crate::Radau5;
     use nalgebra::{Matrix3, Vector3};
     use std::time::Instant;
 

@@ -16,18 +16,20 @@
 //! The coefficients are those of OrdinaryDiffEq.jl's `RadauIIA9Tableau` (a public
 //! reference); the tests check them against the collocation conditions.
 //!
-//! Left out against [`crate::Radau5`]: the partial Jacobians of the fast components (every
-//! refresh forms the whole Jacobian) and the derivative of the dense output.
+//! The step-size and Newton control, the Jacobians (partial ones of the fast components
+//! included), restarts and the initial step are [`crate::RadauIIA`]'s, the same as the
+//! three-stage method's; left out against it: the derivative of the dense output. The
+//! Newton tolerance is RADAU5's `min(0.03, √rtol')` of the internal tolerance
+//! `rtol' = 0.1 rtol^0.6`; RADAU takes `rtol'^{2/3}` for `NS = 5`, 9 × tighter at the
+//! default rtol, and the looser one keeps the ripple errors of the work–precision
+//! comparison (docs/work-precision.md) below 1e-6 of the ripple.
 #![allow(clippy::excessive_precision)]
 
 use nalgebra::{DMatrix, DVector};
 
-use super::radau::{
-    add, all_finite, check_state, euler_snap, gustafsson_quotient, invalid, next_step,
-    step_quotient, validate_options, weighted_rms, Control, DifferencePoint, Factors, InitialStep,
-    NewtonRate, Rate, THET, UROUND,
-};
-use super::{OdeSystem, RadauOptions, SolverError, SolverStats};
+use super::kernel::{Attempt, Core, Kernel};
+use super::radau::{Control, Factors};
+use super::OdeSystem;
 
 /// Number of stages.
 pub const STAGES: usize = 5;
@@ -151,605 +153,207 @@ pub fn oscillation_amplification9_squared(y: f64) -> f64 {
     (p_re * p_re + p_im * p_im) / (q_re * q_re + q_im * q_im)
 }
 
-/// What one step attempt gave.
-enum Attempt {
-    Converged { newt: usize, err: f64 },
-    NewtonSlow { factor: f64 },
-    Failed,
-}
-
-/// Adaptive five-stage Radau IIA integrator (order 9); see the module documentation.
-pub struct Radau9<S: OdeSystem> {
-    system: S,
-    n: usize,
-    rtol: f64,
-    atol: DVector<f64>,
-    scale: DVector<f64>,
-    error_weights: DVector<f64>,
-    max_step: f64,
-    max_steps: usize,
-    jacobian_reuse: f64,
-    nit: usize,
-    fnewt: f64,
-    t: f64,
-    x: DVector<f64>,
-    f0: DVector<f64>,
-    t_prev: f64,
-    /// The step-size and Newton control (h NaN: to be chosen by the initial-step
-    /// heuristic).
-    ctl: Control,
-    stats: SolverStats,
-    scal: DVector<f64>,
-    jac: DMatrix<f64>,
-    /// E1 = γ/h − J with the first pair's matrix, and the second pair's (its E1 unused).
+/// The five-stage method's storage: the factors of the three iteration matrices (`E1`
+/// and the first pair's in the first, the second pair's in the second), the stage
+/// derivatives `f_i` and transformed right-hand sides `g_i` of a Newton iteration, the
+/// stage increments `z_i` and their transforms `w_i`, the collocation polynomial's
+/// coefficients and the inner stage states of the last step.
+#[derive(Clone, Debug)]
+pub struct FiveStages {
     factors: [Factors; 2],
-    /// The stage derivatives and the transformed right-hand sides of a Newton iteration.
     f: [DVector<f64>; STAGES],
     g: [DVector<f64>; STAGES],
     z: [DVector<f64>; STAGES],
     w: [DVector<f64>; STAGES],
     cont: [DVector<f64>; STAGES],
-    /// The stage states of the last accepted step (the last is the new state).
     stage_states: [DVector<f64>; STAGES - 1],
-    ytmp: DVector<f64>,
-    ftmp: DVector<f64>,
-    etmp: DVector<f64>,
 }
 
-impl<S: OdeSystem> Radau9<S> {
-    /// Creates the solver at (t0, x0), as [`crate::Radau5::new`].
-    pub fn new(
-        mut system: S,
-        t0: f64,
-        x0: DVector<f64>,
-        options: RadauOptions,
-    ) -> Result<Self, SolverError> {
-        let n = system.dimension();
-        validate_options(&options, n)?;
-        check_state(t0, &x0, n, "x0")?;
-        let m1 = system.second_order();
-        if 2 * m1 > n {
-            return Err(invalid(format!(
-                "second_order() = {m1}: must be at most half the dimension {n}"
-            )));
-        }
-        // RADAU's tolerance transformation for NS stages: 0.1 tol^((NS+1)/(2 NS)).
-        let expm = (STAGES as f64 + 1.0) / (2.0 * STAGES as f64);
-        let rtol = 0.1 * options.rtol.powf(expm);
-        let atol_internal = 0.1 * options.atol.powf(expm);
-        let scale = options
-            .scale
-            .clone()
-            .unwrap_or_else(|| DVector::from_element(n, 1.0));
-        let atol = scale.map(|s| atol_internal * s);
-        let error_weights = options
-            .error_weights
-            .clone()
-            .unwrap_or_else(|| DVector::from_element(n, 1.0));
-        let fnewt = (10.0 * UROUND / rtol).max(0.03f64.min(rtol.sqrt()));
-        let mut f0 = DVector::zeros(n);
-        if let Err(message) = system.rhs(t0, &x0, &mut f0) {
-            return Err(SolverError::RhsFailure { t: t0, message });
-        }
-        if !all_finite(f0.as_slice()) {
-            return Err(SolverError::NonFiniteState { t: t0 });
-        }
-        let zeros = DVector::zeros(n);
-        let mut solver = Radau9 {
-            system,
-            n,
-            rtol,
-            atol,
-            scale,
-            error_weights,
-            max_step: options.max_step,
-            max_steps: options.max_steps,
-            jacobian_reuse: options.jacobian_reuse,
-            nit: options.max_newton_iterations,
-            fnewt,
-            t: t0,
-            x: x0.clone(),
-            f0,
-            t_prev: t0,
-            ctl: Control::new(options.initial_step.unwrap_or(f64::NAN)),
-            stats: SolverStats {
-                rhs_evaluations: 1,
-                ..SolverStats::default()
-            },
-            scal: zeros.clone(),
-            jac: DMatrix::zeros(n, n),
-            factors: [Factors::new(n, m1), Factors::new(n, m1)],
-            z: std::array::from_fn(|_| zeros.clone()),
-            w: std::array::from_fn(|_| zeros.clone()),
-            cont: std::array::from_fn(|_| zeros.clone()),
-            f: std::array::from_fn(|_| zeros.clone()),
-            g: std::array::from_fn(|_| zeros.clone()),
-            stage_states: std::array::from_fn(|_| x0.clone()),
-            ytmp: zeros.clone(),
-            ftmp: zeros.clone(),
-            etmp: zeros,
-        };
-        solver.update_scal();
-        Ok(solver)
-    }
-
-    /// Current time.
-    pub fn t(&self) -> f64 {
-        self.t
-    }
-
-    /// Start of the last accepted step.
-    pub fn t_previous(&self) -> f64 {
-        self.t_prev
-    }
-
-    /// Current state.
-    pub fn state(&self) -> &DVector<f64> {
-        &self.x
-    }
-
-    /// f(t, x) at the current state.
-    pub fn derivative(&self) -> &DVector<f64> {
-        &self.f0
-    }
-
-    /// Counters.
-    pub fn stats(&self) -> SolverStats {
-        self.stats
-    }
-
-    /// The system.
-    pub fn system(&self) -> &S {
-        &self.system
-    }
-
-    /// The system, mutably.
-    pub fn system_mut(&mut self) -> &mut S {
-        &mut self.system
-    }
-
-    /// The stages of the last accepted step: times `t_prev + c_i h` and states (the last
-    /// is the new state).
-    pub fn stages(&self) -> [(f64, &DVector<f64>); STAGES] {
-        let h = self.ctl.h_old;
-        std::array::from_fn(|i| {
-            let state = if i + 1 < STAGES {
-                &self.stage_states[i]
-            } else {
-                &self.x
-            };
-            (self.t_prev + RADAU9_C[i] * h, state)
-        })
-    }
-
-    /// Dense output: the collocation polynomial of the last accepted step.
-    pub fn interpolate(&self, t: f64, out: &mut DVector<f64>) {
-        for i in 0..self.n {
-            out[i] = self.interpolate_component(t, i);
-        }
-    }
-
-    /// Component `i` of [`Radau9::interpolate`].
-    pub fn interpolate_component(&self, t: f64, i: usize) -> f64 {
-        if !self.ctl.has_poly {
-            return self.x[i];
-        }
-        let s = (t - self.t) / self.ctl.h_old;
-        let k = |j: usize| self.cont[j][i];
-        let c = |j: usize| RADAU9_C[j] - 1.0;
-        self.x[i]
-            + s * (k(0)
-                + (s - c(3))
-                    * (k(1) + (s - c(2)) * (k(2) + (s - c(1)) * (k(3) + (s - c(0)) * k(4)))))
-    }
-
-    /// A bound of `|Σ w p_i(t) − Σ w x_i|` over the last step: with `s ∈ [−1, 0]`,
-    /// `p − x = s (k1 + (s − c4 + 1)(k2 + (s − c3 + 1)(k3 + (s − c2 + 1)(k4 + (s − c1 + 1) k5))))`
-    /// and `|s − c_j + 1| ≤ max(c_j, 1 − c_j)` there. Zero without a polynomial.
-    pub fn combination_reach(&self, weights: &[(usize, f64)]) -> f64 {
-        if !self.ctl.has_poly {
-            return 0.0;
-        }
-        let k = |j: usize| {
-            weights
-                .iter()
-                .map(|&(i, w)| w * self.cont[j][i])
-                .sum::<f64>()
-                .abs()
-        };
-        let m = |j: usize| RADAU9_C[j].max(1.0 - RADAU9_C[j]);
-        k(0) + m(3) * (k(1) + m(2) * (k(2) + m(1) * (k(3) + m(0) * k(4))))
-    }
-
-    /// Restart from a new state at time t (after a discontinuity), as
-    /// [`crate::Radau5::restart`].
-    pub fn restart(&mut self, t: f64, x: DVector<f64>, h: Option<f64>) -> Result<(), SolverError> {
-        check_state(t, &x, self.n, "x")?;
-        self.stats.rhs_evaluations += 1;
-        if let Err(message) = self.system.rhs(t, &x, &mut self.ftmp) {
-            return Err(SolverError::RhsFailure { t, message });
-        }
-        std::mem::swap(&mut self.f0, &mut self.ftmp);
-        self.t = t;
-        self.t_prev = t;
-        for y in &mut self.stage_states {
-            y.copy_from(&x);
-        }
-        self.x = x;
-        self.ctl = Control::new(h.unwrap_or(f64::NAN));
-        self.update_scal();
-        Ok(())
-    }
-
-    /// Takes one accepted step that does not pass `t_stop`; returns the new time.
-    pub fn step(&mut self, t_stop: f64) -> Result<f64, SolverError> {
-        if !(t_stop.is_finite() && t_stop >= self.t) {
-            return Err(invalid(format!(
-                "t_stop = {t_stop}: must be finite and >= the current time t = {}",
-                self.t
-            )));
-        }
-        if t_stop == self.t {
-            return Ok(self.t);
-        }
-        if 0.1 * (t_stop - self.t) <= self.t.abs() * UROUND {
-            return self.snap_to(t_stop);
-        }
-        if self.ctl.h.is_nan() {
-            self.ctl.h = self.initial_step_size(t_stop);
-        }
-        let expo = 1.0 / (STAGES as f64 + 1.0);
-        loop {
-            if self.stats.steps >= self.max_steps {
-                return Err(SolverError::TooManySteps {
-                    t: self.t,
-                    max_steps: self.max_steps,
-                });
-            }
-            let mut h = self.ctl.h.min(self.max_step);
-            let clipped = self.t + 1.0001 * h >= t_stop;
-            if clipped {
-                h = t_stop - self.t;
-            }
-            if 0.1 * h <= self.t.abs() * UROUND || h < f64::MIN_POSITIVE {
-                return Err(SolverError::StepSizeTooSmall { t: self.t, h });
-            }
-            if self.ctl.need_jac {
-                self.compute_jacobian()?;
-            }
-            self.stats.steps += 1;
-            if self.ctl.lu_h != h {
-                self.stats.lu_decompositions += 1;
-                let ok = self.factors[0].factorize(&self.jac, GAMMA / h, ALPHA[0] / h, BETA[0] / h)
-                    && self.factors[1].factorize_complex(&self.jac, ALPHA[1] / h, BETA[1] / h);
-                if !ok {
-                    self.ctl.lu_h = f64::NAN;
-                    self.unexpected_rejection(h);
-                    continue;
-                }
-                self.ctl.lu_h = h;
-            }
-            let (newt, err) = match self.attempt(h) {
-                Attempt::Converged { newt, err } => (newt, err),
-                Attempt::NewtonSlow { factor } => {
-                    self.stats.rejected += 1;
-                    self.ctl.h = h * factor;
-                    self.ctl.reject = true;
-                    self.ctl.need_jac = !self.ctl.jac_current;
-                    continue;
-                }
-                Attempt::Failed => {
-                    self.unexpected_rejection(h);
-                    continue;
-                }
-            };
-            let mut quot = step_quotient(err.powf(expo), newt, self.nit);
-            let mut h_new = h / quot;
-            if err >= 1.0 {
-                self.stats.rejected += 1;
-                self.ctl.reject = true;
-                self.ctl.h = if self.ctl.first { 0.1 * h } else { h_new };
-                self.ctl.need_jac = !self.ctl.jac_current;
-                continue;
-            }
-            let t_new = if clipped { t_stop } else { self.t + h };
-            add(
-                self.ytmp.as_mut_slice(),
-                self.x.as_slice(),
-                self.z[STAGES - 1].as_slice(),
-            );
-            self.stats.rhs_evaluations += 1;
-            if self.system.rhs(t_new, &self.ytmp, &mut self.ftmp).is_err()
-                || !all_finite(self.ytmp.as_slice())
-                || !all_finite(self.ftmp.as_slice())
-            {
-                self.unexpected_rejection(h);
-                continue;
-            }
-            self.ctl.accepted_since_restart += 1;
-            if self.ctl.accepted_since_restart > 1 {
-                let ratio = (err * err / self.ctl.err_acc).powf(expo);
-                quot = quot.max(gustafsson_quotient(self.ctl.h_acc, h, ratio));
-                h_new = h / quot;
-            }
-            self.ctl.h_acc = h;
-            self.ctl.err_acc = err.max(1e-2);
-            self.commit(t_new, h);
-            self.ctl.h = next_step(h, h_new.min(self.max_step), self.ctl.reject, self.ctl.theta);
-            self.ctl.reject = false;
-            self.ctl.need_jac = self.ctl.theta > self.jacobian_reuse;
-            return Ok(self.t);
-        }
-    }
-
-    /// Advances to a t_stop closer than the smallest resolvable step by one explicit
-    /// Euler update, as [`crate::Radau5`] does (the dense output there is the new state).
-    fn snap_to(&mut self, t_stop: f64) -> Result<f64, SolverError> {
-        let dt = t_stop - self.t;
-        euler_snap(
-            &mut self.system,
-            (self.t, t_stop),
-            (&mut self.x, &mut self.f0),
-            (&mut self.ytmp, &mut self.ftmp),
-            &mut self.stats,
-        )?;
-        for y in &mut self.stage_states {
-            y.copy_from(&self.x);
-        }
-        self.t_prev = self.t;
-        self.t = t_stop;
-        self.ctl.h_old = dt;
-        self.ctl.has_poly = false;
-        self.ctl.jac_current = false;
-        self.stats.steps += 1;
-        self.stats.accepted += 1;
-        self.update_scal();
-        Ok(self.t)
-    }
-
-    fn unexpected_rejection(&mut self, h: f64) {
-        self.stats.rejected += 1;
-        self.ctl.h = 0.5 * h;
-        self.ctl.reject = true;
-        self.ctl.need_jac = !self.ctl.jac_current;
-    }
-
-    fn update_scal(&mut self) {
-        for ((s, &a), &x) in self
-            .scal
-            .iter_mut()
-            .zip(self.atol.iter())
-            .zip(self.x.iter())
-        {
-            *s = (a + self.rtol * x.abs()).max(f64::MIN_POSITIVE);
-        }
-    }
-
-    /// Hairer's HINIT, as [`crate::Radau5`]'s, for an error estimate of order 5.
-    fn initial_step_size(&mut self, t_stop: f64) -> f64 {
-        let mut start = InitialStep {
-            t: self.t,
-            x: &self.x,
-            f0: &self.f0,
-            scal: &self.scal,
-            max_step: self.max_step,
-            exponent: 1.0 / (STAGES as f64 + 1.0),
-        };
-        start.size(
-            &mut self.system,
-            t_stop,
-            &mut self.ytmp,
-            &mut self.ftmp,
-            &mut self.stats,
-        )
-    }
-
-    fn compute_jacobian(&mut self) -> Result<(), SolverError> {
-        self.stats.jacobian_evaluations += 1;
-        if !self
-            .system
-            .jacobian(self.t, &self.x, &self.f0, &mut self.jac)
-        {
-            let at = DifferencePoint {
-                t: self.t,
-                x: &self.x,
-                f0: &self.f0,
-                scale: &self.scale,
-            };
-            let columns: Vec<usize> = (0..self.n).collect();
-            at.columns(
-                &mut self.system,
-                &columns,
-                &mut self.jac,
-                &mut self.ytmp,
-                &mut self.ftmp,
-                &mut self.stats,
-            )?;
-        }
-        if !all_finite(self.jac.as_slice()) {
-            return Err(SolverError::NonFiniteState { t: self.t });
-        }
-        self.ctl.need_jac = false;
-        self.ctl.jac_current = true;
-        self.ctl.lu_h = f64::NAN;
-        Ok(())
-    }
-
-    /// `out_i = Σ_j m[i][j] v_j[k]` for every component k.
+impl FiveStages {
+    /// `out_i = Σ_j m[i][j] v_j[k]` for every component k (each sum left to right, over
+    /// contiguous slices so that the compiler vectorises across components).
     fn transform(
         m: &[[f64; STAGES]; STAGES],
         from: &[DVector<f64>; STAGES],
         to: &mut [DVector<f64>; STAGES],
     ) {
         let n = from[0].len();
-        for k in 0..n {
-            let v: [f64; STAGES] = std::array::from_fn(|j| from[j][k]);
-            for (i, row) in m.iter().enumerate() {
-                to[i][k] = row.iter().zip(&v).map(|(a, b)| a * b).sum();
+        let v: [&[f64]; STAGES] = std::array::from_fn(|j| &from[j].as_slice()[..n]);
+        for (row, out) in m.iter().zip(to.iter_mut()) {
+            let out = &mut out.as_mut_slice()[..n];
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = row[0] * v[0][k]
+                    + row[1] * v[1][k]
+                    + row[2] * v[2][k]
+                    + row[3] * v[3][k]
+                    + row[4] * v[4][k];
             }
         }
     }
 
-    fn attempt(&mut self, h: f64) -> Attempt {
-        let n = self.n;
-        // Starting values: the last step's collocation polynomial, extrapolated.
-        if self.ctl.first || !self.ctl.has_poly || h > 8.0 * self.ctl.h_old {
+    /// Starting values: the last step's collocation polynomial, extrapolated (zero on the
+    /// first step, without a polynomial, or beyond 8 times the last step).
+    fn starting_values(&mut self, ctl: &Control, h: f64) {
+        let n = self.z[0].len();
+        if ctl.first || !ctl.has_poly || h > 8.0 * ctl.h_old {
             for v in self.z.iter_mut().chain(self.w.iter_mut()) {
                 v.fill(0.0);
             }
-        } else {
-            let ratio = h / self.ctl.h_old;
-            let c = |j: usize| RADAU9_C[j] - 1.0;
-            for i in 0..STAGES {
-                let s = RADAU9_C[i] * ratio;
-                for k in 0..n {
-                    let kk = |j: usize| self.cont[j][k];
-                    self.z[i][k] = s
-                        * (kk(0)
-                            + (s - c(3))
-                                * (kk(1)
-                                    + (s - c(2))
-                                        * (kk(2) + (s - c(1)) * (kk(3) + (s - c(0)) * kk(4)))));
-                }
+            return;
+        }
+        let ratio = h / ctl.h_old;
+        let c = |j: usize| RADAU9_C[j] - 1.0;
+        for i in 0..STAGES {
+            let s = RADAU9_C[i] * ratio;
+            for k in 0..n {
+                let kk = |j: usize| self.cont[j][k];
+                self.z[i][k] = s
+                    * (kk(0)
+                        + (s - c(3))
+                            * (kk(1)
+                                + (s - c(2))
+                                    * (kk(2) + (s - c(1)) * (kk(3) + (s - c(0)) * kk(4)))));
             }
-            Self::transform(&TI, &self.z, &mut self.w);
         }
-        let mut newt = 0;
-        self.ctl.faccon = self.ctl.faccon.max(UROUND).powf(0.8);
-        self.ctl.theta = THET;
-        let (mut f, mut g) = (std::mem::take(&mut self.f), std::mem::take(&mut self.g));
-        let outcome = self.newton(h, &mut f, &mut g, &mut newt);
-        (self.f, self.g) = (f, g);
-        if let Some(failed) = outcome {
-            return failed;
-        }
-        self.error_estimate(h, newt)
+        Self::transform(&TI, &self.z, &mut self.w);
     }
 
-    /// The simplified Newton iteration from the starting values in `z`/`w`; `None` when it
-    /// converged, else the attempt's outcome.
-    fn newton(
-        &mut self,
-        h: f64,
-        f: &mut [DVector<f64>; STAGES],
-        g: &mut [DVector<f64>; STAGES],
-        newt: &mut usize,
-    ) -> Option<Attempt> {
-        let n = self.n;
-        let mut rate = NewtonRate::default();
-        loop {
-            if *newt >= self.nit {
-                return Some(Attempt::Failed);
-            }
-            for (i, fi) in f.iter_mut().enumerate() {
-                add(
-                    self.ytmp.as_mut_slice(),
-                    self.x.as_slice(),
-                    self.z[i].as_slice(),
-                );
-                self.stats.rhs_evaluations += 1;
-                if self
-                    .system
-                    .rhs(self.t + RADAU9_C[i] * h, &self.ytmp, fi)
-                    .is_err()
-                {
-                    return Some(Attempt::Failed);
-                }
-            }
-            Self::transform(&TI, f, g);
+    /// The transformed right-hand sides from the stage derivatives in `f`, solved into
+    /// `g`: the Newton increments of `w_i`.
+    fn newton_increments(&mut self, h: f64) {
+        let n = self.z[0].len();
+        Self::transform(&TI, &self.f, &mut self.g);
+        let w: [&[f64]; STAGES] = std::array::from_fn(|j| &self.w[j].as_slice()[..n]);
+        let [g0, g1, g2, g3, g4] = self.g.each_mut().map(|g| &mut g.as_mut_slice()[..n]);
+        let fac = GAMMA / h;
+        for (g, &w) in g0.iter_mut().zip(w[0]) {
+            *g -= fac * w;
+        }
+        for (p, (gr, gi)) in [(g1, g2), (g3, g4)].into_iter().enumerate() {
+            let (a, b) = (ALPHA[p] / h, BETA[p] / h);
+            let (wr, wi) = (w[1 + 2 * p], w[2 + 2 * p]);
             for k in 0..n {
-                g[0][k] -= GAMMA / h * self.w[0][k];
-                for p in 0..2 {
-                    let (a, b) = (ALPHA[p] / h, BETA[p] / h);
-                    let (wr, wi) = (self.w[1 + 2 * p][k], self.w[2 + 2 * p][k]);
-                    g[1 + 2 * p][k] += -a * wr + b * wi;
-                    g[2 + 2 * p][k] += -a * wi - b * wr;
-                }
+                gr[k] += -a * wr[k] + b * wi[k];
+                gi[k] += -a * wi[k] - b * wr[k];
             }
-            self.factors[0].solve_real(g[0].as_mut_slice());
-            for p in 0..2 {
-                let (re, im) = g.split_at_mut(2 + 2 * p);
-                self.factors[p].solve_complex(re[1 + 2 * p].as_mut_slice(), im[0].as_mut_slice());
+        }
+        let g = &mut self.g;
+        self.factors[0].solve_real(g[0].as_mut_slice());
+        for p in 0..2 {
+            let (re, im) = g.split_at_mut(2 + 2 * p);
+            self.factors[p].solve_complex(re[1 + 2 * p].as_mut_slice(), im[0].as_mut_slice());
+        }
+    }
+
+    /// The RMS norm of the Newton increments (in `g`) in the error scales.
+    fn increment_norm(&self, scal: &DVector<f64>) -> f64 {
+        let n = self.z[0].len();
+        let scal = &scal.as_slice()[..n];
+        let mut sum = 0.0;
+        for gi in self.g.iter() {
+            for (&g, &s) in gi.as_slice()[..n].iter().zip(scal) {
+                let r = g / s;
+                sum += r * r;
             }
-            *newt += 1;
-            let mut sum = 0.0;
-            for gi in g.iter() {
-                for k in 0..n {
-                    let r = gi[k] / self.scal[k];
-                    sum += r * r;
-                }
+        }
+        (sum / (STAGES * n) as f64).sqrt()
+    }
+
+    /// The simplified Newton iteration from the starting values in `z`/`w`; `Err` with
+    /// the attempt's outcome where it does not converge.
+    fn newton<S: OdeSystem>(&mut self, core: &mut Core<S>, h: f64) -> Result<usize, Attempt> {
+        let mut newton = core.start_newton();
+        loop {
+            core.may_iterate(&newton)?;
+            for (i, fi) in self.f.iter_mut().enumerate() {
+                core.stage_point(&self.z[i]);
+                core.stage_rhs(RADAU9_C[i], h, fi)
+                    .map_err(Attempt::Failed)?;
             }
-            let dyno = (sum / (STAGES * n) as f64).sqrt();
-            if !dyno.is_finite() {
-                return Some(Attempt::Failed);
-            }
-            let (theta, faccon) = (&mut self.ctl.theta, &mut self.ctl.faccon);
-            match rate.update(*newt, self.nit, dyno, self.fnewt, theta, faccon) {
-                Rate::Going => {}
-                Rate::Slow { factor } => return Some(Attempt::NewtonSlow { factor }),
-                Rate::Diverging => return Some(Attempt::Failed),
-            }
-            for (wi, gi) in self.w.iter_mut().zip(g.iter()) {
+            self.newton_increments(h);
+            let converged = core.judge(&mut newton, self.increment_norm(&core.scal))?;
+            for (wi, gi) in self.w.iter_mut().zip(self.g.iter()) {
                 *wi += gi;
             }
             Self::transform(&T, &self.w, &mut self.z);
-            if self.ctl.faccon * dyno <= self.fnewt {
-                return None;
+            if converged {
+                return Ok(newton.iterations);
             }
         }
     }
+}
 
-    /// The error estimate of a converged attempt.
-    fn error_estimate(&mut self, h: f64, newt: usize) -> Attempt {
-        let n = self.n;
+impl Kernel for FiveStages {
+    const NODES: &'static [f64] = &RADAU9_C;
+    /// RADAU's `(NS + 1)/(2 NS)` for NS = 5.
+    const TOLERANCE_EXPONENT: f64 = (STAGES as f64 + 1.0) / (2.0 * STAGES as f64);
+    const ERROR_EXPONENT: f64 = 1.0 / (STAGES as f64 + 1.0);
+
+    fn amplification_squared(y: f64) -> f64 {
+        oscillation_amplification9_squared(y)
+    }
+
+    fn error_root(err: f64) -> f64 {
+        err.powf(Self::ERROR_EXPONENT)
+    }
+
+    fn new(n: usize, m1: usize, x0: &DVector<f64>) -> Self {
+        let zeros = DVector::zeros(n);
+        FiveStages {
+            factors: [Factors::new(n, m1), Factors::new(n, m1)],
+            f: std::array::from_fn(|_| zeros.clone()),
+            g: std::array::from_fn(|_| zeros.clone()),
+            z: std::array::from_fn(|_| zeros.clone()),
+            w: std::array::from_fn(|_| zeros.clone()),
+            cont: std::array::from_fn(|_| zeros.clone()),
+            stage_states: std::array::from_fn(|_| x0.clone()),
+        }
+    }
+
+    /// E1 = γ/h − J with the first pair's matrix, and the second pair's (its E1 unused).
+    fn factorize(&mut self, jac: &DMatrix<f64>, h: f64) -> bool {
+        self.factors[0].factorize(jac, GAMMA / h, ALPHA[0] / h, BETA[0] / h)
+            && self.factors[1].factorize_complex(jac, ALPHA[1] / h, BETA[1] / h)
+    }
+
+    fn attempt<S: OdeSystem>(&mut self, core: &mut Core<S>, h: f64) -> Attempt {
+        self.starting_values(&core.ctl, h);
+        let newt = match self.newton(core, h) {
+            Ok(newt) => newt,
+            Err(outcome) => return outcome,
+        };
         // Error estimate: (γ/h − J)⁻¹ (f(x0) + Σ e_i z_i/h).
-        for k in 0..n {
+        for k in 0..core.n {
             let combination: f64 = (0..STAGES).map(|i| E[i] / h * self.z[i][k]).sum();
-            self.ftmp[k] = combination;
-            self.etmp[k] = combination + self.f0[k];
+            core.ftmp[k] = combination;
+            core.etmp[k] = combination + core.f0[k];
         }
-        self.factors[0].solve_real(self.etmp.as_mut_slice());
-        let mut err = weighted_rms(&self.etmp, &self.scal, &self.error_weights).max(1e-10);
-        if err >= 1.0 && (self.ctl.first || self.ctl.reject) {
-            add(
-                self.ytmp.as_mut_slice(),
-                self.x.as_slice(),
-                self.etmp.as_slice(),
-            );
-            self.stats.rhs_evaluations += 1;
-            let mut f_perturbed = DVector::zeros(n);
-            if self
-                .system
-                .rhs(self.t, &self.ytmp, &mut f_perturbed)
-                .is_ok()
-            {
-                add(
-                    self.etmp.as_mut_slice(),
-                    f_perturbed.as_slice(),
-                    self.ftmp.as_slice(),
-                );
-                self.factors[0].solve_real(self.etmp.as_mut_slice());
-                let refined = weighted_rms(&self.etmp, &self.scal, &self.error_weights);
-                if refined.is_finite() {
-                    err = refined.max(1e-10);
-                }
-            }
+        match core.error_estimate(&self.factors[0]) {
+            Ok(err) => Attempt::Converged { newt, err },
+            Err(failure) => Attempt::Failed(failure),
         }
-        if !err.is_finite() {
-            return Attempt::Failed;
-        }
-        Attempt::Converged { newt, err }
     }
 
-    /// Accept the step: stage states, the collocation polynomial's divided differences,
-    /// the new state (in `ytmp`, with f there in `ftmp`).
-    fn commit(&mut self, t_new: f64, h: f64) {
+    fn last_increment(&self) -> &DVector<f64> {
+        &self.z[STAGES - 1]
+    }
+
+    /// Stage states and the collocation polynomial's divided differences.
+    fn commit(&mut self, x: &DVector<f64>) {
         let c = RADAU9_C;
         let (c1m1, c2m1, c3m1, c4m1) = (c[0] - 1.0, c[1] - 1.0, c[2] - 1.0, c[3] - 1.0);
-        for k in 0..self.n {
-            let z: [f64; STAGES] = std::array::from_fn(|i| self.z[i][k]);
-            for i in 0..STAGES - 1 {
-                self.stage_states[i][k] = self.x[k] + z[i];
+        let n = x.len();
+        let x = &x.as_slice()[..n];
+        let zs: [&[f64]; STAGES] = std::array::from_fn(|i| &self.z[i].as_slice()[..n]);
+        let mut states = self
+            .stage_states
+            .each_mut()
+            .map(|y| &mut y.as_mut_slice()[..n]);
+        let mut cont = self.cont.each_mut().map(|c| &mut c.as_mut_slice()[..n]);
+        for k in 0..n {
+            let z: [f64; STAGES] = std::array::from_fn(|i| zs[i][k]);
+            for (y, &zi) in states.iter_mut().zip(&z) {
+                y[k] = x[k] + zi;
             }
             let cont1 = (z[3] - z[4]) / c4m1;
             let tmp1 = (z[2] - z[3]) / (c[2] - c[3]);
@@ -766,26 +370,51 @@ impl<S: OdeSystem> Radau9<S> {
             let tmp9 = (tmp5 - tmp8) / c[2];
             let tmp10 = (tmp6 - tmp9) / c[3];
             let cont5 = cont4 - tmp10;
-            for (j, v) in [cont1, cont2, cont3, cont4, cont5].into_iter().enumerate() {
-                self.cont[j][k] = v;
+            for (c, v) in cont.iter_mut().zip([cont1, cont2, cont3, cont4, cont5]) {
+                c[k] = v;
             }
         }
-        std::mem::swap(&mut self.x, &mut self.ytmp);
-        std::mem::swap(&mut self.f0, &mut self.ftmp);
-        self.t_prev = self.t;
-        self.t = t_new;
-        self.ctl.h_old = h;
-        self.ctl.first = false;
-        self.ctl.has_poly = true;
-        self.ctl.jac_current = false;
-        self.stats.accepted += 1;
-        self.update_scal();
+    }
+
+    fn reset_stages(&mut self, x: &DVector<f64>) {
+        for y in &mut self.stage_states {
+            y.copy_from(x);
+        }
+    }
+
+    fn stage_state(&self, i: usize) -> &DVector<f64> {
+        &self.stage_states[i]
+    }
+
+    fn interpolate_component(&self, x: &DVector<f64>, s: f64, i: usize) -> f64 {
+        let k = |j: usize| self.cont[j][i];
+        let c = |j: usize| RADAU9_C[j] - 1.0;
+        x[i] + s
+            * (k(0)
+                + (s - c(3))
+                    * (k(1) + (s - c(2)) * (k(2) + (s - c(1)) * (k(3) + (s - c(0)) * k(4)))))
+    }
+
+    /// With `s ∈ [−1, 0]`,
+    /// `p − x = s (k1 + (s − c4 + 1)(k2 + (s − c3 + 1)(k3 + (s − c2 + 1)(k4 + (s − c1 + 1) k5))))`
+    /// and `|s − c_j + 1| ≤ max(c_j, 1 − c_j)` there.
+    fn combination_reach(&self, weights: &[(usize, f64)]) -> f64 {
+        let k = |j: usize| {
+            weights
+                .iter()
+                .map(|&(i, w)| w * self.cont[j][i])
+                .sum::<f64>()
+                .abs()
+        };
+        let m = |j: usize| RADAU9_C[j].max(1.0 - RADAU9_C[j]);
+        k(0) + m(3) * (k(1) + m(2) * (k(2) + m(1) * (k(3) + m(0) * k(4))))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{Radau9, RadauOptions};
     use nalgebra::{Matrix5, Vector5};
 
     /// The collocation matrix A of the nodes: `A_ij = ∫_0^{c_i} ℓ_j`.
@@ -891,9 +520,7 @@ mod tests {
             )
             .unwrap();
             // Force the fixed step: loose error test by construction of the check below.
-            s.rtol = 1.0;
-            s.atol.fill(1.0);
-            s.update_scal();
+            s.loosen_error_test();
             while s.t() < end - 1e-12 {
                 s.step(end).unwrap();
             }

@@ -270,10 +270,14 @@ pub(super) fn integrate_dynamic<S: RunSystem + Send>(
             .min(settings.max_step.unwrap_or(f64::INFINITY)),
         max_steps: settings.max_steps,
         error_weights: Some(plan.error_weights(dimension, position_offset, rate_offset)),
-        jacobian_reuse: jacobian_reuse(match sys.fast_components().len() {
-            0 => dimension,
-            fast => fast,
-        }),
+        jacobian_reuse: jacobian_reuse(
+            match sys.fast_components().len() {
+                0 => dimension,
+                fast => fast,
+            },
+            five_stages,
+        ),
+        partial_jacobians: !five_stages,
         max_newton_iterations: NEWTON_ITERATIONS,
         ..RadauOptions::default()
     };
@@ -682,8 +686,18 @@ pub(super) fn section_crossings<S: RunSystem, C: Collocation<S>>(
 /// 333 108 at 0.1), 0.1 beyond (the baseline's nine modes with a contact joint refreshing
 /// all 22 columns: 100 revolutions take 5.60 million right-hand sides at 0.1, 6.08 million
 /// at 0.02; refreshing the journal's 4 at 0.02, 4.94 million).
-pub(super) fn jacobian_reuse(refreshed: usize) -> f64 {
-    if refreshed <= 8 {
+///
+/// Five stages (`five_stages`) refresh the whole Jacobian at RADAU's 0.001: an iteration
+/// costs five right-hand sides and three factorisations follow every refresh or change of
+/// h, so a fresh Jacobian (fewer iterations, and h kept with its factors where Newton
+/// contracts by 0.001) pays, and a partial refresh, which leaves the modal columns stale,
+/// does not. Measured on the study's eleven five-stage runs (instructions counted by
+/// callgrind, 2026-12-21): whole refreshes at 0.001 / 0.005 / 0.02 take 37.1 / 37.4 /
+/// 38.9 G instructions, partial ones at 0.005 / 0.02 take 39.8 / 42.4 G.
+pub(super) fn jacobian_reuse(refreshed: usize, five_stages: bool) -> f64 {
+    if five_stages {
+        0.001
+    } else if refreshed <= 8 {
         0.02
     } else {
         0.1
