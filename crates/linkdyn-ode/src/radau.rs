@@ -2550,6 +2550,65 @@ mod tests {
         );
     }
 
+    /// The Jacobian policy is the solver's, whatever the stage count: five stages refresh
+    /// the fast columns alone as three do and keep the solution, and `partial_jacobians =
+    /// false` makes every refresh whole, the run of a system that declares no fast
+    /// components to the bit.
+    #[test]
+    fn both_stage_counts_share_the_jacobian_policy() {
+        let x0 = DVector::from_row_slice(&[0.05, 0.005, 0.005, 0.0, 0.0, 0.0]);
+        let run = |fast: Vec<usize>, rtol: f64, partial_jacobians: bool| {
+            let options = RadauOptions {
+                max_newton_iterations: 15,
+                jacobian_reuse: 0.02,
+                partial_jacobians,
+                ..opts(rtol, rtol)
+            };
+            let mut s = crate::Radau9::new(Bouncer { fast }, 0.0, x0.clone(), options).unwrap();
+            while s.t() < 0.2 {
+                s.step(0.2).unwrap();
+            }
+            (s.state().clone(), s.stats())
+        };
+        let (reference, _) = run(Vec::new(), 1e-12, true);
+        let (whole, whole_stats) = run(Vec::new(), 1e-8, true);
+        let (partial, partial_stats) = run(vec![0, 3], 1e-8, true);
+        let (off, off_stats) = run(vec![0, 3], 1e-8, false);
+        let error = |x: &DVector<f64>| {
+            (x - &reference)
+                .abs()
+                .component_div(&x0.abs().add_scalar(1e-3))
+                .amax()
+        };
+        let (e_whole, e_partial) = (error(&whole), error(&partial));
+        eprintln!("five stages: whole {whole_stats:?} ({e_whole:e})\npartial {partial_stats:?} ({e_partial:e})");
+        // The Hertz law's kink inside a step costs the order-9 method its order: at
+        // rtol 1e-8 it ends 3.8e-2 from the reference in this measure (the rebound speed
+        // off by 3.8e-5 of its 1 m/s), where three stages end within 1e-4 (linkdyn's
+        // runs end a step at every contact onset and separation). The Jacobian does not
+        // change that: the partial refreshes end as close as the whole ones.
+        assert!(e_whole < 0.1, "{e_whole:e}");
+        assert!(
+            e_partial < 3.0 * e_whole.max(1e-6),
+            "{e_partial:e} vs {e_whole:e}"
+        );
+        assert!(partial_stats.partial_jacobians > partial_stats.jacobian_evaluations / 2);
+        assert_eq!(off, whole);
+        assert_eq!(off_stats.partial_jacobians, 0);
+        assert_eq!(
+            (
+                off_stats.steps,
+                off_stats.rhs_evaluations,
+                off_stats.jacobian_evaluations
+            ),
+            (
+                whole_stats.steps,
+                whole_stats.rhs_evaluations,
+                whole_stats.jacobian_evaluations
+            )
+        );
+    }
+
     #[test]
     fn reduced_newton_systems_equal_the_full_ones() {
         // J of a second-order system with n = 7, m1 = 3: top rows [0 | I 0].
