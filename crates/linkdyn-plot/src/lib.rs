@@ -389,6 +389,12 @@ fn write_png(path: &Path, w: u32, h: u32, pixels: &[u8]) -> Result<(), String> {
     let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
+    // Deflate level 1 with png's adaptive row filters: measured on the six figures of
+    // `linkdyn paper --quick` (callgrind), encoding takes 0.65 G instructions against
+    // 1.87 G at the default level (it was most of the study's serial tail), for files
+    // 45 % larger (the full study's six: 0.98 MB against 0.68 MB); png's fdeflate mode
+    // encodes faster still but writes 2.8 × the bytes.
+    encoder.set_deflate_compression(png::DeflateCompression::Level(1));
     let per_metre = (PNG_DPI / 0.0254).round() as u32;
     encoder.set_pixel_dims(Some(png::PixelDimensions {
         xppu: per_metre,
