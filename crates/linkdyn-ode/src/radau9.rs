@@ -23,6 +23,12 @@
 //! `rtol' = 0.1 rtol^0.6`; RADAU takes `rtol'^{2/3}` for `NS = 5`, 9 × tighter at the
 //! default rtol, and the looser one keeps the ripple errors of the work–precision
 //! comparison (docs/work-precision.md) below 1e-6 of the ripple.
+//!
+//! A right-hand side with a kink inside a step (a Hertz contact's onset) costs the
+//! order-9 method more of its accuracy than the order-5 one: on a bouncing mass integrated
+//! across its impacts, rtol 1e-8 ends 3.8e-5 m/s from the rebound speed (1 m/s) where three
+//! stages end about 2e-8 from it (`both_stage_counts_share_the_jacobian_policy`). Locate such
+//! kinks as events and restart there, as linkdyn's contact runs do.
 #![allow(clippy::excessive_precision)]
 
 use nalgebra::{DMatrix, DVector};

@@ -65,7 +65,7 @@ pub fn markdown(study: &Study) -> String {
     findings(w, study);
     tables(w, study);
     baseline(w);
-    assumptions(w);
+    assumptions(w, study);
     notes(w, study);
     md
 }
@@ -307,7 +307,22 @@ fn baseline(w: &mut String) {
     );
 }
 
-fn assumptions(w: &mut String) {
+fn assumptions(w: &mut String, study: &Study) {
+    let raised = study
+        .results
+        .iter()
+        .filter(|r| r.case.mode_cutoff_hz().is_some())
+        .count();
+    let warned = study
+        .results
+        .iter()
+        .filter(|r| !r.run.summary.warnings.is_empty())
+        .count();
+    let warnings = match warned {
+        0 => "no case warns of a damped vibration".to_string(),
+        1 => "one case warns of a damped vibration (see the notes)".to_string(),
+        k => format!("{k} cases warn of a damped vibration (see the notes)"),
+    };
     let s = Scenario::default();
     let l = &s.links;
     let j = &s.joint;
@@ -323,7 +338,7 @@ fn assumptions(w: &mut String) {
         "Start quasi-static: the modal coordinates (and the clearance-link angle) balance the generalised forces with zero accelerations, and their rates are the rates of that balance; the alternative, links released undeformed, is shown in Fig. 6 as well.".to_string(),
         format!("Contact–impact model (beyond the paper): journal radius {} mm, steel pin and bearing (E = {:.3e} Pa, ν = {}), Lankarani–Nikravesh hysteresis with c_e = {}, friction μ = {}, journal starting in contact along the joint force.", j.journal_radius * 1e3, j.youngs_modulus, j.poisson_ratio, j.restitution, j.friction),
         format!("Closed-loop drive (beyond the paper): PI on the speed error with kp = {} V s/rad, ki = {} V/rad, output limit ±{} V, back-calculation anti-windup, starting from the constant-speed steady state.", g.kp, g.ki, g.voltage_limit),
-        format!("Numerics: flexible links with the ideal joint at a prescribed crank run on the exponential integrator ETDRK4, which propagates every mode's free vibration exactly; the other cases on Radau IIA (five stages, order 9, where a mode is resolved; three stages, order 5, otherwise) with rtol = {:e} (absolute tolerance rtol in units of each state's natural scale), every mode up to 3 × the lowest resolved within a budget of 400 000 steps and the rest quasi-static, and a raised cut-off on the five cases whose events ring higher modes; no case warns of a damped vibration. Output every {} ms (Nyquist frequency {:.0} Hz).", s.simulation.rtol, s.simulation.output_step * 1e3, 0.5 / s.simulation.output_step),
+        format!("Numerics: flexible links with the ideal joint at a prescribed crank run on the exponential integrator ETDRK4, which propagates every mode's free vibration exactly; the other cases on Radau IIA (five stages, order 9, where a mode is resolved; three stages, order 5, otherwise) with rtol = {:e} (absolute tolerance rtol in units of each state's natural scale), every mode up to 3 × the lowest resolved within a budget of 400 000 steps and the rest quasi-static, and a raised cut-off on the {raised} cases whose events ring higher modes; {warnings}. Output every {} ms (Nyquist frequency {:.0} Hz).", s.simulation.rtol, s.simulation.output_step * 1e3, 0.5 / s.simulation.output_step),
     ] {
         let _ = writeln!(w, "- {line}");
     }
