@@ -1110,6 +1110,7 @@ impl Factors {
         }
     }
 
+    /// Forms and factorises E1 = γ I − J and E2 = (α + iβ) I − J.
     pub(super) fn factorize(
         &mut self,
         jac: &DMatrix<f64>,
@@ -1119,40 +1120,26 @@ impl Factors {
     ) -> bool {
         let (n, m1) = (self.n, self.m1);
         let m = n - m1;
-        (self.gamma, self.alpha, self.beta) = (gamma, alpha, beta);
-        // 1/(α + iβ) = (α − iβ)/(α² + β²).
-        let norm = alpha * alpha + beta * beta;
-        let (inv_r, inv_i) = (alpha / norm, -beta / norm);
+        self.gamma = gamma;
         for j in 0..m {
             for i in 0..m {
-                let v = -jac[(m1 + i, m1 + j)];
-                self.e1[j * m + i] = v;
-                self.e2r[j * m + i] = v;
-                self.e2i[j * m + i] = 0.0;
+                self.e1[j * m + i] = -jac[(m1 + i, m1 + j)];
             }
         }
         for j in 0..m1 {
             for i in 0..m {
-                let jly = jac[(m1 + i, j)];
-                self.jly[j * m + i] = jly;
                 // − J_ly / c in the first m1 columns.
-                self.e1[j * m + i] -= jly / gamma;
-                self.e2r[j * m + i] -= jly * inv_r;
-                self.e2i[j * m + i] -= jly * inv_i;
+                self.e1[j * m + i] -= jac[(m1 + i, j)] / gamma;
             }
         }
         for i in 0..m {
-            let d = i * m + i;
-            self.e1[d] += gamma;
-            self.e2r[d] += alpha;
-            self.e2i[d] += beta;
+            self.e1[i * m + i] += gamma;
         }
-        lu_factor(m, &mut self.e1, &mut self.piv1)
-            && lu_factor_split(m, &mut self.e2r, &mut self.e2i, &mut self.piv2)
+        lu_factor(m, &mut self.e1, &mut self.piv1) && self.factorize_complex(jac, alpha, beta)
     }
 
-    /// Forms and factorises E2 = (α + iβ) I − J alone (E1 is left as it was): the second
-    /// complex pair of a five-stage method.
+    /// Forms and factorises E2 = (α + iβ) I − J alone (E1 is left as it was; a five-stage
+    /// method's second complex pair).
     pub(super) fn factorize_complex(&mut self, jac: &DMatrix<f64>, alpha: f64, beta: f64) -> bool {
         let (n, m1) = (self.n, self.m1);
         let m = n - m1;
