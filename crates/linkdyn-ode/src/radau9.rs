@@ -20,9 +20,12 @@
 //! included), restarts and the initial step are [`crate::RadauIIA`]'s, the same as the
 //! three-stage method's; left out against it: the derivative of the dense output. The
 //! Newton tolerance is RADAU5's `min(0.03, √rtol')` of the internal tolerance
-//! `rtol' = 0.1 rtol^0.6`; RADAU takes `rtol'^{2/3}` for `NS = 5`, 9 × tighter at the
-//! default rtol, and the looser one keeps the ripple errors of the work–precision
-//! comparison (docs/work-precision.md) below 1e-6 of the ripple.
+//! `rtol' = 0.1 rtol^{2/3}`, the three-stage method's: one rtol, one internal tolerance,
+//! whatever the stages. RADAU's own `(NS + 1)/(2 NS) = 0.6` for `NS = 5` is 3.4 × looser
+//! at rtol 1e-8 (1.6e-6 against 4.6e-7); on the default contact scenario it left the
+//! current 4 % of its peak off the full model in the 50 ms of impacts that end the first
+//! revolution, where 2/3 keeps it within 1.4e-3 for 20 % more steps (docs/model.md,
+//! section 7b).
 //!
 //! A right-hand side with a kink inside a step (a Hertz contact's onset) costs the
 //! order-9 method more of its accuracy than the order-5 one: on a bouncing mass integrated
@@ -291,8 +294,9 @@ impl FiveStages {
 
 impl Kernel for FiveStages {
     const NODES: &'static [f64] = &RADAU9_C;
-    /// RADAU's `(NS + 1)/(2 NS)` for NS = 5.
-    const TOLERANCE_EXPONENT: f64 = (STAGES as f64 + 1.0) / (2.0 * STAGES as f64);
+    /// The three-stage method's 2/3 (RADAU's `(NS + 1)/(2 NS)` = 0.6 is looser; see the
+    /// module docs).
+    const TOLERANCE_EXPONENT: f64 = 2.0 / 3.0;
     const ERROR_EXPONENT: f64 = 1.0 / (STAGES as f64 + 1.0);
 
     fn amplification_squared(y: f64) -> f64 {

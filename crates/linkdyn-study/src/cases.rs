@@ -245,6 +245,7 @@ impl Case {
             (JointKind::Contact, "2.37e3", 2) => 4522.0,
             (JointKind::Contact, "47.4e3", 2) => 8988.0,
             (JointKind::ClearanceLink, "2.37e3", 6 | 10) => 4522.0,
+            (JointKind::ClearanceLink, "47.4e3", 6) => 8988.0,
             (JointKind::ClearanceLink, "47.4e3", 10) => 20223.0,
             _ => return None,
         };

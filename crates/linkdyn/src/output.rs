@@ -537,6 +537,11 @@ pub struct ModeRetention {
     /// Free vibration the integration damped out, in units of the mode's largest
     /// displacement (the estimate `(1 − Π |R|) max |q̈|/ω²`, see [`crate::structural`]).
     pub largest_damped_vibration: f64,
+    /// Modal damping ratio the run applied to the mode (its equations' `2 ζ ω` term).
+    pub damping_ratio: f64,
+    /// Where that damping came from: `"scenario"` (the link's `modal_damping`, nothing
+    /// added) or `"added"` (the run raised it).
+    pub damping_source: String,
 }
 
 /// How the clearance link follows the joint force.
@@ -631,8 +636,11 @@ pub struct Summary {
     pub solver: SolverSummary,
     /// Cut-off frequency of the resolved modes (Hz; modes above it are quasi-static).
     pub mode_cutoff_hz: Option<f64>,
-    /// Condensation cut-off (Hz) of a run that condenses modes: the quasi-static modes
-    /// above it are out of the integrated state, at the static balance of their loads.
+    /// Condensation cut-off (Hz) of a run that condenses modes by frequency
+    /// (`simulation.condensation_cutoff`): the quasi-static modes above it are out of the
+    /// integrated state, at the static balance of their loads. None where no frequency
+    /// condenses (the automatic condensation takes the unreached bodies' modes alone; the
+    /// `numerical_damping` lines name every condensed mode).
     pub condensation_cutoff_hz: Option<f64>,
     /// Numerical damping of each mode's free vibration (empty when nothing is integrated).
     pub numerical_damping: Vec<ModeRetention>,

@@ -525,7 +525,7 @@ pub fn fields() -> Vec<FieldDoc> {
                 "Hz",
                 "f_c",
                 Rule::NonNegative,
-                "Radau IIA runs: structural modes above this frequency are quasi-static (damped at ζ ≥ 0.1 and out of the error test, or condensed above simulation.condensation_cutoff), those at or below it resolved ({rule}); not set: 3 × the lowest mode, lowered until resolving costs at most 400 000 steps",
+                "Radau IIA runs: structural modes above this frequency are quasi-static (integrated with the scenario's damping, nothing added, but out of the error test and bounding no step, so that long steps damp their free vibration numerically, which the run measures and warns of; or condensed above simulation.condensation_cutoff), those at or below it resolved ({rule}); not set: the larger of 3 × the lowest mode and 3 × the fastest joint law's own rate (a contact's ringing on its Hertz spring: 3.06 kHz at the baseline), lowered until resolving costs at most 200 000 steps per simulated second",
             )
         },
         FieldDoc {
@@ -535,7 +535,7 @@ pub fn fields() -> Vec<FieldDoc> {
                 "Hz",
                 "f_s",
                 Rule::Positive,
-                "Radau IIA runs: quasi-static modes above this frequency are statically condensed: out of the integrated state, each at the static balance of its loads (its columns computed from the chord accelerations) and rigid in the dynamics ({rule}); a value above the highest mode condenses none. Not set: in runs with a contact joint from the quasi-static start, 10 × the contact's own vibration rate, and every mode of the bodies no joint law reaches (the crank ahead of a clearance at its pin, at a prescribed crank, without friction); none otherwise. Condensed modes are not monitored for numerical damping (docs/model.md, section 7b)",
+                "Radau IIA runs: quasi-static modes above this frequency are statically condensed: out of the integrated state, each at the static balance of its loads (its columns computed from the chord accelerations) and rigid in the dynamics ({rule}); a value above the highest mode condenses none, and a given value condenses by frequency alone. Not set: in runs with a joint law from the quasi-static start, every mode of the bodies no joint law reaches (the crank ahead of a clearance at its pin, at a prescribed crank, without friction), which only the prescribed motion's smooth loads drive; none otherwise. Condensed modes are not monitored for numerical damping (docs/model.md, section 7b)",
             )
         },
         f(
@@ -559,7 +559,7 @@ pub fn fields() -> Vec<FieldDoc> {
                 "-",
                 "-",
                 Rule::AtLeast(1),
-                "largest number of integrator steps, rejected ones included ({rule}); by default 1e6, or 20 000 per simulated revolution for runs longer than 50 revolutions (a contact run takes about 3 000 a revolution with rigid links, 3 600 with flexible links whose modes are quasi-static)",
+                "largest number of integrator steps, rejected ones included ({rule}); by default 1e6, or 80 000 per simulated revolution for runs longer than 50 revolutions (the default contact run takes about 9 000 a revolution with rigid links, 35 000 with the flexible baseline)",
             )
         },
         FieldDoc {

@@ -10,22 +10,20 @@
 //!   (`y = h ω`), so over a run of length `T` it keeps `exp(−T ω y⁵/7200)`; the bound
 //!   `y ≤ (7200 b/(T ω))^{1/5}` (at most [`MAX_RESOLVED_STEP`]) holds the loss to the
 //!   budget `b` = [`AMPLITUDE_BUDGET`]. The mode is also in the step-size error test.
-//! - **quasi-static** (`f > f_c`): the mode is left out of the error test, given a modal
-//!   damping ratio of at least [`CONDENSATION_DAMPING`] and integrated with steps that are
-//!   long against its period. The L-stable method then makes it follow its quasi-static
-//!   balance (its elastic force carries the load, its inertia is lost to order `(Ω/ω)²`,
-//!   Ω the frequency of the load), and a free vibration of the mode decays by
-//!   `|R(iy)| ≈ 3/y` per step and by the damping in time: the mode is condensed. The
-//!   damping's dissipation is part of the energy balance. This is the treatment of modes
-//!   that the excitation does not reach; as `f_c` rises the run converges to the full model
-//!   (tested).
+//! - **quasi-static** (`f > f_c`): the mode stays in the integrated state with the
+//!   scenario's damping (nothing is added) but is left out of the error test and bounds no
+//!   step. Its elastic compliance carries the load as in the full model; where the steps
+//!   are long against its period (`h ω ≫ 1`) the L-stable method damps its free vibration
+//!   numerically (by `|R(iy)| ≈ 3/y` per step), where they are short it keeps it. That
+//!   numerical damping is what [`ModeMonitor`] measures and reports.
 //! - **condensed** (quasi-static and `f > f_s`): the mode leaves the integrated state
 //!   ([`StructuralPlan::integrated`]); its deflection is the static balance of its loads
 //!   at each output sample ([`crate::link::CondensedMode`]) and it carries nothing back
-//!   into the motion. By default contact runs from the quasi-static start condense above
-//!   [`CONDENSATION_RATIO`] × the contact's own vibration rate, and the modes of the
-//!   bodies no joint law reaches ([`unreached_bodies`]); other runs condense nothing. As
-//!   `f_s` rises the run converges to the quasi-static one (tested).
+//!   into the motion (its compliance is gone: the body is rigid in that mode for the rest
+//!   of the mechanism). By default only the modes of the bodies that no joint law reaches
+//!   ([`unreached_bodies`]) are condensed, in runs with a joint law from the quasi-static
+//!   start: only the prescribed motion's smooth loads drive them. As `f_s` rises an
+//!   explicit condensation converges to the quasi-static run (tested).
 //!
 //! These plans apply to the runs integrated by Radau IIA (the clearance link, the contact
 //! joint, the free crank). With an ideal joint at a prescribed crank every mode is a
@@ -46,7 +44,6 @@
 //! `max_n (U_n − D_n) > 1 % · max |i − i_rigid|`.
 
 use crate::dynamics::EquationsOfMotion;
-use crate::joint::JointModel;
 use crate::model::Model;
 use crate::output::ModeRetention;
 use crate::scenario::{InitialDeflection, IntegratorChoice};
@@ -59,14 +56,6 @@ pub const AMPLITUDE_BUDGET: f64 = 0.005;
 
 /// Largest `h ω` of a resolved mode whatever the run length (phase and dense output).
 pub const MAX_RESOLVED_STEP: f64 = 0.5;
-
-/// Damping ratio given to the quasi-static modes: their free vibration dies within a few
-/// periods (e^{−2πζ} = 53 % left per period), also where small steps around impacts would
-/// otherwise resolve it and the coupling would carry it into the joint coordinates for the
-/// rest of the run; their quasi-static response lags the load by `2 ζ Ω/ω`. Measured
-/// (docs/model.md): 0.1 keeps the clearance-link cases within 0.1 % of the full model
-/// where 1.0 (critical) loses 0.7 %, at the same cost of the contact runs.
-pub const CONDENSATION_DAMPING: f64 = 0.1;
 
 /// A damped-out free vibration worth more than this share of the run's largest current
 /// ripple `|i − i_rigid|` makes the run warn.
@@ -85,8 +74,12 @@ pub struct StructuralMode {
     pub coordinate: usize,
     /// Natural frequency ω (rad/s).
     pub omega: f64,
-    /// Physical decay rate of its free vibration, ζ ω (1/s).
+    /// Physical decay rate of its free vibration, the scenario's ζ ω (1/s).
     pub decay: f64,
+    /// Decay rate the run's equations apply to it, `c/(2 m_modal)` with `c` the mode's
+    /// damping coefficient (1/s): the scenario's unless a model raised it
+    /// ([`crate::link::Link::damp_mode_at_least`]).
+    pub applied_decay: f64,
     /// Resolved (true) or quasi-static.
     pub resolved: bool,
     /// A quasi-static mode condensed out of the integrated state (above the condensation
@@ -95,6 +88,24 @@ pub struct StructuralMode {
 }
 
 impl StructuralMode {
+    /// The mode's line of `summary.numerical_damping`: its treatment, the share of a free
+    /// vibration kept, the vibration damped out (in units of its largest displacement),
+    /// and the damping its equations carried with where it came from.
+    pub fn retention(&self, treatment: &str, retained: f64, damped: f64) -> ModeRetention {
+        // "added" where the equations carry more than the scenario's ζ ω (beyond round-off).
+        let added = self.applied_decay > self.decay * (1.0 + 1e-12) + f64::MIN_POSITIVE;
+        ModeRetention {
+            link: self.name.clone(),
+            mode: self.mode,
+            frequency_hz: self.omega / (2.0 * PI),
+            treatment: treatment.to_string(),
+            amplitude_retained: retained,
+            largest_damped_vibration: damped,
+            damping_ratio: self.applied_decay / self.omega,
+            damping_source: if added { "added" } else { "scenario" }.to_string(),
+        }
+    }
+
     /// `"coupler mode 1 (906.8 Hz)"`.
     pub fn label(&self) -> String {
         format!(
@@ -121,9 +132,19 @@ pub struct StructuralPlan {
 /// The automatic cut-off resolves the modes up to this multiple of the lowest one.
 pub const AUTOMATIC_CUTOFF_RATIO: f64 = 3.0;
 
+/// The automatic cut-off also resolves the modes up to this multiple of the fastest joint
+/// law's own rate (`JointLaw::natural_rate`: a contact journal ringing on its Hertz spring,
+/// 1.02 kHz at the baseline), the modes an impact rings. On the default contact scenario
+/// that is 3.06 kHz: the coupler's and the rocker's first modes, as the lowest mode's rule
+/// gives; at EI = 2.37e3 it adds the coupler's second and third and the rocker's second
+/// modes (811, 1825 and 2010 Hz), which the lowest mode's rule (609 Hz) left quasi-static
+/// (docs/model.md, section 7b).
+pub const JOINT_CUTOFF_RATIO: f64 = 3.0;
+
 /// The automatic cut-off resolves no more modes than the step bound allows in this many
-/// steps over the run.
-pub const AUTOMATIC_STEP_BUDGET: f64 = 400_000.0;
+/// steps per second of simulated time (the budget of 400 000 steps that two revolutions at
+/// one per second had, kept per second so that a long run resolves what a short one does).
+pub const AUTOMATIC_STEP_RATE: f64 = 200_000.0;
 
 /// [`AUTOMATIC_CUTOFF_RATIO`] × the lowest of these frequencies (rad/s), in Hz: on the
 /// paper's four-bar this resolves the coupler's and the rocker's first modes, which carry
@@ -133,22 +154,25 @@ pub fn resolving_cutoff_hz(omegas: &[f64]) -> f64 {
 }
 
 /// The automatic cut-off (Hz) for modes of these frequencies (rad/s) over a run of
-/// `duration` seconds: [`AUTOMATIC_CUTOFF_RATIO`] × the lowest frequency, lowered past the
-/// highest resolved modes until resolving the rest takes at most
-/// [`AUTOMATIC_STEP_BUDGET`] steps (0 when even the lowest mode would take more).
-pub fn automatic_cutoff_hz(omegas: &[f64], duration: f64) -> f64 {
+/// `duration` seconds whose fastest joint law rings at `joint_rate` (rad/s, 0 for none):
+/// the larger of [`AUTOMATIC_CUTOFF_RATIO`] × the lowest frequency and
+/// [`JOINT_CUTOFF_RATIO`] × the joint's rate, lowered past the highest resolved modes until
+/// resolving the rest takes at most [`AUTOMATIC_STEP_RATE`] steps per simulated second (0
+/// when even the lowest mode would take more).
+pub fn automatic_cutoff_hz(omegas: &[f64], duration: f64, joint_rate: f64) -> f64 {
     let mut sorted: Vec<f64> = omegas.to_vec();
     sorted.sort_by(f64::total_cmp);
     let Some(&lowest) = sorted.first() else {
         return 0.0;
     };
-    let mut cutoff = resolving_cutoff_hz(&[lowest]);
+    let mut cutoff =
+        resolving_cutoff_hz(&[lowest]).max(JOINT_CUTOFF_RATIO * joint_rate / (2.0 * PI));
     for &omega in sorted.iter().rev() {
         let hz = omega / (2.0 * PI);
         if hz > cutoff {
             continue;
         }
-        if duration / resolving_step(omega, duration) <= AUTOMATIC_STEP_BUDGET {
+        if 1.0 / resolving_step(omega, duration) <= AUTOMATIC_STEP_RATE {
             return cutoff;
         }
         // Resolving this mode costs too much: treat it (and the ones above) quasi-statically.
@@ -164,45 +188,22 @@ pub fn automatic_cutoff_hz(omegas: &[f64], duration: f64) -> f64 {
     0.0
 }
 
-/// The automatic condensation condenses the quasi-static modes above this multiple of the
-/// fastest contact's own vibration rate (the journal ringing on its Hertz spring,
-/// `ContactJoint::natural_rate`, 1.02 kHz at the baseline). A condensed mode is not
-/// monitored (it has no state to watch), so the ratio keeps every mode that the impacts
-/// ring by 1 % of the ripple: on 100 revolutions of the default contact scenario with all
-/// nine modes as damped states, the [`ModeMonitor`] warns for modes up to 8988 Hz (8.8 ×
-/// the contact's rate) and not for the next, at 19.8 ×; at EI = 47.4e6 the coupler's first
-/// mode (28.7 kHz, 28 ×), resolved over the first revolution, rings the current by 0.2 A
-/// after the first impact, 0.06 % of that run's ripple (docs/model.md, section 7b).
-pub const CONDENSATION_RATIO: f64 = 10.0;
-
 /// The automatic condensation of a model (`simulation.condensation_cutoff` not set): for a
-/// run with a contact joint from the quasi-static start, [`CONDENSATION_RATIO`] × the
-/// fastest contact's vibration rate (Hz), and the bodies that no joint law reaches
-/// ([`unreached_bodies`]), whose modes follow smooth loads and are condensed at any
-/// frequency; none otherwise (infinity, no body). Every other start rings the modes it
-/// releases, so it condenses none.
+/// run with a joint law from the quasi-static start, the bodies that no joint law reaches
+/// ([`unreached_bodies`]), whose modes follow the prescribed motion's smooth loads and are
+/// condensed at any frequency; no frequency cut-off (infinity). Other runs condense
+/// nothing: every other start rings the modes it releases. Condensing a mode that a joint
+/// law reaches removes its compliance from the motion, which changes the impacts: on the
+/// default contact scenario, condensing the rocker's third mode alone (20.2 kHz, 20 × the
+/// contact's own rate) moves the current by 1.4e-5 of its peak before the first impact and
+/// by 19 % of it in the 50 ms after, where the full model's runs at rtol 1e-8 and 1e-11
+/// agree to 2e-4 (docs/model.md, section 7b). The crank's three modes, which the clearance
+/// at its pin leaves unreached, change the current by 5e-10 of its peak when condensed.
 pub fn automatic_condensation(model: &Model) -> (f64, Vec<bool>) {
-    let none = (f64::INFINITY, vec![false; model.links().len()]);
     if model.initial_deflection != InitialDeflection::QuasiStatic {
-        return none;
+        return (f64::INFINITY, vec![false; model.links().len()]);
     }
-    let fastest = (0..model.joint_laws.len())
-        .filter(|&site| matches!(model.joint_laws[site].law, JointModel::Contact(_)))
-        .map(|site| {
-            model.joint_laws[site]
-                .law
-                .law()
-                .natural_rate(model.bearing_mass_at(site))
-        })
-        .fold(0.0, f64::max);
-    if fastest > 0.0 {
-        (
-            CONDENSATION_RATIO * fastest / (2.0 * PI),
-            unreached_bodies(model),
-        )
-    } else {
-        none
-    }
+    (f64::INFINITY, unreached_bodies(model))
 }
 
 /// The bodies whose modes no joint law reaches, at a prescribed crank: a body whose chord
@@ -240,6 +241,19 @@ pub fn unreached_bodies(model: &Model) -> Vec<bool> {
         .collect()
 }
 
+/// The fastest joint law's own rate in a model (`JointLaw::natural_rate` with the mass its
+/// bearing carries; rad/s, 0 without a joint law).
+pub fn fastest_joint_rate(model: &Model) -> f64 {
+    (0..model.joint_laws.len())
+        .map(|site| {
+            model.joint_laws[site]
+                .law
+                .law()
+                .natural_rate(model.bearing_mass_at(site))
+        })
+        .fold(0.0, f64::max)
+}
+
 impl StructuralPlan {
     /// The plan of a model, with its cut-off or the automatic one.
     pub fn new(model: &Model) -> Self {
@@ -248,10 +262,13 @@ impl StructuralPlan {
             .iter()
             .flat_map(|l| l.natural_frequencies().iter().copied())
             .collect();
-        let cutoff_hz = model
-            .simulation
-            .mode_cutoff
-            .unwrap_or_else(|| automatic_cutoff_hz(&omegas, model.simulation.duration));
+        let cutoff_hz = model.simulation.mode_cutoff.unwrap_or_else(|| {
+            automatic_cutoff_hz(
+                &omegas,
+                model.simulation.duration,
+                fastest_joint_rate(model),
+            )
+        });
         let (condensation_cutoff_hz, unreached) = match model.simulation.condensation_cutoff {
             Some(cutoff) => (cutoff, vec![false; model.links().len()]),
             None => automatic_condensation(model),
@@ -262,7 +279,9 @@ impl StructuralPlan {
         for (j, (link, name)) in model.links().iter().zip(model.body_names()).enumerate() {
             let first = modes.len();
             for (i, &omega) in link.natural_frequencies().iter().enumerate() {
-                let resolved = omega / (2.0 * PI) <= cutoff_hz
+                // An unreached body's modes are condensed below the cut-off too: resolving
+                // them would bound the step for loads that are smooth.
+                let resolved = (omega / (2.0 * PI) <= cutoff_hz && !unreached[j])
                     || (model.simulation.mode_cutoff.is_none() && model.starts_mode(j, i));
                 modes.push(StructuralMode {
                     link: j,
@@ -271,6 +290,7 @@ impl StructuralPlan {
                     coordinate,
                     omega,
                     decay: link.modal_damping * omega,
+                    applied_decay: link.modal_damping_coefficient(i) / (2.0 * link.modal_mass()),
                     resolved,
                     condensed: !resolved
                         && (omega / (2.0 * PI) > condensation_cutoff_hz || unreached[j])
@@ -302,15 +322,9 @@ impl StructuralPlan {
 
     /// The model a run integrates: `model` without its condensed modes (each body keeps
     /// its modes up to the first condensed one, [`Model::condensed_modes`] holds the
-    /// rest) and with every other quasi-static mode damped at least at
-    /// [`CONDENSATION_DAMPING`] (its dissipation is part of the run's energy balance).
+    /// rest). Every integrated mode keeps the scenario's damping: nothing is added.
     pub fn integrated(&self, model: &Model) -> Model {
         let mut integrated = model.clone();
-        for m in self.modes.iter().filter(|m| !m.resolved && !m.condensed) {
-            integrated
-                .link_mut(m.link)
-                .damp_mode_at_least(m.mode - 1, CONDENSATION_DAMPING);
-        }
         if self.condenses() {
             integrated.condensed_modes = vec![Vec::new(); model.links().len()];
             for j in 0..model.links().len() {
@@ -341,14 +355,7 @@ impl StructuralPlan {
             .iter()
             .filter_map(|m| {
                 if m.condensed {
-                    Some(ModeRetention {
-                        link: m.name.clone(),
-                        mode: m.mode,
-                        frequency_hz: m.omega / (2.0 * PI),
-                        treatment: "condensed".to_string(),
-                        amplitude_retained: 0.0,
-                        largest_damped_vibration: 0.0,
-                    })
+                    Some(m.retention("condensed", 0.0, 0.0))
                 } else {
                     integrated.next()
                 }
@@ -361,14 +368,7 @@ impl StructuralPlan {
     pub fn exact(&self) -> Vec<ModeRetention> {
         self.modes
             .iter()
-            .map(|m| ModeRetention {
-                link: m.name.clone(),
-                mode: m.mode,
-                frequency_hz: m.omega / (2.0 * PI),
-                treatment: "exact".to_string(),
-                amplitude_retained: 1.0,
-                largest_damped_vibration: 0.0,
-            })
+            .map(|m| m.retention("exact", 1.0, 0.0))
             .collect()
     }
 
@@ -452,8 +452,11 @@ pub struct ModeMonitor {
     /// Π |R(i h ω)|² per mode, and the powers of 1e-300 taken out of it to stay normal.
     retained_squared: Vec<f64>,
     retained_exponent: Vec<f64>,
-    /// Physical damping rate ζω per mode (1/s).
+    /// Physical damping rate ζω per mode, the scenario's (1/s).
     decay: Vec<f64>,
+    /// Damping rate the run's equations apply per mode (1/s): the scenario's, or more where
+    /// a model raised it.
+    applied_decay: Vec<f64>,
     /// Envelopes of the free vibration's worth in current, without and with the numerical
     /// damping (A).
     undamped: Vec<f64>,
@@ -489,6 +492,7 @@ impl ModeMonitor {
             retained_squared: vec![1.0; n],
             retained_exponent: vec![0.0; n],
             decay: plan.modes.iter().map(|m| m.decay).collect(),
+            applied_decay: plan.modes.iter().map(|m| m.applied_decay).collect(),
             undamped: vec![0.0; n],
             damped: vec![0.0; n],
             lost_current: vec![0.0; n],
@@ -524,13 +528,13 @@ impl ModeMonitor {
             }
             let accel = acceleration(m.coordinate).abs();
             let worth = accel * current(m.coordinate).abs();
-            let physical = if self.decay[k] > 0.0 {
-                (-self.decay[k] * h).exp()
-            } else {
-                1.0
-            };
-            self.undamped[k] = worth.max(self.undamped[k] * physical);
-            self.damped[k] = worth.max(self.damped[k] * physical * amplification_squared.sqrt());
+            // The reference envelope decays by the scenario's damping, the other by the
+            // damping the equations apply and the step's numerical damping: any damping
+            // beyond the scenario's opens the gap, whatever the step.
+            let decay = |rate: f64| if rate > 0.0 { (-rate * h).exp() } else { 1.0 };
+            self.undamped[k] = worth.max(self.undamped[k] * decay(self.decay[k]));
+            self.damped[k] = worth
+                .max(self.damped[k] * decay(self.applied_decay[k]) * amplification_squared.sqrt());
             let gap = self.undamped[k] - self.damped[k];
             if gap > self.lost_current[k] {
                 self.lost_current[k] = gap;
@@ -582,7 +586,18 @@ impl ModeMonitor {
             let hz = m.omega / (2.0 * PI);
             if lost > WARNING_THRESHOLD * ripple {
                 let share = 100.0 * lost / ripple;
-                warnings.push(if m.resolved {
+                let added = m.applied_decay > m.decay * (1.0 + 1e-12) + f64::MIN_POSITIVE;
+                warnings.push(if added {
+                    format!(
+                        "{}: its equations carry a damping ratio of {:.3e} where the scenario \
+                         gives {:.3e}, and the vibration that removed is worth about \
+                         {lost:.2e} A of current ({share:.0} % of the largest ripple \
+                         |i − i_rigid|)",
+                        m.label(),
+                        m.applied_decay / m.omega,
+                        m.decay / m.omega
+                    )
+                } else if m.resolved {
                     format!(
                         "{}: the integrator kept {:.1} % of its free vibration, and the loss is \
                          worth about {lost:.2e} A of current ({share:.0} % of the largest ripple \
@@ -607,19 +622,12 @@ impl ModeMonitor {
             } else {
                 0.0
             };
-            retention.push(ModeRetention {
-                link: m.name.clone(),
-                mode: m.mode,
-                frequency_hz: hz,
-                treatment: if m.resolved {
-                    "resolved"
-                } else {
-                    "quasi-static"
-                }
-                .to_string(),
-                amplitude_retained: retained,
-                largest_damped_vibration: removed,
-            });
+            let treatment = if m.resolved {
+                "resolved"
+            } else {
+                "quasi-static"
+            };
+            retention.push(m.retention(treatment, retained, removed));
         }
         (retention, warnings)
     }
@@ -629,7 +637,7 @@ impl ModeMonitor {
 mod tests {
     use super::*;
     use crate::integration::oscillation_amplification_squared;
-    use crate::scenario::Scenario;
+    use crate::scenario::{JointKind, Scenario};
 
     /// No joint law reaches the crank ahead of the clearance at its pin at a prescribed
     /// crank; friction at the pin reaches it through its end section, and a free crank
@@ -638,7 +646,7 @@ mod tests {
     /// rule does not apply.
     #[test]
     fn unreached_bodies_are_those_no_joint_law_moves() {
-        use crate::scenario::{DriveMode, JointKind};
+        use crate::scenario::DriveMode;
         let bodies = |s: &Scenario| unreached_bodies(&Model::new(s).unwrap());
         let mut s = Scenario::default();
         assert_eq!(bodies(&s), [false; 3]);
@@ -684,8 +692,10 @@ mod tests {
     }
 
     /// Two revolutions of the baseline: 3 × 906.8 Hz resolves the coupler's and the
-    /// rocker's first modes (906.8 and 2246.9 Hz, 1.1e5 steps); over 100 revolutions even
-    /// the coupler's first mode would take 3.9e6 steps, so nothing is resolved.
+    /// rocker's first modes (906.8 and 2246.9 Hz, 1.1e5 steps); the budget is per second of
+    /// simulated time, so 100 revolutions resolve the same two (1.2e5 three-stage steps a
+    /// second). The nearly rigid links' modes (from 28.7 kHz) would take more than the
+    /// budget: none is resolved.
     #[test]
     fn automatic_cutoff_resolves_what_the_budget_allows() {
         let short = plan(2.0, None);
@@ -706,11 +716,80 @@ mod tests {
         );
         let bound = short.step_bound(2.0, false);
         assert_eq!(short.limiting_mode(2.0).unwrap().link, 2);
-        assert!(2.0 / bound <= AUTOMATIC_STEP_BUDGET);
+        assert!(1.0 / bound <= AUTOMATIC_STEP_RATE);
         let long = plan(100.0, None);
-        assert_eq!(long.cutoff_hz, 0.0);
-        assert!(long.modes.iter().all(|m| !m.resolved));
-        assert_eq!(long.step_bound(100.0, false), f64::INFINITY);
+        assert_eq!(long.cutoff_hz, short.cutoff_hz);
+        let resolved_long: Vec<String> = long
+            .modes
+            .iter()
+            .filter(|m| m.resolved)
+            .map(StructuralMode::label)
+            .collect();
+        assert_eq!(resolved_long, resolved);
+        assert!(1.0 / long.step_bound(100.0, false) <= AUTOMATIC_STEP_RATE);
+        let mut stiff = Scenario::default();
+        for link in [
+            &mut stiff.links.crank,
+            &mut stiff.links.coupler,
+            &mut stiff.links.rocker,
+        ] {
+            link.flexural_rigidity = 47.4e6;
+        }
+        let stiff = StructuralPlan::new(&Model::new(&stiff).unwrap());
+        assert!(stiff.modes.iter().all(|m| !m.resolved), "{stiff:?}");
+    }
+
+    /// A contact joint's own rate raises the cut-off to 3 × 1.02 kHz, the modes its impacts
+    /// ring: at EI = 2.37e3 the coupler's second and third and the rocker's second modes
+    /// (811, 1825 and 2010 Hz), which 3 × the lowest mode (609 Hz) leaves quasi-static. The
+    /// crank's modes, which the clearance at its pin leaves unreached, are condensed, even
+    /// the first (1427 Hz) below the cut-off. At EI = 47.4e6 no mode is below it.
+    #[test]
+    fn a_contact_raises_the_cutoff_to_the_modes_its_impacts_ring() {
+        let contact = |ei: f64| {
+            let mut s = Scenario::default();
+            s.joint.model = JointKind::Contact;
+            for link in [
+                &mut s.links.crank,
+                &mut s.links.coupler,
+                &mut s.links.rocker,
+            ] {
+                link.flexural_rigidity = ei;
+            }
+            let model = Model::new(&s).unwrap();
+            (StructuralPlan::new(&model), fastest_joint_rate(&model))
+        };
+        let (flexible, rate) = contact(2.37e3);
+        let expected = JOINT_CUTOFF_RATIO * rate / (2.0 * PI);
+        assert!((expected - 3065.0).abs() < 10.0, "{expected}");
+        assert_eq!(flexible.cutoff_hz, expected);
+        let treated = |plan: &StructuralPlan, f: fn(&StructuralMode) -> bool| -> Vec<String> {
+            plan.modes
+                .iter()
+                .filter(|m| f(m))
+                .map(StructuralMode::label)
+                .collect()
+        };
+        assert_eq!(
+            treated(&flexible, |m| m.resolved),
+            [
+                "coupler mode 1 (202.8 Hz)",
+                "coupler mode 2 (811.1 Hz)",
+                "coupler mode 3 (1824.9 Hz)",
+                "rocker mode 1 (502.4 Hz)",
+                "rocker mode 2 (2009.7 Hz)"
+            ]
+        );
+        assert_eq!(
+            treated(&flexible, |m| m.condensed),
+            [
+                "crank mode 1 (1426.9 Hz)",
+                "crank mode 2 (5707.7 Hz)",
+                "crank mode 3 (12842.3 Hz)"
+            ]
+        );
+        let (stiff, _) = contact(47.4e6);
+        assert!(stiff.modes.iter().all(|m| !m.resolved));
     }
 
     /// The resolving step keeps exactly the budget: T ω y⁵/7200 = b, and y ≤ 0.5.
@@ -723,10 +802,11 @@ mod tests {
         assert_eq!(resolving_step(10.0, 1.0) * 10.0, MAX_RESOLVED_STEP);
     }
 
-    /// Quasi-static modes leave the error test at their position and their rate, and get
-    /// the condensation damping (the resolved ones keep theirs).
+    /// Quasi-static modes leave the error test at their position and their rate, and keep
+    /// the scenario's damping, as the resolved ones do: the integrated model adds none, and
+    /// the summary's line says so.
     #[test]
-    fn quasi_static_modes_are_weighted_out_and_damped() {
+    fn quasi_static_modes_are_weighted_out_and_keep_the_scenarios_damping() {
         let p = plan(2.0, Some(1000.0));
         // Prescribed crank: X = (y, ẏ) with y = x[1..] (9 modes), offsets -1 and 8.
         let w = p.error_weights(18, -1, 8);
@@ -735,20 +815,35 @@ mod tests {
             assert_eq!(w[m.coordinate - 1], expected);
             assert_eq!(w[m.coordinate + 8], expected);
         }
-        let mut s = Scenario::default();
-        s.simulation.mode_cutoff = Some(1000.0);
-        let model = Model::new(&s).unwrap();
-        let condensed = p.integrated(&model);
-        for m in &p.modes {
-            let link = &condensed.links()[m.link];
-            let c = link.modal_damping_coefficient(m.mode - 1);
-            let zeta = c / (2.0 * m.omega * link.modal_mass());
-            let expected = if m.resolved {
-                0.0
-            } else {
-                CONDENSATION_DAMPING
-            };
-            assert!((zeta - expected).abs() < 1e-12, "{}: ζ = {zeta}", m.label());
+        for zeta in [0.0, 0.02] {
+            let mut s = Scenario::default();
+            s.simulation.mode_cutoff = Some(1000.0);
+            s.links.coupler.modal_damping = zeta;
+            let model = Model::new(&s).unwrap();
+            let integrated = p.integrated(&model);
+            let applied = StructuralPlan::new(&integrated);
+            for m in &applied.modes {
+                let link = &integrated.links()[m.link];
+                let c = link.modal_damping_coefficient(m.mode - 1);
+                let ratio = c / (2.0 * m.omega * link.modal_mass());
+                let expected = if m.name == "coupler" { zeta } else { 0.0 };
+                assert!(
+                    (ratio - expected).abs() < 1e-15,
+                    "{}: ζ = {ratio}",
+                    m.label()
+                );
+                let line = m.retention("quasi-static", 1.0, 0.0);
+                assert!((line.damping_ratio - expected).abs() < 1e-15);
+                assert_eq!(line.damping_source, "scenario");
+            }
         }
+        // A model that raises a mode's damping shows it as added.
+        let mut model = Model::new(&Scenario::default()).unwrap();
+        model.link_mut(1).damp_mode_at_least(0, 0.1);
+        let raised = StructuralPlan::new(&model);
+        let line = raised.modes[3].retention("quasi-static", 1.0, 0.0);
+        assert_eq!(raised.modes[3].label(), "coupler mode 1 (906.8 Hz)");
+        assert!((line.damping_ratio - 0.1).abs() < 1e-12);
+        assert_eq!(line.damping_source, "added");
     }
 }

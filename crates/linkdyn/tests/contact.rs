@@ -281,10 +281,9 @@ fn continuous_contact_matches_the_clearance_link() {
 /// At the default tolerance a rigid contact run follows a 1000 × tighter one until the
 /// first impact (96 % of the first revolution, all of it in contact, the journal ringing
 /// on the Hertz spring): the current and the contact force within 1e-4 of their largest
-/// values (measured 5.7e-5 and 5.0e-5, the largest just before the impact; 3.7e-7 with
-/// the crank's rate as the rate's unit, which over-resolved it). The journal's rates are
-/// weighted in units of the clearance per period of that ringing (`JointLaw::rate_scale`);
-/// a unit 100 × larger misses the current by 1.1e-4 and fails.
+/// values (3.7e-7 with the journal's rates weighted per radian of crank,
+/// `JointLaw::rate_scale`; 5.7e-5 and 5.0e-5 with the unit of its ringing on the Hertz
+/// spring, 1000 × looser, which the next test rejects).
 #[test]
 fn a_default_contact_run_follows_a_tight_one_until_the_first_impact() {
     let mut s = contact(Scenario::rigid());
@@ -311,9 +310,41 @@ fn a_default_contact_run_follows_a_tight_one_until_the_first_impact() {
     }
 }
 
+/// From the centred start (free flight, then impacts: 47 in the first revolution) the
+/// default rigid contact run follows a run at rtol 1e-12 within 1e-3 of the peak current
+/// (512 A) over the first 0.25 s (measured 2.1e-4; it stays within 1e-3 to 0.97 s). With
+/// the journal's rates weighted in units of its ringing on the Hertz spring (the rule of
+/// 2026-12-21, 2.7 × fewer steps) it left that run at 36 ms and was 3.6e-2 of the peak
+/// apart by 0.25 s: a rate error becomes a position error over the flight that follows
+/// each rebound, so the crank's radian is the rate's unit.
+#[test]
+fn a_default_rigid_run_from_the_centred_start_follows_a_tight_one() {
+    let mut s = contact(Scenario::rigid());
+    s.joint.initial = JournalStart::Centred;
+    s.simulation.duration = Some(0.25);
+    let r = run(&s);
+    s.simulation.rtol = 1e-12;
+    let tight = run(&s);
+    let (a, b) = (&r.series.current, &tight.series.current);
+    assert_eq!(a.len(), b.len());
+    let peak = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!(peak > 400.0, "the impacts' peak {peak} A");
+    assert!(tight.summary.contact.unwrap().impacts >= 10);
+    let worst = a
+        .iter()
+        .zip(b)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(worst <= 1e-3 * peak, "{worst:e} A of a {peak} A peak");
+}
+
 /// The documented contact options run at their defaults on the flexible baseline
 /// (EI = 47.4e3, ζ = 0, two revolutions): a journal starting centred, and links released
-/// undeformed (each used to stop on the 1e6-step limit). Both close the energy balance.
+/// undeformed (each used to stop on the 1e6-step limit). The centred start closes the
+/// energy balance to 1e-6 of the throughput. Released undeformed, every mode rings from
+/// t = 0, and the quasi-static ones (above the 3.06 kHz cut-off, the crank's included: no
+/// mode is condensed from that start) lose that vibration to the L-stable steps: the run
+/// says so (a warning per mode worth more than 1 % of the ripple), and the energy they
+/// lost is the balance's residual, 1.2e-5 of the throughput (bounded here by 1e-4).
 #[test]
 fn contact_options_run_at_their_defaults() {
     let mut centred = contact(Scenario::default());
@@ -324,7 +355,23 @@ fn contact_options_run_at_their_defaults() {
         let r = run(&s);
         assert_eq!(r.summary.duration, 2.0);
         assert!(r.summary.contact.unwrap().impacts > 0);
-        assert_energy_closes(&r);
+        if s.joint.initial == JournalStart::Centred {
+            assert_energy_closes(&r);
+        } else {
+            assert!(
+                r.summary.energy.relative_residual < 1e-4,
+                "{:?}",
+                r.summary.energy
+            );
+            assert!(
+                r.summary
+                    .warnings
+                    .iter()
+                    .any(|w| w.contains("rocker mode 2")),
+                "{:?}",
+                r.summary.warnings
+            );
+        }
     }
 }
 
@@ -423,29 +470,18 @@ fn static_condensation_converges_as_its_cutoff_rises() {
     assert!(errors[1] < 0.03 && errors[2] < 0.005, "{errors:?}");
 }
 
-/// The automatic condensation (contact, quasi-static start) condenses only modes that the
-/// impacts do not ring, since a condensed mode is not monitored: the crank's, which no
-/// joint law reaches at a prescribed crank, and the rocker's third (20 kHz, above 10 × the
-/// contact's 1.02 kHz vibration rate). Over five revolutions with every mode quasi-static,
-/// the run that keeps all nine as damped states warns for the five others (the impacts
-/// ring them by 5–215 A of current) and for none of those four; the condensed run gives the
-/// same five warnings.
+/// The automatic condensation (a joint law, quasi-static start) condenses only the modes of
+/// the bodies no joint law reaches: the crank's three, ahead of the clearance at its pin.
+/// Their loads are the prescribed motion's, smooth: over the first revolution (in contact,
+/// before the first impact) the run that integrates them too gives the same current to
+/// 1e-8 of its peak (measured 5e-10), where condensing a reached mode is not harmless
+/// (the rocker's third, 20 kHz: 1.4e-5 of the peak before the first impact, and 19 % in
+/// the 50 ms after it against the full model's 2e-4 between tolerances, docs/model.md).
 #[test]
-fn the_automatic_condensation_keeps_every_warning() {
+fn the_automatic_condensation_takes_only_the_unreached_bodies() {
     let mut s = contact(Scenario::default());
-    s.simulation.cycles = 5.0;
-    s.simulation.mode_cutoff = Some(0.0);
+    s.simulation.cycles = 0.9;
     let condensed = run(&s);
-    s.simulation.condensation_cutoff = Some(1e9);
-    let full = run(&s);
-    let named = |r: &Run| -> Vec<String> {
-        r.summary
-            .warnings
-            .iter()
-            .filter_map(|w| w.split(':').next().filter(|n| n.contains(" mode ")))
-            .map(str::to_string)
-            .collect()
-    };
     let treated: Vec<String> = condensed
         .summary
         .numerical_damping
@@ -453,24 +489,26 @@ fn the_automatic_condensation_keeps_every_warning() {
         .filter(|m| m.treatment == "condensed")
         .map(|m| format!("{} mode {}", m.link, m.mode))
         .collect();
-    assert_eq!(
-        treated,
-        [
-            "crank mode 1",
-            "crank mode 2",
-            "crank mode 3",
-            "rocker mode 3"
-        ]
-    );
-    assert_eq!(named(&full).len(), 5, "{:?}", full.summary.warnings);
-    assert_eq!(named(&condensed), named(&full));
-    for mode in &treated {
-        assert!(
-            !named(&full)
-                .iter()
-                .any(|w| w.starts_with(&format!("{mode} "))),
-            "{mode} warned: {:?}",
-            full.summary.warnings
-        );
-    }
+    assert_eq!(treated, ["crank mode 1", "crank mode 2", "crank mode 3"]);
+    assert!(condensed.summary.condensation_cutoff_hz.is_none());
+    s.simulation.condensation_cutoff = Some(1e9);
+    let full = run(&s);
+    assert!(full
+        .summary
+        .numerical_damping
+        .iter()
+        .all(|m| m.treatment != "condensed"));
+    assert_eq!(condensed.series.impacts.last(), Some(&0.0), "an impact");
+    let peak = full
+        .series
+        .current
+        .iter()
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    let worst = condensed
+        .series
+        .current
+        .iter()
+        .zip(&full.series.current)
+        .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(worst < 1e-8 * peak, "{worst:e} A of {peak} A");
 }

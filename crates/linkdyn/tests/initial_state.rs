@@ -77,13 +77,16 @@ fn a_held_mechanism_vibrates_freely_as_the_closed_form() {
 
 /// The quasi-static start, written out as an explicit start, gives the same run: the
 /// explicit coordinates and rates are taken as they are (for the ideal joint with the
-/// exponential integrator, and for the clearance link with Radau IIA at a given cut-off,
-/// so that both runs resolve the same modes).
+/// exponential integrator, and for the clearance link with Radau IIA at a given cut-off
+/// and no condensation, so that both runs resolve and integrate the same modes: the
+/// quasi-static start alone condenses the crank's, which no joint law reaches; see below
+/// for the tolerance of the second).
 #[test]
 fn an_explicit_start_at_the_quasi_static_state_is_the_quasi_static_run() {
     let mut clearance = Scenario::default();
     clearance.joint.model = JointKind::ClearanceLink;
     clearance.simulation.mode_cutoff = Some(3000.0);
+    clearance.simulation.condensation_cutoff = Some(1e9);
     for base in [Scenario::default(), clearance] {
         let mut s = base.clone();
         s.simulation.cycles = 0.5;
@@ -114,7 +117,22 @@ fn an_explicit_start_at_the_quasi_static_state_is_the_quasi_static_run() {
             .iter()
             .zip(b)
             .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-        assert!(worst < 1e-9 * scale, "{:?}: {worst:e} A", base.joint.model);
+        // The clearance link's quasi-static modes carry no damping: where the steps are
+        // long against their period the L-stable method damps the small free vibration
+        // the start leaves in them, by how much depends on the steps, and the two runs'
+        // step sequences part at round-off (4784 and 4769 steps): they agree to the size
+        // of that vibration in the current, 1.3e-6 of the peak (1e-9 while those modes
+        // were damped at ζ ≥ 0.1, and for the ideal joint, whose exponential method keeps
+        // every mode exactly).
+        let allowed = match base.joint.model {
+            JointKind::Ideal => 1e-9,
+            _ => 1e-5,
+        };
+        assert!(
+            worst < allowed * scale,
+            "{:?}: {worst:e} A",
+            base.joint.model
+        );
     }
 }
 

@@ -74,7 +74,7 @@ fn periodic_responses_repeat_on_the_section() {
 /// journal's and every mode's coordinate and rate (the rate the integrator carries, so
 /// that ex_rate is the derivative of ex: checked against a difference of the time
 /// series sampled around the section instants). Where modes are condensed (the default
-/// contact run condenses the rocker's third mode, among others) the state is the
+/// contact run condenses the crank's, which no joint law reaches) the state is the
 /// integrated one: a condensed mode has its coordinate, its static deflection, and no rate.
 #[test]
 fn section_points_hold_the_whole_state() {
@@ -88,10 +88,10 @@ fn section_points_hold_the_whole_state() {
         .iter()
         .map(|c| c.name)
         .collect();
-    for n in ["q_rocker_3", "q_rocker_1_rate", "ex_rate"] {
+    for n in ["q_crank_1", "q_rocker_3", "q_rocker_3_rate", "ex_rate"] {
         assert!(names.contains(&n), "no {n} in {names:?}");
     }
-    assert!(!names.contains(&"q_rocker_3_rate"), "{names:?}");
+    assert!(!names.contains(&"q_crank_1_rate"), "{names:?}");
     s.simulation.condensation_cutoff = Some(1e9);
     s.simulation.cycles = 1.5;
     s.simulation.output_step = 1e-5;

@@ -125,6 +125,53 @@ fn an_under_resolved_run_warns_and_a_resolved_one_does_not() {
     assert!(rms < 0.02, "resolved: rms error {rms}");
 }
 
+/// The monitor measures the damping a run's equations apply, not only the step's: a
+/// model whose coupler's first mode carries ζ = 0.1 where the scenario says 0 (a damping a
+/// run might add) loses the free vibration that mode carries, with steps short enough to
+/// keep it (three stages at the automatic cut-off resolve it, |R(ihω)| ≈ 1), and the run
+/// warns, naming the mode and both ratios; its summary line says the damping was added.
+/// The same model without it warns of nothing. (Before 2026-12-24 the reference envelope
+/// decayed by the damping applied, and such a run kept 0.99999999 of the amplitude in its
+/// summary, silently.)
+#[test]
+fn damping_beyond_the_scenarios_warns_whatever_the_step() {
+    use linkdyn::model::Model;
+    use linkdyn::simulation::simulate;
+    let mut s = case(47.4e3, JointKind::Ideal);
+    s.simulation.integrator = IntegratorChoice::Radau;
+    s.simulation.cycles = 1.0;
+    let model = Model::new(&s).unwrap();
+    let plain = simulate(&model, &mut |_| {}).unwrap();
+    assert!(
+        plain.summary.warnings.is_empty(),
+        "{:?}",
+        plain.summary.warnings
+    );
+    let mut damped = model.clone();
+    damped.link_mut(1).damp_mode_at_least(0, 0.1);
+    let r = simulate(&damped, &mut |_| {}).unwrap();
+    let line = r
+        .summary
+        .numerical_damping
+        .iter()
+        .find(|m| m.link == "coupler" && m.mode == 1)
+        .unwrap();
+    assert_eq!(line.treatment, "resolved");
+    assert!(line.amplitude_retained > 0.999, "{line:?}");
+    assert!((line.damping_ratio - 0.1).abs() < 1e-12, "{line:?}");
+    assert_eq!(line.damping_source, "added");
+    let w = &r.summary.warnings;
+    assert!(
+        w.iter().any(|w| w.starts_with("coupler mode 1 (906.8 Hz)")
+            && w.contains("1.000e-1")
+            && w.contains("0.000e0")),
+        "{w:?}"
+    );
+    // The vibration is really gone: most of the ripple, against the stored reference.
+    let (rms, _) = errors(&r.series.current_deviation(), &reference("ideal_47.4e3"));
+    assert!(rms > 0.5, "rms error {rms}");
+}
+
 /// A quasi-static mode's warning says what following its advice costs: the clearance
 /// link over two revolutions with every mode quasi-static warns of the coupler's first
 /// mode with the steps its step bound takes; the run at that cut-off takes those steps
@@ -216,11 +263,12 @@ fn a_run_out_of_steps_names_the_step_bound_and_the_keys() {
 
 /// The default contact scenario (flexible links, EI = 47.4e3, ζ = 0) runs 100 revolutions
 /// at a flat cost per revolution (the last ten cost at most 1.5 × the first ten; measured
-/// 0.97) with the energy balance closed to 1e-6 of the throughput (measured 3.3e-9): the
-/// automatic cut-off treats every mode quasi-statically over such a span, five of them as
-/// damped states (their damping is part of the balance), the crank's three (no joint law
-/// reaches them) and the rocker's third (20 kHz, above 10 × the contact's 1.02 kHz)
-/// condensed, out of the integrated model whose balance this is.
+/// 1.03) with the energy balance closed to 1e-6 of the throughput (measured 5e-10) and
+/// nothing dissipated but the contact's hysteresis (ζ = 0, no friction): the automatic
+/// cut-off resolves the coupler's and the rocker's first modes over such a span as over
+/// two revolutions, the other reached modes are integrated with the scenario's damping
+/// (none), and the crank's three (no joint law reaches them) are condensed, out of the
+/// integrated model whose balance this is.
 #[test]
 fn hundred_revolutions_of_contact_at_flat_cost() {
     let mut s = case(47.4e3, JointKind::Contact);
@@ -235,8 +283,21 @@ fn hundred_revolutions_of_contact_at_flat_cost() {
         "steps per revolution {per_rev:?}"
     );
     assert_energy_closes(&r);
-    let condensed = r.summary.numerical_damping.iter();
-    assert_eq!(condensed.filter(|m| m.treatment == "condensed").count(), 4);
+    let modes = &r.summary.numerical_damping;
+    assert_eq!(
+        modes.iter().filter(|m| m.treatment == "condensed").count(),
+        3
+    );
+    assert_eq!(
+        modes.iter().filter(|m| m.treatment == "resolved").count(),
+        2
+    );
+    for m in modes {
+        assert_eq!(
+            (m.damping_ratio, m.damping_source.as_str()),
+            (0.0, "scenario")
+        );
+    }
     let contact = r.summary.contact.unwrap();
     assert!(contact.impacts_per_revolution > 1.0, "{contact:?}");
 }
@@ -296,9 +357,13 @@ fn the_modal_equations_are_the_stated_oscillators() {
 /// A run that resolves modes takes five stages by default, and they reproduce the three
 /// stages' solution: the clearance link at EI = 47.4e3 over two revolutions (the coupler's
 /// and the rocker's first modes resolved) agrees with the run forced onto three stages to
-/// 1e-6 of the ripple's rms (measured 9e-8 at rtol 1e-8; both are within 1e-7 of a
-/// reference at rtol 1e-12, docs/work-precision.md), each keeps its resolved modes'
-/// free vibration above 99.5 %, and neither warns.
+/// 5e-5 of the ripple's rms (measured 1.2e-5 at rtol 1e-8), each keeps its resolved modes'
+/// free vibration above 99.5 %, and neither warns. The quasi-static modes (the coupler's
+/// and the rocker's second and third) carry the scenario's damping, none, so the small
+/// free vibration the quasi-static start leaves in them is kept where a method's steps are
+/// short against its period and damped where they are long, and the two methods' steps
+/// differ (five stages take 5.7 × fewer): that, not the resolved modes, is the difference.
+/// (With the quasi-static modes damped at ζ ≥ 0.1, as before 2026-12-24, it was 9e-8.)
 #[test]
 fn five_stages_reproduce_three_on_a_resolved_run() {
     let five = run(&case(47.4e3, JointKind::ClearanceLink));
@@ -311,7 +376,7 @@ fn five_stages_reproduce_three_on_a_resolved_run() {
         &five.series.current_deviation(),
         &three.series.current_deviation(),
     );
-    assert!(rms < 1e-6 && max < 1e-6, "rms {rms:e}, max {max:e}");
+    assert!(rms < 5e-5 && max < 5e-5, "rms {rms:e}, max {max:e}");
     for r in [&five, &three] {
         assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
         let resolved: Vec<_> = r

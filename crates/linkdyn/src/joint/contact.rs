@@ -125,15 +125,6 @@ impl JointLaw for ContactJoint {
     fn coordinate_scale(&self) -> f64 {
         self.clearance
     }
-    /// The clearance per period of the journal's own vibration on the contact
-    /// ([`ContactJoint::natural_rate`], or the crank's rate where that is faster): in
-    /// contact the journal rings on the Hertz spring, and a rate error `δv` moves it by
-    /// `δv / ω` over a period, so this weights position and rate alike (as a mode's rate is
-    /// weighted by its frequency). The crank's rate would weight the rates a thousandfold
-    /// more than the positions they produce.
-    fn rate_scale(&self, bearing_mass: f64, crank_rate: f64) -> f64 {
-        self.clearance * self.natural_rate(bearing_mass).max(crank_rate)
-    }
     /// The journal may go a few penetrations past the clearance.
     fn max_eccentricity(&self) -> f64 {
         1.1 * self.clearance

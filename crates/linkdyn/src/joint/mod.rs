@@ -131,9 +131,15 @@ pub trait JointLaw {
     /// The natural scale of each coordinate, for error weights (rad or m).
     fn coordinate_scale(&self) -> f64;
     /// The natural scale of each coordinate's rate, for error weights (rad/s or m/s), with
-    /// `bearing_mass` riding on the joint and the crank at `crank_rate` (rad/s, at least 1):
-    /// by default the coordinate's scale per radian of crank.
-    fn rate_scale(&self, _bearing_mass: f64, crank_rate: f64) -> f64 {
+    /// the crank at `crank_rate` (rad/s, at least 1): the coordinate's scale per radian of
+    /// crank. A contact journal's rate error turns into a position error over the whole
+    /// flight that follows a rebound, not over a period of its ringing on the Hertz spring:
+    /// weighted by that ringing's rate (`c ω_c`, 1000 × looser at the baseline, the rule of
+    /// 2026-12-21), the default rigid contact run from the centred start left an
+    /// rtol-1e-12 run by 1e-3 of the peak current at 36 ms; with the crank's unit it stays
+    /// within 2.1e-4 over the first 0.25 s (a test) and 1e-3 to 0.97 s, for 2.7 × the
+    /// steps (docs/model.md, section 7c).
+    fn rate_scale(&self, crank_rate: f64) -> f64 {
         self.coordinate_scale() * crank_rate
     }
     /// Largest `|ε|` the joint allows (m).

@@ -441,9 +441,10 @@ pub const MAX_WEIGHT_SAG: f64 = 0.1;
 pub const DEFAULT_MAX_STEPS: usize = 1_000_000;
 
 /// The step limit per simulated revolution of a longer run: 2.3 times what the contact
-/// model takes (8 300 a revolution with rigid links, 8 700 with the flexible baseline,
-/// over 100 revolutions), so that long runs work at the defaults.
-pub const STEPS_PER_REVOLUTION: f64 = 20_000.0;
+/// model takes over 100 revolutions (35 000 a revolution with the flexible baseline, its
+/// reached modes integrated with the scenario's damping; 9 000 with rigid links), so that
+/// long runs work at the defaults.
+pub const STEPS_PER_REVOLUTION: f64 = 80_000.0;
 
 /// The ratio of a link's first natural frequency to the crank's rate (at least 1 rad/s)
 /// above which the flexible model is refused: the modes' response to the crank, of

@@ -42,6 +42,13 @@ impl<'m> ConstantSpeed<'m> {
         &self.eom
     }
 
+    /// The contact state of joint law `site`, for integrators outside this crate that
+    /// locate the law's events themselves (`tools/solver-comparison`'s exponential
+    /// Rosenbrock study): a run switches it at each onset and separation.
+    pub fn contact_state_mut(&mut self, site: usize) -> &mut ContactState {
+        &mut self.eom.contacts[site]
+    }
+
     /// Generalised coordinates and velocities of the last evaluation.
     pub fn generalised(&self) -> (&[f64], &[f64]) {
         (&self.x, &self.v)
@@ -137,13 +144,13 @@ impl<'m> ConstantSpeed<'m> {
         let mut scale = DVector::from_element(2 * ny, 1.0);
         let layout = self.eom.layout();
         // Joint angles in radians, eccentricities in units of the clearance; their rates
-        // as each law states (JointLaw::rate_scale).
+        // per radian of crank (JointLaw::rate_scale).
         let model = self.eom.model();
         let crank_rate = model.drive.speed.abs().max(1.0);
         for (site, joint) in model.joint_laws.iter().enumerate() {
             let law = joint.law.law();
             let position = law.coordinate_scale();
-            let rate = law.rate_scale(model.bearing_mass_at(site), crank_rate);
+            let rate = law.rate_scale(crank_rate);
             for k in layout.joint_range(site) {
                 scale[k - 1] = position;
                 scale[ny + k - 1] = rate;

@@ -247,7 +247,8 @@ pub(super) fn summarize(
         solver,
         mode_cutoff_hz: (method == Method::Radau && !model.is_rigid()).then_some(plan.cutoff_hz),
         condensation_cutoff_hz: (method == Method::Radau && plan.condenses())
-            .then_some(plan.condensation_cutoff_hz),
+            .then_some(plan.condensation_cutoff_hz)
+            .filter(|hz| hz.is_finite()),
         numerical_damping,
         warnings,
         clearance_link: clearance_link_summary(s),
