@@ -591,7 +591,7 @@ pub struct SimulationSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub condensation_cutoff: Option<f64>,
     /// Largest number of integrator steps (rejected ones included).
-    /// By default 1e6, or 80 000 per simulated revolution for longer runs.
+    /// By default 1e6, or 160 000 per simulated revolution for longer runs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_steps: Option<usize>,
     /// Which integrator the run uses.

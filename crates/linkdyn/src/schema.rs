@@ -525,7 +525,7 @@ pub fn fields() -> Vec<FieldDoc> {
                 "Hz",
                 "f_c",
                 Rule::NonNegative,
-                "Radau IIA runs: structural modes above this frequency are quasi-static (integrated with the scenario's damping, nothing added, but out of the error test and bounding no step, so that long steps damp their free vibration numerically, which the run measures and warns of; or condensed above simulation.condensation_cutoff), those at or below it resolved ({rule}); not set: the larger of 3 × the lowest mode and 3 × the fastest joint law's own rate (a contact's ringing on its Hertz spring: 3.06 kHz at the baseline), lowered until resolving costs at most 200 000 steps per simulated second",
+                "Radau IIA runs: structural modes above this frequency are quasi-static (integrated with the scenario's damping, nothing added, but out of the error test and bounding no step, so that long steps damp their free vibration numerically, which the run measures and warns of; or condensed above simulation.condensation_cutoff), those at or below it resolved ({rule}); not set: the larger of 3 × the lowest mode (lowered until resolving costs at most 200 000 steps per simulated second) and 10 × the fastest joint law's own rate (a contact's ringing on its Hertz spring: 10.2 kHz at the baseline, every mode the impacts ring)",
             )
         },
         FieldDoc {
@@ -559,7 +559,7 @@ pub fn fields() -> Vec<FieldDoc> {
                 "-",
                 "-",
                 Rule::AtLeast(1),
-                "largest number of integrator steps, rejected ones included ({rule}); by default 1e6, or 80 000 per simulated revolution for runs longer than 50 revolutions (the default contact run takes about 9 000 a revolution with rigid links, 35 000 with the flexible baseline)",
+                "largest number of integrator steps, rejected ones included ({rule}); by default 1e6, or 160 000 per simulated revolution for runs longer than 50 revolutions (the default contact run takes about 9 000 a revolution with rigid links, 70 000 with the flexible baseline)",
             )
         },
         FieldDoc {

@@ -135,11 +135,15 @@ pub const AUTOMATIC_CUTOFF_RATIO: f64 = 3.0;
 /// The automatic cut-off also resolves the modes up to this multiple of the fastest joint
 /// law's own rate (`JointLaw::natural_rate`: a contact journal ringing on its Hertz spring,
 /// 1.02 kHz at the baseline), the modes an impact rings. On the default contact scenario
-/// that is 3.06 kHz: the coupler's and the rocker's first modes, as the lowest mode's rule
-/// gives; at EI = 2.37e3 it adds the coupler's second and third and the rocker's second
-/// modes (811, 1825 and 2010 Hz), which the lowest mode's rule (609 Hz) left quasi-static
-/// (docs/model.md, section 7b).
-pub const JOINT_CUTOFF_RATIO: f64 = 3.0;
+/// that is 10.2 kHz: every reached mode but the rocker's third (20.2 kHz), whose vibration
+/// the long steps damp out is worth less than 1 % of the ripple (no warning); at
+/// EI = 2.37e3 every reached mode; at EI = 47.4e6 none (the first is at 28.7 kHz).
+/// Measured over 100 revolutions against the full model (docs/contact-convergence.md):
+/// 3 × the rate (3.06 kHz, the coupler's and the rocker's first modes) left the 99 %
+/// quantile of |i| 3.1 % high, 3.6 standard errors, and warned that the impacts' ringing of
+/// the coupler's second and third and the rocker's second modes was damped out (8–16 % of
+/// the ripple), for 2.2 × fewer steps; 10 × keeps every statistic within 1.4 %.
+pub const JOINT_CUTOFF_RATIO: f64 = 10.0;
 
 /// The automatic cut-off resolves no more modes than the step bound allows in this many
 /// steps per second of simulated time (the budget of 400 000 steps that two revolutions at
@@ -155,25 +159,27 @@ pub fn resolving_cutoff_hz(omegas: &[f64]) -> f64 {
 
 /// The automatic cut-off (Hz) for modes of these frequencies (rad/s) over a run of
 /// `duration` seconds whose fastest joint law rings at `joint_rate` (rad/s, 0 for none):
-/// the larger of [`AUTOMATIC_CUTOFF_RATIO`] × the lowest frequency and
-/// [`JOINT_CUTOFF_RATIO`] × the joint's rate, lowered past the highest resolved modes until
-/// resolving the rest takes at most [`AUTOMATIC_STEP_RATE`] steps per simulated second (0
-/// when even the lowest mode would take more).
+/// the larger of two rules. [`AUTOMATIC_CUTOFF_RATIO`] × the lowest frequency, lowered past
+/// the highest resolved modes until resolving the rest takes at most
+/// [`AUTOMATIC_STEP_RATE`] three-stage steps per simulated second (0 when even the lowest
+/// mode would take more: the nearly rigid links' modes); and [`JOINT_CUTOFF_RATIO`] × the
+/// joint's rate, the modes its events ring, whose cost that rate bounds (five-stage steps
+/// of at least `1.5 / (JOINT_CUTOFF_RATIO × rate)` over a short run).
 pub fn automatic_cutoff_hz(omegas: &[f64], duration: f64, joint_rate: f64) -> f64 {
+    let joint = JOINT_CUTOFF_RATIO * joint_rate / (2.0 * PI);
     let mut sorted: Vec<f64> = omegas.to_vec();
     sorted.sort_by(f64::total_cmp);
     let Some(&lowest) = sorted.first() else {
-        return 0.0;
+        return joint;
     };
-    let mut cutoff =
-        resolving_cutoff_hz(&[lowest]).max(JOINT_CUTOFF_RATIO * joint_rate / (2.0 * PI));
+    let mut cutoff = resolving_cutoff_hz(&[lowest]);
     for &omega in sorted.iter().rev() {
         let hz = omega / (2.0 * PI);
         if hz > cutoff {
             continue;
         }
         if 1.0 / resolving_step(omega, duration) <= AUTOMATIC_STEP_RATE {
-            return cutoff;
+            return cutoff.max(joint);
         }
         // Resolving this mode costs too much: treat it (and the ones above) quasi-statically.
         cutoff = 0.5
@@ -185,7 +191,7 @@ pub fn automatic_cutoff_hz(omegas: &[f64], duration: f64, joint_rate: f64) -> f6
                     .fold(0.0, f64::max)
                     / (2.0 * PI));
     }
-    0.0
+    joint
 }
 
 /// The automatic condensation of a model (`simulation.condensation_cutoff` not set): for a
@@ -739,11 +745,11 @@ mod tests {
         assert!(stiff.modes.iter().all(|m| !m.resolved), "{stiff:?}");
     }
 
-    /// A contact joint's own rate raises the cut-off to 3 × 1.02 kHz, the modes its impacts
-    /// ring: at EI = 2.37e3 the coupler's second and third and the rocker's second modes
-    /// (811, 1825 and 2010 Hz), which 3 × the lowest mode (609 Hz) leaves quasi-static. The
+    /// A contact joint's own rate raises the cut-off to 10 × 1.02 kHz, the modes its impacts
+    /// ring: at EI = 2.37e3 every reached mode (3 × the lowest mode, 609 Hz, would leave the
+    /// coupler's second and third and the rocker's second and third quasi-static). The
     /// crank's modes, which the clearance at its pin leaves unreached, are condensed, even
-    /// the first (1427 Hz) below the cut-off. At EI = 47.4e6 no mode is below it.
+    /// those below the cut-off (1427 and 5708 Hz). At EI = 47.4e6 no mode is below it.
     #[test]
     fn a_contact_raises_the_cutoff_to_the_modes_its_impacts_ring() {
         let contact = |ei: f64| {
@@ -761,7 +767,7 @@ mod tests {
         };
         let (flexible, rate) = contact(2.37e3);
         let expected = JOINT_CUTOFF_RATIO * rate / (2.0 * PI);
-        assert!((expected - 3065.0).abs() < 10.0, "{expected}");
+        assert!((expected - 10_249.0).abs() < 1.0, "{expected}");
         assert_eq!(flexible.cutoff_hz, expected);
         let treated = |plan: &StructuralPlan, f: fn(&StructuralMode) -> bool| -> Vec<String> {
             plan.modes
@@ -777,7 +783,8 @@ mod tests {
                 "coupler mode 2 (811.1 Hz)",
                 "coupler mode 3 (1824.9 Hz)",
                 "rocker mode 1 (502.4 Hz)",
-                "rocker mode 2 (2009.7 Hz)"
+                "rocker mode 2 (2009.7 Hz)",
+                "rocker mode 3 (4521.8 Hz)"
             ]
         );
         assert_eq!(

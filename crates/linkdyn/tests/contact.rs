@@ -339,12 +339,10 @@ fn a_default_rigid_run_from_the_centred_start_follows_a_tight_one() {
 
 /// The documented contact options run at their defaults on the flexible baseline
 /// (EI = 47.4e3, ζ = 0, two revolutions): a journal starting centred, and links released
-/// undeformed (each used to stop on the 1e6-step limit). The centred start closes the
-/// energy balance to 1e-6 of the throughput. Released undeformed, every mode rings from
-/// t = 0, and the quasi-static ones (above the 3.06 kHz cut-off, the crank's included: no
-/// mode is condensed from that start) lose that vibration to the L-stable steps: the run
-/// says so (a warning per mode worth more than 1 % of the ripple), and the energy they
-/// lost is the balance's residual, 1.2e-5 of the throughput (bounded here by 1e-4).
+/// undeformed (each used to stop on the 1e6-step limit). Both close the energy balance,
+/// the undeformed start with every mode ringing from t = 0 (no mode is condensed from
+/// that start: the crank's first is resolved, its second and third and the rocker's third
+/// are quasi-static and lose less than 1 % of the ripple, no warning).
 #[test]
 fn contact_options_run_at_their_defaults() {
     let mut centred = contact(Scenario::default());
@@ -355,23 +353,8 @@ fn contact_options_run_at_their_defaults() {
         let r = run(&s);
         assert_eq!(r.summary.duration, 2.0);
         assert!(r.summary.contact.unwrap().impacts > 0);
-        if s.joint.initial == JournalStart::Centred {
-            assert_energy_closes(&r);
-        } else {
-            assert!(
-                r.summary.energy.relative_residual < 1e-4,
-                "{:?}",
-                r.summary.energy
-            );
-            assert!(
-                r.summary
-                    .warnings
-                    .iter()
-                    .any(|w| w.contains("rocker mode 2")),
-                "{:?}",
-                r.summary.warnings
-            );
-        }
+        assert_energy_closes(&r);
+        assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
     }
 }
 

@@ -16,10 +16,11 @@ fn contact(cycles: f64) -> Scenario {
 /// The default contact run (flexible links, EI = 47.4e3, ζ = 0) over its first revolution
 /// and 50 ms more (1.06 revolutions): in contact until 0.956 s, then 17 impacts in 45 ms. Its current stays within 1e-3 of the
 /// peak of the full model at rtol 1e-11 (every mode resolved, none condensed) up to the
-/// first impact (measured 3.4e-8) and within 2 % in the 50 ms after it (measured 1.4e-2;
-/// the full model's own runs at rtol 1e-8 and 1e-11 agree to 2.7e-4 there, a default that
-/// damps the quasi-static modes at ζ ≥ 0.1 was 148 A, 60 %, apart, and one that condenses
-/// the rocker's third mode 19 %).
+/// first impact (measured 5.4e-10) and within 2 % in the 50 ms after it (measured 4.2e-4;
+/// the full model's own runs at rtol 1e-8 and 1e-11 agree to 2.7e-4 there; a default that
+/// damps the quasi-static modes at ζ ≥ 0.1 was 148 A, 60 %, apart, one that condenses the
+/// rocker's third mode 19 %, one that resolves only the modes below 3 × the contact's
+/// rate 4 %).
 #[test]
 fn the_default_run_follows_the_full_model_through_the_first_impacts() {
     let default = run(&contact(1.06));

@@ -263,12 +263,13 @@ fn a_run_out_of_steps_names_the_step_bound_and_the_keys() {
 
 /// The default contact scenario (flexible links, EI = 47.4e3, ζ = 0) runs 100 revolutions
 /// at a flat cost per revolution (the last ten cost at most 1.5 × the first ten; measured
-/// 1.03) with the energy balance closed to 1e-6 of the throughput (measured 5e-10) and
+/// 0.98) with the energy balance closed to 1e-6 of the throughput (measured 3e-11) and
 /// nothing dissipated but the contact's hysteresis (ζ = 0, no friction): the automatic
-/// cut-off resolves the coupler's and the rocker's first modes over such a span as over
-/// two revolutions, the other reached modes are integrated with the scenario's damping
-/// (none), and the crank's three (no joint law reaches them) are condensed, out of the
-/// integrated model whose balance this is.
+/// cut-off (10 × the contact's own rate, 10.2 kHz) resolves over such a span what it
+/// resolves over two revolutions, every reached mode but the rocker's third (20.2 kHz),
+/// which is integrated with the scenario's damping (none) and warns of nothing, and the
+/// crank's three (no joint law reaches them) are condensed, out of the integrated model
+/// whose balance this is.
 #[test]
 fn hundred_revolutions_of_contact_at_flat_cost() {
     let mut s = case(47.4e3, JointKind::Contact);
@@ -290,8 +291,9 @@ fn hundred_revolutions_of_contact_at_flat_cost() {
     );
     assert_eq!(
         modes.iter().filter(|m| m.treatment == "resolved").count(),
-        2
+        5
     );
+    assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
     for m in modes {
         assert_eq!(
             (m.damping_ratio, m.damping_source.as_str()),

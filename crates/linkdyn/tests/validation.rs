@@ -526,10 +526,10 @@ fn a_link_bent_by_its_own_weight_is_refused() {
     assert!(Model::new(&s).is_ok(), "a rigid link's EI is not used");
 }
 
-/// The default step limit grows with the run: 1e6 up to 50 revolutions, 80 000 per
+/// The default step limit grows with the run: 1e6 up to 50 revolutions, 160 000 per
 /// revolution beyond (150 revolutions of the contact model used to stop on 1e6 at
-/// t = 110 s; the flexible contact model takes about 27 000 a revolution); a given limit
-/// is kept.
+/// t = 110 s; the flexible contact model takes about 70 000 a revolution over 100); a
+/// given limit is kept.
 #[test]
 fn the_default_step_limit_grows_with_long_runs() {
     let limit = |cycles: f64, given: Option<usize>| {
@@ -539,7 +539,7 @@ fn the_default_step_limit_grows_with_long_runs() {
         Model::new(&s).unwrap().simulation.max_steps
     };
     assert_eq!(limit(2.0, None), 1_000_000);
-    assert_eq!(limit(150.0, None), 12_000_000);
+    assert_eq!(limit(150.0, None), 24_000_000);
     assert_eq!(limit(150.0, Some(5000)), 5000);
     assert_message(
         &error(|s| s.simulation.max_steps = Some(0)),

@@ -440,11 +440,11 @@ pub const MAX_WEIGHT_SAG: f64 = 0.1;
 /// 50 revolutions.
 pub const DEFAULT_MAX_STEPS: usize = 1_000_000;
 
-/// The step limit per simulated revolution of a longer run: 2.3 times what the contact
-/// model takes over 100 revolutions (35 000 a revolution with the flexible baseline, its
-/// reached modes integrated with the scenario's damping; 9 000 with rigid links), so that
-/// long runs work at the defaults.
-pub const STEPS_PER_REVOLUTION: f64 = 80_000.0;
+/// The step limit per simulated revolution of a longer run: about 2.3 times what the
+/// contact model takes over 100 revolutions (70 000 a revolution with the flexible
+/// baseline, its modes up to 10.2 kHz resolved; 9 000 with rigid links), so that long runs
+/// work at the defaults.
+pub const STEPS_PER_REVOLUTION: f64 = 160_000.0;
 
 /// The ratio of a link's first natural frequency to the crank's rate (at least 1 rad/s)
 /// above which the flexible model is refused: the modes' response to the crank, of
