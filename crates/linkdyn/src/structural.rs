@@ -140,9 +140,9 @@ pub const AUTOMATIC_CUTOFF_RATIO: f64 = 3.0;
 /// EI = 2.37e3 every reached mode; at EI = 47.4e6 none (the first is at 28.7 kHz).
 /// Measured over 100 revolutions against the full model (docs/contact-convergence.md):
 /// 3 × the rate (3.06 kHz, the coupler's and the rocker's first modes) left the 99 %
-/// quantile of |i| 3.1 % high, 3.6 standard errors, and warned that the impacts' ringing of
+/// quantile of |i| 3.1 % high, 3.5 standard errors, and warned that the impacts' ringing of
 /// the coupler's second and third and the rocker's second modes was damped out (8–16 % of
-/// the ripple), for 2.2 × fewer steps; 10 × keeps every statistic within 1.4 %.
+/// the ripple), for 2.2 × fewer steps; 10 × keeps every statistic within 1.9 % (1.6 % at ζ = 0.02).
 pub const JOINT_CUTOFF_RATIO: f64 = 10.0;
 
 /// The automatic cut-off resolves no more modes than the step bound allows in this many
