@@ -92,8 +92,7 @@ impl StructuralMode {
     /// vibration kept, the vibration damped out (in units of its largest displacement),
     /// and the damping its equations carried with where it came from.
     pub fn retention(&self, treatment: &str, retained: f64, damped: f64) -> ModeRetention {
-        // "added" where the equations carry more than the scenario's ζ ω (beyond round-off).
-        let added = self.applied_decay > self.decay * (1.0 + 1e-12) + f64::MIN_POSITIVE;
+        let added = self.has_added_damping();
         ModeRetention {
             link: self.name.clone(),
             mode: self.mode,
@@ -104,6 +103,12 @@ impl StructuralMode {
             damping_ratio: self.applied_decay / self.omega,
             damping_source: if added { "added" } else { "scenario" }.to_string(),
         }
+    }
+
+    /// Whether the run's equations damp the mode more than the scenario's ζ ω (beyond
+    /// round-off).
+    pub fn has_added_damping(&self) -> bool {
+        self.applied_decay > self.decay * (1.0 + 1e-12) + f64::MIN_POSITIVE
     }
 
     /// `"coupler mode 1 (906.8 Hz)"`.
@@ -592,8 +597,7 @@ impl ModeMonitor {
             let hz = m.omega / (2.0 * PI);
             if lost > WARNING_THRESHOLD * ripple {
                 let share = 100.0 * lost / ripple;
-                let added = m.applied_decay > m.decay * (1.0 + 1e-12) + f64::MIN_POSITIVE;
-                warnings.push(if added {
+                warnings.push(if m.has_added_damping() {
                     format!(
                         "{}: its equations carry a damping ratio of {:.3e} where the scenario \
                          gives {:.3e}, and the vibration that removed is worth about \
