@@ -207,8 +207,10 @@ impl Link {
         &self.natural_frequencies
     }
 
-    /// Raise the damping ratio of mode `mode` (0-based) to at least `ratio` (the
-    /// quasi-static treatment of [`crate::structural`]).
+    /// Raise the damping ratio of mode `mode` (0-based) to at least `ratio`: a damping
+    /// beyond the scenario's, which no run applies by itself (the quasi-static treatment
+    /// did until 2026-12-24); a run of such a model names it `"added"` in its summary and
+    /// warns where it damps a vibration out ([`crate::structural::ModeMonitor`]).
     pub fn damp_mode_at_least(&mut self, mode: usize, ratio: f64) {
         let minimum = 2.0 * ratio * self.natural_frequencies[mode] * 0.5 * self.mass;
         let c = &mut self.damping_coefficients[mode];
