@@ -26,6 +26,15 @@ def _run_batch(spec: Spec, indices: Sequence[int]) -> List[str]:
     return _native.sweep_rows(spec, indices=list(indices), jobs=1)
 
 
+def _whole(name: str, value: Any, low: int, high: int = 2**64 - 1) -> int:
+    """``value`` as a whole number in [low, high], or a ScenarioError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ScenarioError(f"{name}: {value!r} is not a whole number")
+    if not low <= int(value) <= high:
+        raise ScenarioError(f"{name}: {int(value)}; expected a whole number in [{low}, {high}]")
+    return int(value)
+
+
 def _batches(n: int, size: int) -> List[List[int]]:
     return [list(range(k, min(k + size, n))) for k in range(0, n, size)]
 
@@ -95,9 +104,12 @@ def sweep(
         raise ScenarioError(
             "vary: expected a dict of key paths → values, with at least one key"
         )
+    seed = _whole("seed", seed, 0)
+    if jobs is not None:
+        jobs = _whole("jobs", jobs, 1)
     text, origin, sets = source(scenario, set)
     varies = _native.vary_arguments(dict(vary))
-    spec: Spec = (text, origin, sets, varies, sample, int(seed))
+    spec: Spec = (text, origin, sets, varies, sample, seed)
     if client is None:
         report = _progress.callback(progress, "runs")
         try:
@@ -106,8 +118,8 @@ def sweep(
             _progress.close(report)
     else:
         n = _native.sweep_size(spec)
-        if batch_size is not None and batch_size < 1:
-            raise ScenarioError(f"batch_size: {batch_size}; expected at least 1")
+        if batch_size is not None:
+            batch_size = _whole("batch_size", batch_size, 1)
         size = batch_size or max(1, math.ceil(n / (4 * _workers(client))))
         futures = [client.submit(_run_batch, spec, batch) for batch in _batches(n, size)]
         rows = [row for future in futures for row in future.result()]
@@ -136,6 +148,8 @@ def paper(
         ``id``, ``current_min``, ``current_max`` (A) and ``wall_time_s``.
     """
     folder = os.fspath(out) if out is not None else os.path.join("out", "paper")
+    if jobs is not None:
+        jobs = _whole("jobs", jobs, 1)
     report = _progress.callback(progress, "cases")
     try:
         files, wall, threads, cases = _native.paper(folder, bool(quick), jobs, report)

@@ -319,8 +319,17 @@ fn paper(
 ) -> Result<(), Box<dyn std::error::Error>> {
     let start = Instant::now();
     if let Some(jobs) = jobs {
+        let cases = linkdyn_study::cases::study_cases().len();
+        let threads = linkdyn_sweep::worker_threads(Some(jobs.into()), cases);
+        if usize::from(jobs) > threads {
+            eprintln!(
+                "note: --jobs {jobs}: {threads} thread{} ({} cores, {cases} cases)",
+                if threads == 1 { "" } else { "s" },
+                std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+            );
+        }
         rayon::ThreadPoolBuilder::new()
-            .num_threads(jobs.into())
+            .num_threads(threads)
             .build_global()?;
     }
     // Fail on an unwritable folder before the runs, not after.

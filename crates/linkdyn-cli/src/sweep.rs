@@ -88,6 +88,10 @@ pub enum SweepCommand {
         /// Output folder of the merged table.
         #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
+        /// Write the table of the rows present even when shards or runs are missing (it
+        /// names them).
+        #[arg(long)]
+        partial: bool,
     },
 }
 
@@ -107,8 +111,19 @@ fn execute(
     jobs: Option<u16>,
     quiet: bool,
 ) -> Result<(), Box<dyn std::error::Error>> {
+    let work = (0..sweep.plan.points.len())
+        .filter(|i| sweep.shard.is_none_or(|(k, n)| i % n == k - 1))
+        .count();
+    let threads = linkdyn_sweep::worker_threads(jobs.map(usize::from), work);
+    if let Some(j) = jobs.filter(|j| usize::from(*j) > threads) {
+        eprintln!(
+            "note: --jobs {j}: {threads} thread{} ({} cores, {work} runs)",
+            if threads == 1 { "" } else { "s" },
+            std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+        );
+    }
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.map_or(0, usize::from))
+        .num_threads(threads)
         .build()?;
     let target = if quiet {
         ProgressDrawTarget::hidden()
@@ -142,6 +157,13 @@ fn execute(
         for f in &o.files {
             println!("  wrote {}", f.display());
         }
+        if o.removed > 0 {
+            println!(
+                "  removed {} rows of an earlier plan from {}",
+                o.removed,
+                sweep.out.display()
+            );
+        }
     }
     Ok(())
 }
@@ -155,8 +177,8 @@ fn check_first_run(sweep: &Sweep) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 pub fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
-    if let Some(SweepCommand::Merge { dirs, out }) = args.merge {
-        let o = linkdyn_sweep::merge(&dirs, &out)?;
+    if let Some(SweepCommand::Merge { dirs, out, partial }) = args.merge {
+        let o = linkdyn_sweep::merge(&dirs, &out, partial)?;
         println!(
             "merged {} runs ({} failed) from {} folders into {}",
             o.runs,
@@ -164,6 +186,20 @@ pub fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
             dirs.len(),
             out.display()
         );
+        if !o.missing.is_empty() {
+            eprintln!(
+                "warning: a partial table: {} runs of the sweep are missing (runs {})",
+                o.missing.len(),
+                linkdyn_sweep::list_runs(&o.missing)
+            );
+        }
+        if o.removed > 0 {
+            println!(
+                "  removed {} rows of another plan from {}",
+                o.removed,
+                out.display()
+            );
+        }
         return Ok(());
     }
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
@@ -218,12 +254,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
 
 pub fn bifurcation(args: BifurcationArgs) -> Result<(), Box<dyn std::error::Error>> {
     let vary = parse_vary(&args.vary)?;
-    if vary
-        .values
-        .all()
-        .iter()
-        .any(|v| v.as_float().or(v.as_integer().map(|i| i as f64)).is_none())
-    {
+    if !vary.values.all_numbers() {
         return Err(format!(
             "--vary {}: a bifurcation diagram needs numbers (a range START:STOP:COUNT or an array of numbers)",
             args.vary.chars().take(200).collect::<String>()

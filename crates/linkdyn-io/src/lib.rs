@@ -8,13 +8,15 @@
 //! error that lists the close matches; a value of the wrong type is an error that names
 //! the key path.
 
+pub mod files;
 mod results;
 mod scenario_file;
 mod table;
 
+pub use files::{digest, file_digest, write_atomic};
 pub use results::{
-    prepare_output_dir, read_columns_csv, read_summary_scenario, write_run, write_summary_json,
-    write_timeseries_csv, SummaryFile,
+    check_run_files, clear_run, prepare_output_dir, read_columns_csv, read_summary_scenario,
+    write_run, write_summary_json, write_timeseries_csv, SummaryFile, RUN_FILES,
 };
 pub use scenario_file::{
     commented_baseline, commented_template, explain_failure, extreme_values, load_scenario,

@@ -16,7 +16,23 @@ pub struct SummaryFile<'a> {
     pub summary: &'a Summary,
     /// The full scenario (every key), for reproducibility.
     pub scenario: &'a Scenario,
+    /// The checksum of each file of the run written with it (`linkdyn run`'s folder):
+    /// [`check_run_files`] tells whether the files beside it are that run's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub files: Option<std::collections::BTreeMap<String, String>>,
 }
+
+/// The files `linkdyn run` writes into its folder (the figure and the viewer on request),
+/// `summary.json` first: the others are removed after it, and written before it.
+pub const RUN_FILES: [&str; 7] = [
+    "summary.json",
+    "timeseries.csv",
+    "poincare.csv",
+    "poincare.parquet",
+    "poincare.png",
+    "poincare.svg",
+    "view.html",
+];
 
 fn file_error(path: &Path, e: impl std::fmt::Display) -> IoError {
     IoError::File {
@@ -90,13 +106,68 @@ pub fn write_summary_json(
     summary: &Summary,
     scenario: &Scenario,
 ) -> Result<(), IoError> {
+    write_summary_file(path, summary, scenario, None)
+}
+
+fn write_summary_file(
+    path: &Path,
+    summary: &Summary,
+    scenario: &Scenario,
+    files: Option<std::collections::BTreeMap<String, String>>,
+) -> Result<(), IoError> {
     let file = SummaryFile {
         linkdyn_version: env!("CARGO_PKG_VERSION"),
         summary,
         scenario,
+        files,
     };
     let text = serde_json::to_string_pretty(&file).map_err(|e| file_error(path, e))?;
-    std::fs::write(path, text + "\n").map_err(|e| file_error(path, e))
+    crate::files::write_atomic(path, (text + "\n").as_bytes()).map_err(|e| file_error(path, e))
+}
+
+/// Whether the files beside the `summary.json` of `dir` are the ones written with it:
+/// each file it lists exists and has its checksum. A summary without the list (written
+/// by `linkdyn paper`, or an older version) checks nothing.
+pub fn check_run_files(dir: &Path) -> Result<(), IoError> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| file_error(&path, e))?;
+    let Some(files) = value.get("files").and_then(|f| f.as_object()) else {
+        return Ok(());
+    };
+    for (name, expected) in files {
+        let file = dir.join(name);
+        match crate::files::file_digest(&file) {
+            None => {
+                return Err(file_error(
+                    &file,
+                    "missing: summary.json lists it (the run's files are incomplete; rerun it)",
+                ))
+            }
+            Some(d) if Some(d.as_str()) != expected.as_str() => {
+                return Err(file_error(
+                    &file,
+                    "not the file written with summary.json (its checksum differs: edited, truncated, or of another run); rerun the run",
+                ))
+            }
+            Some(_) => {}
+        }
+    }
+    Ok(())
+}
+
+/// Remove the files of an earlier run from `dir` ([`RUN_FILES`], `summary.json` first),
+/// so that no file of it is left beside the next run's.
+pub fn clear_run(dir: &Path) -> Result<(), IoError> {
+    for name in RUN_FILES {
+        let path = dir.join(name);
+        match std::fs::remove_file(&path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(file_error(&path, e)),
+        }
+    }
+    Ok(())
 }
 
 /// Create `dir` (and its parents) and check that a file can be written in it: run before
@@ -114,16 +185,35 @@ pub fn prepare_output_dir(dir: &Path) -> Result<(), IoError> {
 
 /// Write `timeseries.csv`, `summary.json` and, when the run crossed its section, the
 /// Poincaré section as `poincare.csv` and `poincare.parquet` into `dir` (created if
-/// needed).
+/// needed), after removing an earlier run's files ([`clear_run`]). Each file is written
+/// under a temporary name and renamed when whole, `summary.json` last, with the
+/// checksums of the others: a run killed while writing leaves no `summary.json`, and a
+/// `summary.json` is never beside files of another run ([`check_run_files`]).
 pub fn write_run(dir: &Path, run: &Run, scenario: &Scenario) -> Result<(), IoError> {
     std::fs::create_dir_all(dir).map_err(|e| file_error(dir, e))?;
-    write_timeseries_csv(&dir.join("timeseries.csv"), &run.series)?;
+    clear_run(dir)?;
+    let mut files = std::collections::BTreeMap::new();
+    let mut put = |name: &str, write: &dyn Fn(&Path) -> Result<(), IoError>| {
+        let path = dir.join(name);
+        let tmp = crate::files::temporary(&path);
+        write(&tmp)?;
+        let digest = crate::files::file_digest(&tmp)
+            .ok_or_else(|| file_error(&tmp, "cannot be read back"))?;
+        std::fs::rename(&tmp, &path).map_err(|e| file_error(&path, e))?;
+        files.insert(name.to_string(), digest);
+        Ok::<(), IoError>(())
+    };
+    put("timeseries.csv", &|p| write_timeseries_csv(p, &run.series))?;
     if !run.poincare.is_empty() {
-        write_timeseries_csv(&dir.join("poincare.csv"), &run.poincare)?;
-        crate::write_table_parquet(
-            &dir.join("poincare.parquet"),
-            &crate::Table::of_series(&run.poincare),
-        )?;
+        put("poincare.csv", &|p| write_timeseries_csv(p, &run.poincare))?;
+        put("poincare.parquet", &|p| {
+            crate::write_table_parquet(p, &crate::Table::of_series(&run.poincare))
+        })?;
     }
-    write_summary_json(&dir.join("summary.json"), &run.summary, scenario)
+    write_summary_file(
+        &dir.join("summary.json"),
+        &run.summary,
+        scenario,
+        Some(files),
+    )
 }

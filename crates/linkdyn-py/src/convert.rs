@@ -8,8 +8,22 @@ use toml::Value;
 /// A Python value as a TOML value: `bool`, `int` (or anything with `__index__`), `float`
 /// (or anything with `__float__`), `str`, `list`/`tuple` of those, `dict` with string
 /// keys, and numpy scalars and arrays (through `tolist`). `key` names the value in the
-/// error.
+/// error. A value nested deeper than [`MAX_DEPTH`] (or one that contains itself) is an
+/// error naming where, not a stack overflow.
 pub fn to_toml(key: &str, obj: &Bound<'_, PyAny>) -> Result<Value, String> {
+    to_toml_at(key, obj, 0)
+}
+
+/// The deepest nesting of lists and dicts a scenario value may have: the deepest
+/// scenario key (a custom mechanism's body field in an array of tables) is 4 levels.
+pub const MAX_DEPTH: usize = 32;
+
+fn to_toml_at(key: &str, obj: &Bound<'_, PyAny>, depth: usize) -> Result<Value, String> {
+    if depth > MAX_DEPTH {
+        return Err(format!(
+            "{key}: nested more than {MAX_DEPTH} levels deep (a list or dict that contains itself?); a scenario value is at most a few levels deep"
+        ));
+    }
     if obj.is_instance_of::<PyBool>() {
         return Ok(Value::Boolean(
             obj.extract().map_err(|e| format!("{key}: {e}"))?,
@@ -25,7 +39,7 @@ pub fn to_toml(key: &str, obj: &Bound<'_, PyAny>) -> Result<Value, String> {
                 .extract()
                 .map_err(|_| format!("{key}: a table's keys must be strings, not {k}"))?;
             let inner = format!("{key}.{k}");
-            table.insert(k, to_toml(&inner, &v)?);
+            table.insert(k, to_toml_at(&inner, &v, depth + 1)?);
         }
         return Ok(Value::Table(table));
     }
@@ -33,9 +47,10 @@ pub fn to_toml(key: &str, obj: &Bound<'_, PyAny>) -> Result<Value, String> {
         let items = obj
             .try_iter()
             .map_err(|e| format!("{key}: {e}"))?
-            .map(|item| {
+            .enumerate()
+            .map(|(i, item)| {
                 item.map_err(|e| format!("{key}: {e}"))
-                    .and_then(|item| to_toml(key, &item))
+                    .and_then(|item| to_toml_at(&format!("{key}[{i}]"), &item, depth + 1))
             })
             .collect::<Result<Vec<_>, _>>()?;
         return Ok(Value::Array(items));
@@ -43,7 +58,7 @@ pub fn to_toml(key: &str, obj: &Bound<'_, PyAny>) -> Result<Value, String> {
     // numpy arrays and scalars: as the Python lists and numbers they hold.
     if obj.hasattr("tolist").unwrap_or(false) {
         if let Ok(plain) = obj.call_method0("tolist") {
-            return to_toml(key, &plain);
+            return to_toml_at(key, &plain, depth + 1);
         }
     }
     if obj.hasattr("__index__").unwrap_or(false) {

@@ -227,6 +227,37 @@ fn sweep_size(py: Python<'_>, spec: Spec) -> PyResult<usize> {
     Ok(build_sweep(py, spec)?.plan.points.len())
 }
 
+/// A pool of `jobs` threads for `work` runs (one per core when none), capped at the cores
+/// and the work, with a `UserWarning` that says so.
+fn thread_pool(
+    py: Python<'_>,
+    jobs: Option<usize>,
+    work: usize,
+    what: &str,
+) -> PyResult<rayon::ThreadPool> {
+    if jobs == Some(0) {
+        return Err(scenario_error(py, "jobs: 0 threads; expected at least 1"));
+    }
+    let threads = linkdyn_sweep::worker_threads(jobs, work);
+    if let Some(j) = jobs.filter(|j| *j > threads) {
+        let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+        let message = std::ffi::CString::new(format!(
+            "jobs={j}: {threads} threads ({cores} cores, {work} {what})"
+        ))
+        .unwrap_or_default();
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &message,
+            1,
+        )?;
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
 /// The rows (JSON text, as `rows/<run>.json`) of the runs `indices` (all when none) of a
 /// sweep, on `jobs` threads (one per core when none).
 #[pyfunction]
@@ -247,13 +278,7 @@ fn sweep_rows(
             format!("indices: run {bad} is not in the sweep's {n} runs"),
         ));
     }
-    if jobs == Some(0) {
-        return Err(scenario_error(py, "jobs: 0 threads; expected at least 1"));
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let pool = thread_pool(py, jobs, indices.len(), "runs")?;
     let report = count_report(&progress);
     let total = indices.len();
     let rows = detached(py, &report, |shared| {
@@ -313,16 +338,10 @@ fn paper(
     jobs: Option<usize>,
     progress: Option<Bound<'_, PyAny>>,
 ) -> PyResult<(Vec<String>, f64, usize, Vec<CaseLine>)> {
-    if jobs == Some(0) {
-        return Err(scenario_error(py, "jobs: 0 threads; expected at least 1"));
-    }
     let failed = |e: linkdyn_study::StudyError| PyRuntimeError::new_err(e.to_string());
-    linkdyn_study::create_output_dir(&out).map_err(failed)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let total = linkdyn_study::cases::study_cases().len();
+    let pool = thread_pool(py, jobs, total, "cases")?;
+    linkdyn_study::create_output_dir(&out).map_err(failed)?;
     let report = count_report(&progress);
     let outcome = detached(py, &report, |shared| {
         let done = AtomicUsize::new(0);

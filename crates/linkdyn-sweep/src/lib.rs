@@ -14,6 +14,7 @@
 //! `linkdyn run` (the wall time aside): both serialise the same summary.
 
 pub mod figures;
+pub mod folder;
 pub mod plan;
 pub mod row;
 
@@ -65,11 +66,19 @@ impl fmt::Display for SweepError {
 
 impl std::error::Error for SweepError {}
 
-fn file_error(path: &Path, e: impl fmt::Display) -> SweepError {
+pub(crate) fn file_error(path: &Path, e: impl fmt::Display) -> SweepError {
     SweepError::File {
         path: path.display().to_string(),
         message: e.to_string(),
     }
+}
+
+/// The worker threads for `work` runs when `requested` were asked for (one per core when
+/// none): at most one per core and one per run, at least one. More threads than cores or
+/// runs would only wait (and ten thousand of them take a minute to start).
+pub fn worker_threads(requested: Option<usize>, work: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    requested.unwrap_or(cores).min(cores).min(work).max(1)
 }
 
 /// Parse `K/N` (1 ≤ K ≤ N) into `(K, N)`.
@@ -231,6 +240,10 @@ pub struct Outcome {
     pub failed: usize,
     /// The files written.
     pub files: Vec<PathBuf>,
+    /// Rows of an earlier plan removed from the folder.
+    pub removed: usize,
+    /// Runs of the plan absent from a partial merge.
+    pub missing: Vec<usize>,
 }
 
 /// The `--set` arguments of run `index`: the sweep's, then the varied keys.
@@ -287,18 +300,37 @@ pub fn run_rows(
     cancel: &AtomicBool,
     on_done: &(dyn Fn() + Sync),
 ) -> Vec<Row> {
+    let plan = folder::plan_hash(sweep);
     indices
         .par_iter()
         .map(|&i| {
-            let row = run_one(sweep, i, resolve(sweep, i), cancel);
+            let row = run_one(sweep, &plan, i, resolve(sweep, i), cancel);
             on_done();
             row
         })
         .collect()
 }
 
-/// One run: its row, and its series when kept.
+/// One run: its row (sealed, of the plan `plan`), and its series when kept.
 fn run_one(
+    sweep: &Sweep,
+    plan: &str,
+    index: usize,
+    scenario: Result<Scenario, String>,
+    cancel: &AtomicBool,
+) -> Row {
+    let mut row = compute_row(sweep, index, scenario, cancel);
+    row.plan_hash = plan.to_string();
+    row.seal();
+    row
+}
+
+/// The file of run `index`'s kept series.
+pub fn series_path(dir: &Path, index: usize) -> PathBuf {
+    dir.join("runs").join(format!("{index}.parquet"))
+}
+
+fn compute_row(
     sweep: &Sweep,
     index: usize,
     scenario: Result<Scenario, String>,
@@ -320,6 +352,9 @@ fn run_one(
         numbers: Vec::new(),
         texts: Vec::new(),
         section: None,
+        plan_hash: String::new(),
+        series_checksum: None,
+        checksum: String::new(),
     };
     let scenario = match scenario {
         Ok(s) => s,
@@ -354,14 +389,26 @@ fn run_one(
                 row.section = Some(observe(&run.poincare, name, &scenario));
             }
             if sweep.keep_series {
-                let path = sweep.out.join("runs").join(format!("{index}.parquet"));
-                if let Err(e) =
-                    linkdyn_io::write_table_parquet(&path, &Table::of_series(&run.series))
-                {
-                    row.status = "error".into();
-                    row.error = Some(format!(
-                        "the run finished but its series was not written: {e}"
-                    ));
+                // Written under a temporary name and renamed: a kill leaves no partial
+                // file under the final name. The row, written after, holds its checksum.
+                let path = series_path(&sweep.out, index);
+                let tmp = path.with_extension("parquet.tmp");
+                let written = linkdyn_io::write_table_parquet(&tmp, &Table::of_series(&run.series))
+                    .map_err(|e| e.to_string())
+                    .and_then(|()| {
+                        let digest = folder::file_digest(&tmp)
+                            .ok_or_else(|| format!("{}: cannot be read back", tmp.display()))?;
+                        std::fs::rename(&tmp, &path).map_err(|e| e.to_string())?;
+                        Ok(digest)
+                    });
+                match written {
+                    Ok(digest) => row.series_checksum = Some(digest),
+                    Err(e) => {
+                        row.status = "error".into();
+                        row.error = Some(format!(
+                            "the run finished but its series was not written: {e}"
+                        ));
+                    }
                 }
             }
         }
@@ -382,6 +429,11 @@ fn toml_to_json(v: &toml::Value) -> Json {
 
 /// Run a sweep (or its shard) into `sweep.out`: rows under `rows/`, then `sweep.csv` and
 /// `sweep.parquet` of this folder's rows. `progress(done, total)` is called as runs end.
+///
+/// The folder is locked while the sweep writes it ([`folder::lock`]) and records its plan
+/// (`plan.json`). A stored row is reused when it is sealed, of the same run and resolved
+/// scenario, and (with `keep_series`) its series file has the checksum it records; rows
+/// of an earlier plan that this one does not reuse are removed at the end.
 pub fn run_sweep(
     sweep: &Sweep,
     progress: &(dyn Fn(usize, usize) + Sync),
@@ -393,8 +445,24 @@ pub fn run_sweep(
         }
         std::fs::create_dir_all(&dir).map_err(|e| file_error(&dir, e))?;
     }
+    let _lock = folder::lock(&sweep.out)?;
+    let manifest = folder::Manifest::of(sweep);
+    if let Ok(old) = folder::read_manifest(&sweep.out) {
+        if old.plan_hash == manifest.plan_hash && old.shard != manifest.shard {
+            return Err(file_error(
+                &sweep.out,
+                format!(
+                    "this folder holds {} of this sweep, not {}: give each shard its own --out (then `linkdyn sweep merge`)",
+                    old.part(),
+                    manifest.part()
+                ),
+            ));
+        }
+    }
+    folder::write_manifest(&sweep.out, &manifest)?;
+    let plan = manifest.plan_hash.clone();
     let mine: Vec<usize> = (0..sweep.plan.points.len())
-        .filter(|i| sweep.shard.is_none_or(|(k, n)| i % n == k - 1))
+        .filter(|&i| manifest.holds(i))
         .collect();
     // Resolve every scenario first (fast), then reuse or run.
     let scenarios: Vec<(usize, Result<Scenario, String>)> =
@@ -409,10 +477,20 @@ pub fn run_sweep(
             .filter(|r| {
                 !sweep.keep_series
                     || r.status != "ok"
-                    || sweep.out.join("runs").join(format!("{i}.parquet")).exists()
+                    || r.series_checksum.is_some()
+                        && folder::file_digest(&series_path(&sweep.out, i)) == r.series_checksum
             });
         match stored {
-            Some(_) => reused += 1,
+            Some(mut r) => {
+                reused += 1;
+                if r.plan_hash != plan {
+                    // The same run of another plan: now this plan's.
+                    r.plan_hash = plan.clone();
+                    r.seal();
+                    let path = row::row_path(&sweep.out, i);
+                    row::write_row(&sweep.out, &r).map_err(|e| file_error(&path, e))?;
+                }
+            }
             None => todo.push((i, s)),
         }
     }
@@ -427,7 +505,7 @@ pub fn run_sweep(
     let written: Result<Vec<()>, SweepError> = todo
         .into_par_iter()
         .map(|(i, s)| {
-            let row = run_one(sweep, i, s, &never);
+            let row = run_one(sweep, &plan, i, s, &never);
             let path = row::row_path(&sweep.out, i);
             row::write_row(&sweep.out, &row).map_err(|e| file_error(&path, e))?;
             let n = done.fetch_add(1, Ordering::Relaxed) + 1;
@@ -443,6 +521,7 @@ pub fn run_sweep(
             serde_json::from_str(&text).ok()
         })
         .collect();
+    let removed = remove_stale(&sweep.out, &manifest)?;
     let failed = rows.iter().filter(|r| r.status != "ok").count();
     let files = write_tables(&sweep.out, &rows)?;
     Ok(Outcome {
@@ -450,6 +529,8 @@ pub fn run_sweep(
         reused,
         failed,
         files,
+        removed,
+        missing: Vec::new(),
     })
 }
 
@@ -550,28 +631,102 @@ pub fn assemble(rows: &[Row]) -> Table {
 }
 
 /// Join the rows of the sweep folders `dirs` (the shards of one sweep) into `out`: the
-/// same table as the unsharded sweep. A run found in two folders must agree.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Outcome, SweepError> {
-    let mut rows: Vec<Row> = Vec::new();
+/// same table as the unsharded sweep.
+///
+/// Every folder must hold a shard of the same plan (`plan.json`: the same hash, the same
+/// N) and every row must be sealed. Missing shards, or runs that a shard has not finished,
+/// are an error naming them; with `partial` the table of the rows present is written
+/// instead, and [`Outcome::missing`] lists the runs it lacks.
+pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<Outcome, SweepError> {
+    let mut manifests: Vec<folder::Manifest> = Vec::new();
     for dir in dirs {
+        let m = folder::read_manifest(dir)?;
+        if let Some((first, d0)) = manifests.first().zip(dirs.first()) {
+            if first.plan_hash != m.plan_hash {
+                return Err(SweepError::Plan(format!(
+                    "{} and {} are not shards of one sweep: {}",
+                    d0.display(),
+                    dir.display(),
+                    first.difference(&m)
+                )));
+            }
+            let n_of = |m: &folder::Manifest| m.shard.map(|(_, n)| n);
+            if n_of(first) != n_of(&m) {
+                return Err(SweepError::Plan(format!(
+                    "{} holds {} and {} holds {}: shards of one slicing (the same N) only",
+                    d0.display(),
+                    first.part(),
+                    dir.display(),
+                    m.part()
+                )));
+            }
+        }
+        if let Some(j) = manifests.iter().position(|q| q.shard == m.shard) {
+            return Err(SweepError::Plan(format!(
+                "{} and {} both hold {}",
+                dirs[j].display(),
+                dir.display(),
+                m.part()
+            )));
+        }
+        manifests.push(m);
+    }
+    let Some(first) = manifests.first().cloned() else {
+        return Err(SweepError::Plan("give at least one shard folder".into()));
+    };
+    if let Some((_, n)) = first.shard {
+        let missing: Vec<String> = (1..=n)
+            .filter(|k| !manifests.iter().any(|m| m.shard == Some((*k, n))))
+            .map(|k| format!("{k}/{n}"))
+            .collect();
+        if !missing.is_empty() && !partial {
+            return Err(SweepError::Plan(format!(
+                "shard{} {} of this sweep {} missing; give every shard's folder, or --partial to write the table of the rows present",
+                if missing.len() == 1 { "" } else { "s" },
+                missing.join(", "),
+                if missing.len() == 1 { "is" } else { "are" }
+            )));
+        }
+    }
+    let mut rows: Vec<Row> = Vec::new();
+    for (dir, m) in dirs.iter().zip(&manifests) {
         for r in row::read_rows(dir).map_err(|e| file_error(dir, e))? {
-            match rows.iter().find(|q| q.run == r.run) {
-                Some(q) if q.scenario_hash != r.scenario_hash => {
-                    return Err(SweepError::Plan(format!(
-                        "run {} differs between the folders (scenario hash {} against {}): not shards of one sweep",
-                        r.run, q.scenario_hash, r.scenario_hash
-                    )))
-                }
-                Some(_) => {}
-                None => rows.push(r),
+            // Rows of an earlier plan left in the folder are not this sweep's.
+            if r.plan_hash == first.plan_hash && m.holds(r.run) {
+                rows.push(r);
             }
         }
     }
+    rows.sort_by_key(|r| r.run);
+    let missing: Vec<usize> = (0..first.runs)
+        .filter(|i| rows.binary_search_by_key(i, |r| r.run).is_err())
+        .collect();
+    if !missing.is_empty() && !partial {
+        return Err(SweepError::Plan(format!(
+            "{} of the sweep's {} runs are not in these folders (runs {}); finish their shards (rerunning one resumes it), or --partial to write the table of the rows present",
+            missing.len(),
+            first.runs,
+            list_runs(&missing)
+        )));
+    }
     let rows_dir = out.join("rows");
     std::fs::create_dir_all(&rows_dir).map_err(|e| file_error(&rows_dir, e))?;
+    let _lock = folder::lock(out)?;
+    folder::write_manifest(
+        out,
+        &folder::Manifest {
+            shard: None,
+            ..first.clone()
+        },
+    )?;
     for r in &rows {
         row::write_row(out, r).map_err(|e| file_error(&row::row_path(out, r.run), e))?;
     }
+    let whole = folder::Manifest {
+        shard: None,
+        ..first
+    };
+    let removed = remove_stale(out, &whole)?;
     let failed = rows.iter().filter(|r| r.status != "ok").count();
     let files = write_tables(out, &rows)?;
     Ok(Outcome {
@@ -579,7 +734,42 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Outcome, SweepError> {
         reused: rows.len(),
         failed,
         files,
+        removed,
+        missing,
     })
+}
+
+/// Remove the rows (and kept series) of `dir` that are not runs of `manifest`'s plan and
+/// shard: the leftovers of an earlier plan, or files that are not sealed rows. Returns how
+/// many rows were removed.
+fn remove_stale(dir: &Path, manifest: &folder::Manifest) -> Result<usize, SweepError> {
+    let mut removed = 0;
+    let rows = dir.join("rows");
+    for entry in std::fs::read_dir(&rows).map_err(|e| file_error(&rows, e))? {
+        let path = entry.map_err(|e| file_error(&rows, e))?.path();
+        let Some(i) = row::row_index(&path) else {
+            continue;
+        };
+        let of_plan = std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<Row>(&t).ok())
+            .is_some_and(|r| r.plan_hash == manifest.plan_hash && r.is_sealed());
+        if !of_plan || !manifest.holds(i) {
+            std::fs::remove_file(&path).map_err(|e| file_error(&path, e))?;
+            let _ = std::fs::remove_file(series_path(dir, i));
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
+/// "3, 7, 12" (the first 20, then how many more).
+pub fn list_runs(runs: &[usize]) -> String {
+    let mut text: Vec<String> = runs.iter().take(20).map(usize::to_string).collect();
+    if runs.len() > 20 {
+        text.push(format!("and {} more", runs.len() - 20));
+    }
+    text.join(", ")
 }
 
 /// The long table of a bifurcation sweep: one line per section point, `run`, the varied

@@ -36,6 +36,27 @@ pub enum Values {
 }
 
 impl Values {
+    /// How many values (a range's `count`), without building them.
+    pub fn len(&self) -> usize {
+        match self {
+            Values::List(v) => v.len(),
+            Values::Range { count, .. } => *count,
+        }
+    }
+
+    /// Whether there are none (never, for a parsed `--vary`).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Whether every value is a number (a range's always are).
+    pub fn all_numbers(&self) -> bool {
+        match self {
+            Values::List(v) => v.iter().all(|x| x.is_float() || x.is_integer()),
+            Values::Range { .. } => true,
+        }
+    }
+
     /// Every value, in order (a range's `count` points).
     pub fn all(&self) -> Vec<Value> {
         match self {
@@ -204,14 +225,22 @@ pub fn plan(varies: &[Vary], sampling: Sampling, seed: u64) -> Result<Plan, Swee
     let keys = varies.iter().map(|v| v.key.clone()).collect();
     let points = match sampling {
         Sampling::Grid => {
-            let lists: Vec<Vec<Value>> = varies.iter().map(|v| v.values.all()).collect();
-            let total = lists
+            // Count before building anything: a range of 1e9 values is refused, not built.
+            let total = varies
                 .iter()
-                .try_fold(1usize, |n, l| n.checked_mul(l.len()))
+                .try_fold(1usize, |n, v| n.checked_mul(v.values.len()))
                 .filter(|n| *n <= MAX_RUNS)
                 .ok_or_else(|| {
-                    SweepError::Plan(format!("the grid has more than {MAX_RUNS} runs"))
+                    let sizes: Vec<String> = varies
+                        .iter()
+                        .map(|v| format!("{} × {}", v.values.len(), v.key))
+                        .collect();
+                    SweepError::Plan(format!(
+                        "the grid ({}) has more than {MAX_RUNS} runs",
+                        sizes.join(", ")
+                    ))
                 })?;
+            let lists: Vec<Vec<Value>> = varies.iter().map(|v| v.values.all()).collect();
             (0..total)
                 .map(|mut r| {
                     let mut point = vec![Value::Boolean(false); lists.len()];
@@ -225,7 +254,9 @@ pub fn plan(varies: &[Vary], sampling: Sampling, seed: u64) -> Result<Plan, Swee
         }
         Sampling::Random(n) | Sampling::LatinHypercube(n) => {
             if n > MAX_RUNS {
-                return Err(SweepError::Plan(format!("at most {MAX_RUNS} runs")));
+                return Err(SweepError::Plan(format!(
+                    "--sample asks for {n} runs; at most {MAX_RUNS}"
+                )));
             }
             let mut rng = SplitMix(seed);
             let lhs = matches!(sampling, Sampling::LatinHypercube(_));
@@ -375,5 +406,9 @@ mod tests {
         let huge = parse_vary("a=0:1:100000").unwrap();
         let huge2 = parse_vary("b=0:1:100000").unwrap();
         assert!(plan(&[huge, huge2], Sampling::Grid, 0).is_err());
+        // A range of a billion values is counted, not built (it would take 32 GB).
+        let billion = parse_vary("drive.speed=1:2:1000000000").unwrap();
+        let e = plan(&[billion], Sampling::Grid, 0).unwrap_err().to_string();
+        assert!(e.contains("1000000000 × drive.speed"), "{e}");
     }
 }

@@ -34,6 +34,33 @@ pub struct Row {
     /// The observed quantity at each Poincaré section point (bifurcation diagrams).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub section: Option<Vec<f64>>,
+    /// The hash of the sweep's plan ([`crate::folder::plan_hash`]).
+    #[serde(default)]
+    pub plan_hash: String,
+    /// The checksum of the kept series file `runs/<run>.parquet`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub series_checksum: Option<String>,
+    /// The checksum of this row's content (every field but this one): [`Row::seal`].
+    #[serde(default)]
+    pub checksum: String,
+}
+
+impl Row {
+    fn content_digest(&self) -> String {
+        let mut bare = self.clone();
+        bare.checksum.clear();
+        crate::folder::digest(serde_json::to_string(&bare).unwrap_or_default().as_bytes())
+    }
+
+    /// Set the checksum to the row's content.
+    pub fn seal(&mut self) {
+        self.checksum = self.content_digest();
+    }
+
+    /// Whether the checksum is that of the row's content (not edited, not truncated).
+    pub fn is_sealed(&self) -> bool {
+        !self.checksum.is_empty() && self.checksum == self.content_digest()
+    }
 }
 
 /// The summary's text fields kept as columns: the integrator and the response class.
@@ -118,13 +145,11 @@ fn element_name(item: &Json) -> Option<String> {
 /// A stable 64-bit FNV-1a hash of the scenario's JSON, as 16 hex digits: a stored row is
 /// reused only for the same resolved scenario.
 pub fn scenario_hash(scenario: &linkdyn::scenario::Scenario) -> String {
-    let text = serde_json::to_string(scenario).unwrap_or_default();
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{h:016x}")
+    crate::folder::digest(
+        serde_json::to_string(scenario)
+            .unwrap_or_default()
+            .as_bytes(),
+    )
 }
 
 /// The file of row `run` under the sweep folder `dir`.
@@ -132,34 +157,47 @@ pub fn row_path(dir: &Path, run: usize) -> std::path::PathBuf {
     dir.join("rows").join(format!("{run}.json"))
 }
 
-/// Write a row atomically (a temporary file renamed into place).
+/// Write a row atomically (a temporary file, synced, renamed into place).
 pub fn write_row(dir: &Path, row: &Row) -> std::io::Result<()> {
-    let path = row_path(dir, row.run);
-    let tmp = path.with_extension("json.tmp");
     let text = serde_json::to_string(row).map_err(std::io::Error::other)?;
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(&tmp, &path)
+    crate::folder::write_atomic(&row_path(dir, row.run), text.as_bytes())
 }
 
-/// The stored row `run`, if it exists, parses and belongs to the scenario `hash`.
+/// The stored row `run`, if it exists, parses, is sealed (its checksum matches its
+/// content) and belongs to the scenario `hash`.
 pub fn read_row(dir: &Path, run: usize, hash: &str) -> Option<Row> {
     let text = std::fs::read_to_string(row_path(dir, run)).ok()?;
     let row: Row = serde_json::from_str(&text).ok()?;
-    (row.run == run && row.scenario_hash == hash).then_some(row)
+    (row.run == run && row.scenario_hash == hash && row.is_sealed()).then_some(row)
 }
 
-/// Every row stored under `dir` (any that parse), for merges.
+/// The index of a row file `rows/<run>.json`.
+pub fn row_index(path: &Path) -> Option<usize> {
+    if path.extension().and_then(|e| e.to_str()) != Some("json") {
+        return None;
+    }
+    path.file_stem()?.to_str()?.parse().ok()
+}
+
+/// Every row stored under `dir`, for merges: a file that is not a sealed row (it does not
+/// parse, or its checksum does not match) is an error naming it.
 pub fn read_rows(dir: &Path) -> std::io::Result<Vec<Row>> {
     let mut rows = Vec::new();
     for entry in std::fs::read_dir(dir.join("rows"))? {
         let path = entry?.path();
-        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+        let Some(index) = row_index(&path) else {
             continue;
-        }
+        };
         let text = std::fs::read_to_string(&path)?;
         let row: Row = serde_json::from_str(&text).map_err(|e| {
             std::io::Error::other(format!("{}: not a sweep row ({e})", path.display()))
         })?;
+        if row.run != index || !row.is_sealed() {
+            return Err(std::io::Error::other(format!(
+                "{}: its content does not match its checksum (edited, truncated or from another run); rerun its sweep into that folder to recompute it",
+                path.display()
+            )));
+        }
         rows.push(row);
     }
     Ok(rows)

@@ -125,7 +125,7 @@ fn shards_merge_into_the_full_table_and_a_sweep_resumes() {
         })
         .collect();
     let merged = folder("merged");
-    merge(&shards, &merged).unwrap();
+    merge(&shards, &merged, false).unwrap();
     let read =
         |dir: &PathBuf| without_wall_time(read_table_parquet(&dir.join("sweep.parquet")).unwrap());
     assert_eq!(read(&merged), read(&full));
@@ -211,6 +211,8 @@ fn run_rows_are_the_stored_rows_and_stop_when_cancelled() {
         let strip = |r: &row::Row| {
             let mut r = r.clone();
             r.numbers.retain(|(n, _)| n != "wall_time_s");
+            // The checksum covers the wall time.
+            r.checksum.clear();
             r
         };
         assert_eq!(strip(r), strip(same));
@@ -257,4 +259,135 @@ fn build_checks_the_shared_scenario_and_the_first_run() {
     assert!(build(&[], &[], None)
         .unwrap_err()
         .contains("at least one --vary"));
+}
+
+/// `merge` joins only the shards of one plan, names what is missing, and writes a
+/// partial table only when asked (naming the runs it lacks).
+#[test]
+fn merge_refuses_shards_that_do_not_belong_together() {
+    let varies = ["joint.clearance=1e-4:5e-4:4"];
+    let shard = |name: &str, k: usize, n: usize, extra: Option<&str>, varies: &[&str]| {
+        let dir = folder(name);
+        let mut s = sweep(dir.clone(), varies, Some((k, n)));
+        s.sets.extend(extra.map(str::to_string));
+        go(&s);
+        dir
+    };
+    let a1 = shard("m-a1", 1, 2, None, &varies);
+    let a2 = shard("m-a2", 2, 2, None, &varies);
+    let b1 = shard("m-b1", 1, 3, None, &varies);
+    let extra = shard("m-extra", 2, 2, Some("motor.resistance=0.5"), &varies);
+    let other = shard("m-other", 2, 2, None, &["joint.clearance=1e-4:5e-4:6"]);
+    let out = folder("m-out");
+    let err = |dirs: &[&PathBuf]| {
+        let dirs: Vec<PathBuf> = dirs.iter().map(|d| (*d).clone()).collect();
+        merge(&dirs, &out, false).unwrap_err().to_string()
+    };
+    let e = err(&[&a1]);
+    assert!(e.contains("shard 2/2 of this sweep is missing"), "{e}");
+    let e = err(&[&a1, &extra]);
+    assert!(
+        e.contains("not shards of one sweep") && e.contains("motor.resistance=0.5"),
+        "{e}"
+    );
+    let e = err(&[&a1, &other]);
+    assert!(e.contains("not shards of one sweep"), "{e}");
+    let e = err(&[&a1, &b1]);
+    assert!(e.contains("shard 1/2") && e.contains("shard 1/3"), "{e}");
+    let e = err(&[&a1, &a1]);
+    assert!(e.contains("both hold shard 1/2"), "{e}");
+    let empty = folder("m-empty");
+    let e = err(&[&empty]);
+    assert!(e.contains("no such folder"), "{e}");
+    std::fs::create_dir_all(&empty).unwrap();
+    let e = err(&[&empty]);
+    assert!(e.contains("not a sweep folder"), "{e}");
+
+    // A partial merge writes the rows present and names the missing runs (1 and 3).
+    let o = merge(std::slice::from_ref(&a1), &out, true).unwrap();
+    assert_eq!((o.runs, o.missing.clone()), (2, vec![1, 3]));
+    // The full merge into the same folder is the unsharded table.
+    let o = merge(&[a1.clone(), a2.clone()], &out, false).unwrap();
+    assert_eq!((o.runs, o.missing.len()), (4, 0));
+    // An unfinished shard (a row removed) is named, not merged.
+    std::fs::remove_file(row::row_path(&a2, 3)).unwrap();
+    let e = err(&[&a1, &a2]);
+    assert!(
+        e.contains("1 of the sweep's 4 runs") && e.contains("runs 3"),
+        "{e}"
+    );
+    // An edited row is refused by its checksum.
+    let path = row::row_path(&a1, 0);
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, text.replacen("\"ok\"", "\"error\"", 1)).unwrap();
+    let e = merge(std::slice::from_ref(&a1), &out, true)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("does not match its checksum"), "{e}");
+    for d in [a1, a2, b1, extra, other, out, empty] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
+
+/// A resumed sweep trusts a stored row only when its checksum matches (an edited number,
+/// a faked status, a missing field) and a kept series only when its file's does (a
+/// truncated parquet); a smaller plan removes the rows of the larger one; a shard may not
+/// resume into another shard's folder.
+#[test]
+fn resume_checks_what_it_reuses() {
+    let out = folder("tamper");
+    let mut s = sweep(out.clone(), &["joint.clearance=[1e-4, 2e-4, 3e-4]"], None);
+    s.keep_series = true;
+    go(&s);
+    let read = || without_wall_time(read_table_parquet(&out.join("sweep.parquet")).unwrap());
+    let before = read();
+    // Edit a number of row 0, fake the status of row 1, truncate the series of run 2.
+    let p0 = row::row_path(&out, 0);
+    let mut r0: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&p0).unwrap()).unwrap();
+    r0["numbers"][0][1] = serde_json::json!(123.0);
+    std::fs::write(&p0, r0.to_string()).unwrap();
+    let p1 = row::row_path(&out, 1);
+    let t1 = std::fs::read_to_string(&p1).unwrap();
+    std::fs::write(&p1, t1.replacen("\"ok\"", "\"error\"", 1)).unwrap();
+    let series = linkdyn_sweep::series_path(&out, 2);
+    let bytes = std::fs::read(&series).unwrap();
+    std::fs::write(&series, &bytes[..bytes.len() / 2]).unwrap();
+    let o = go(&s);
+    assert_eq!(
+        (o.runs, o.reused),
+        (3, 0),
+        "every tampered run is recomputed"
+    );
+    assert_eq!(read(), before);
+    read_table_parquet(&series).expect("the series is whole again");
+    // Unchanged: everything is reused.
+    assert_eq!(go(&s).reused, 3);
+
+    // A smaller plan into the same folder: the third row goes, the first two are reused.
+    let small = {
+        let mut t = sweep(out.clone(), &["joint.clearance=[1e-4, 2e-4]"], None);
+        t.keep_series = true;
+        t
+    };
+    let o = go(&small);
+    assert_eq!((o.runs, o.reused, o.removed), (2, 2, 1));
+    assert!(!row::row_path(&out, 2).exists() && !series.exists());
+    assert_eq!(read().rows(), 2);
+
+    // A shard of a plan into the folder that holds the whole of it is refused.
+    let mut shard = small.clone();
+    shard.shard = Some((1, 2));
+    let e = run_sweep(&shard, &|_, _| {}).unwrap_err().to_string();
+    assert!(
+        e.contains("holds the whole sweep of this sweep, not shard 1/2"),
+        "{e}"
+    );
+    // While another writer holds the folder, a sweep is refused, naming the process.
+    let lock = linkdyn_sweep::folder::lock(&out).unwrap();
+    let e = run_sweep(&small, &|_, _| {}).unwrap_err().to_string();
+    assert!(e.contains("another sweep is writing this folder"), "{e}");
+    drop(lock);
+    go(&small);
+    std::fs::remove_dir_all(&out).ok();
 }

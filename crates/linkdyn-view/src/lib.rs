@@ -24,6 +24,9 @@ pub fn load_run(dir: &Path, max_frames: usize) -> Result<Scene, SceneError> {
         ))
     };
     let scenario = linkdyn_io::read_summary_scenario(&dir.join("summary.json")).map_err(fail)?;
+    // The time series must be the one written with this summary (not a truncated one, nor
+    // another run's).
+    linkdyn_io::check_run_files(dir).map_err(fail)?;
     let columns = linkdyn_io::read_columns_csv(&dir.join("timeseries.csv")).map_err(fail)?;
     scene::of_run(&columns, &scenario, max_frames)
 }
@@ -33,7 +36,7 @@ pub fn load_run(dir: &Path, max_frames: usize) -> Result<Scene, SceneError> {
 pub fn write_view(dir: &Path, out: Option<&Path>) -> Result<PathBuf, SceneError> {
     let scene = load_run(dir, MAX_FRAMES)?;
     let path = out.map_or_else(|| dir.join("view.html"), Path::to_path_buf);
-    std::fs::write(&path, html::page(&scene))
+    linkdyn_io::write_atomic(&path, html::page(&scene).as_bytes())
         .map_err(|e| SceneError(format!("{}: {e}", path.display())))?;
     Ok(path)
 }
