@@ -19,8 +19,11 @@ def _kind(scenario: ScenarioLike) -> str:
     if isinstance(scenario, Mapping):
         return "dict"
     if isinstance(scenario, str):
-        # TOML text has a `=` or a `[table]`; a file name has neither (nor a newline).
-        # An empty text is the baseline, as an empty file is.
+        # A path that exists is a path, whatever its name holds (`case=1.toml`,
+        # `runs[3].toml`). Otherwise TOML text has a `=` or a `[table]`; a file name has
+        # neither (nor a newline). An empty text is the baseline, as an empty file is.
+        if "\n" not in scenario and scenario.strip() and os.path.isfile(scenario):
+            return "file"
         looks_like_toml = (
             not scenario.strip() or "\n" in scenario or "=" in scenario or "[" in scenario
         )

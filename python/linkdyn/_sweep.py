@@ -26,12 +26,14 @@ def _run_batch(spec: Spec, indices: Sequence[int]) -> List[str]:
     return _native.sweep_rows(spec, indices=list(indices), jobs=1)
 
 
-def _whole(name: str, value: Any, low: int, high: int = 2**64 - 1) -> int:
+def _whole(name: str, value: Any, low: int, high: int = 2**64 - 1, unit: str = "") -> int:
     """``value`` as a whole number in [low, high], or a ScenarioError naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise ScenarioError(f"{name}: {value!r} is not a whole number")
-    if not low <= int(value) <= high:
-        raise ScenarioError(f"{name}: {int(value)}; expected a whole number in [{low}, {high}]")
+    if int(value) < low:
+        raise ScenarioError(f"{name}: {int(value)}{unit}; expected at least {low}")
+    if int(value) > high:
+        raise ScenarioError(f"{name}: {int(value)}{unit}; expected at most {high}")
     return int(value)
 
 
@@ -106,7 +108,7 @@ def sweep(
         )
     seed = _whole("seed", seed, 0)
     if jobs is not None:
-        jobs = _whole("jobs", jobs, 1)
+        jobs = _whole("jobs", jobs, 1, unit=" threads")
     text, origin, sets = source(scenario, set)
     varies = _native.vary_arguments(dict(vary))
     spec: Spec = (text, origin, sets, varies, sample, seed)
@@ -149,7 +151,7 @@ def paper(
     """
     folder = os.fspath(out) if out is not None else os.path.join("out", "paper")
     if jobs is not None:
-        jobs = _whole("jobs", jobs, 1)
+        jobs = _whole("jobs", jobs, 1, unit=" threads")
     report = _progress.callback(progress, "cases")
     try:
         files, wall, threads, cases = _native.paper(folder, bool(quick), jobs, report)

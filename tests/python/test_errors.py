@@ -119,3 +119,49 @@ def test_sweep_arguments_are_checked():
         linkdyn.sweep(vary={"joint.clearance": [1e-4]}, jobs=0)
     with pytest.raises(ScenarioError, match="batch_size: 0"):
         linkdyn.sweep(vary={"joint.clearance": [1e-4]}, client=object(), batch_size=0)
+
+
+def test_values_that_contain_themselves_or_nest_too_deep_are_named():
+    looped = {"coordinates": [0.0]}
+    looped["self"] = looped
+    with pytest.raises(ScenarioError, match=r"initial.modal.rod.self.self.*nested more than 32"):
+        linkdyn.run(set={"initial.modal.rod": looped})
+    listed = [1.0]
+    listed.append(listed)
+    with pytest.raises(ScenarioError, match=r"drive.speed\[1\]\[1\].*nested more than 32"):
+        linkdyn.run(set={"drive.speed": listed})
+    deep = 1.0
+    for _ in range(30000):
+        deep = [deep]
+    with pytest.raises(ScenarioError, match="nested more than 32"):
+        linkdyn.run(scenario={"drive": {"speed": deep}})
+
+
+def test_whole_number_arguments_are_checked():
+    with pytest.raises(ScenarioError, match=r"seed: -1; expected at least 0"):
+        linkdyn.sweep(vary={"joint.clearance": [1e-4]}, seed=-1)
+    with pytest.raises(ScenarioError, match=r"jobs: -1 threads; expected at least 1"):
+        linkdyn.sweep(vary={"joint.clearance": [1e-4]}, jobs=-1)
+    with pytest.raises(ScenarioError, match=r"jobs: 2.5 is not a whole number"):
+        linkdyn.paper(jobs=2.5)
+    # A billion-run range is counted and refused, not built (it took 32 GB).
+    with pytest.raises(ScenarioError, match=r"1000000000 × drive.speed.*more than 10000000 runs"):
+        linkdyn.sweep(vary={"drive.speed": "1:2:1000000000"})
+
+
+def test_more_jobs_than_cores_or_runs_is_capped_with_a_warning():
+    with pytest.warns(UserWarning, match=r"jobs=10000: 1 threads \(\d+ cores, 1 runs\)"):
+        table = linkdyn.sweep(
+            vary={"joint.clearance": [1e-4]},
+            set={"simulation.cycles": 0.01, "links.coupler.modes": 0},
+            jobs=10000,
+        )
+    assert list(table["status"]) == ["ok"]
+
+
+def test_a_path_that_exists_is_a_path_whatever_its_name(tmp_path):
+    for name in ["case=1.toml", "runs[3].toml"]:
+        path = tmp_path / name
+        path.write_text("[drive]\nspeed = 3.0\n[simulation]\ncycles = 0.01\n")
+        run = linkdyn.run(str(path))
+        assert run.scenario["drive"]["speed"] == 3.0

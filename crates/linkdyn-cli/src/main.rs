@@ -293,7 +293,7 @@ fn run(
     let run = result.map_err(|e| linkdyn_io::explain_failure(&e, &scenario))?;
     // Warnings go to stderr even with --quiet: they say the result is not what was asked.
     for w in &run.summary.warnings {
-        eprintln!("warning: {w}");
+        eprintln!("warning: {}", linkdyn_io::shown::message(w));
     }
     linkdyn_io::write_run(&out, &run, &scenario)?;
     if poincare {
@@ -459,7 +459,9 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            // Values quoted in the message are escaped and cut: no raw control sequence
+            // reaches the terminal, no megabyte of echo.
+            eprintln!("error: {}", linkdyn_io::shown::message(&e.to_string()));
             ExitCode::FAILURE
         }
     }

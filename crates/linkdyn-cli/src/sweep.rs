@@ -265,6 +265,13 @@ pub fn bifurcation(args: BifurcationArgs) -> Result<(), Box<dyn std::error::Erro
     let mut sets = args.sets;
     sets.push(format!("simulation.cycles={}", args.cycles));
     let base = linkdyn_io::parse_scenario(&scenario_text, &scenario_origin, &sets)?;
+    if let Some(duration) = base.simulation.duration {
+        return Err(format!(
+            "simulation.duration = {duration} s would override --cycles {} (a duration wins over revolutions): remove simulation.duration, and give the length as --cycles",
+            args.cycles
+        )
+        .into());
+    }
     let observe = args
         .observe
         .unwrap_or_else(|| linkdyn_sweep::default_observable(&base).to_string());

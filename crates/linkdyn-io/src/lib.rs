@@ -11,6 +11,7 @@
 pub mod files;
 mod results;
 mod scenario_file;
+pub mod shown;
 mod table;
 
 pub use files::{digest, file_digest, write_atomic};

@@ -289,9 +289,14 @@ const MAX_KEY_CHARS: usize = 100;
 /// `--set drive.mode=constant-speed` works without shell quoting.
 pub fn parse_set(argument: &str) -> Result<(String, Value), IoError> {
     let bad = |message: &str| IoError::BadSet {
-        argument: argument.to_string(),
+        argument: crate::shown::quoted(argument),
         message: message.to_string(),
     };
+    if argument.contains(['\n', '\r']) {
+        return Err(bad(
+            "the argument holds a line break; give one KEY=VALUE per --set (a value is one line of TOML)",
+        ));
+    }
     let (key, value) = argument
         .split_once('=')
         .ok_or_else(|| bad("expected KEY=VALUE, e.g. links.coupler.flexural_rigidity=2.37e3"))?;
@@ -327,7 +332,8 @@ pub fn parse_set(argument: &str) -> Result<(String, Value), IoError> {
         }
     }
     match toml::from_str::<Table>(&format!("v = {value}")) {
-        Ok(mut t) => Ok((key.to_string(), t.remove("v").expect("parsed key v"))),
+        Ok(mut t) if t.len() == 1 => Ok((key.to_string(), t.remove("v").expect("parsed key v"))),
+        Ok(_) => Err(bad("the value is more than one TOML value")),
         Err(e) => {
             let word = !value.is_empty()
                 && value
@@ -370,7 +376,16 @@ pub fn parse_scenario(text: &str, origin: &str, sets: &[String]) -> Result<Scena
     let mut set_leaves = Vec::new();
     for argument in sets {
         let (key, value) = parse_set(argument)?;
-        set_leaves.push((key, value, format!("in --set {argument}")));
+        let from = format!("in --set {}", crate::shown::quoted(argument));
+        match value {
+            // An inline table stands for the keys below its key, as in a file.
+            Value::Table(t) => {
+                let mut inner = Vec::new();
+                leaves(&key, &t, &mut inner);
+                set_leaves.extend(inner.into_iter().map(|(k, v)| (k, v, from.clone())));
+            }
+            value => set_leaves.push((key, value, from)),
+        }
     }
     let file_origin = format!("in {origin}");
     for (key, value) in &user_leaves {
@@ -379,8 +394,11 @@ pub fn parse_scenario(text: &str, origin: &str, sets: &[String]) -> Result<Scena
             check_key(&inner, &file_origin, &docs)?;
         }
     }
-    for (key, _, from) in &set_leaves {
+    for (key, value, from) in &set_leaves {
         check_key(key, from, &docs)?;
+        for inner in table_list_keys(key, value) {
+            check_key(&inner, from, &docs)?;
+        }
     }
     let kind = mechanism_type(&user_leaves, &set_leaves)?;
     let mut table = template_table(kind);
@@ -405,9 +423,26 @@ pub fn parse_scenario(text: &str, origin: &str, sets: &[String]) -> Result<Scena
         })?;
     }
     let value = Value::Table(table);
-    serde_path_to_error::deserialize(value).map_err(|e| IoError::BadValue {
-        key: e.path().to_string(),
-        message: e.inner().to_string(),
+    serde_path_to_error::deserialize(value.clone()).map_err(|e| {
+        let key = e.path().to_string();
+        let message = e.inner().to_string();
+        // serde's words for a number or a table where a word is expected ("invalid type:
+        // unit variant, expected string only") name no value: say what was given and
+        // what the key takes.
+        let message = if message.starts_with("invalid type: unit variant") {
+            let given = key
+                .split('.')
+                .try_fold(&value, |v, k| v.get(k))
+                .map_or_else(|| "this value".to_string(), toml_value);
+            let words = docs
+                .iter()
+                .find(|d| d.key == key)
+                .map_or("a word", |d| d.unit);
+            format!("{given} is not one of the words {words} (give it as a string)")
+        } else {
+            message
+        };
+        IoError::BadValue { key, message }
     })
 }
 

@@ -33,7 +33,7 @@ fn error_class<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> 
 /// `linkdyn.ScenarioError(message)`: the scenario, or an argument, is invalid.
 fn scenario_error(py: Python<'_>, message: impl Into<String>) -> PyErr {
     // TOML's messages end with a line break; an exception's message does not.
-    let message = message.into().trim_end().to_string();
+    let message = linkdyn_io::shown::message(message.into().trim_end());
     match error_class(py, "ScenarioError").and_then(|c| c.call1((message,))) {
         Ok(e) => PyErr::from_value(e),
         Err(e) => e,
@@ -50,7 +50,7 @@ fn solver_error(py: Python<'_>, error: &SimulationError, scenario: &Scenario) ->
         SimulationError::StepLimit { .. } => "step-limit",
         SimulationError::Cancelled { .. } => "cancelled",
     };
-    let message = linkdyn_io::explain_failure(error, scenario);
+    let message = linkdyn_io::shown::message(&linkdyn_io::explain_failure(error, scenario));
     let made = error_class(py, "SolverError")
         .and_then(|c| c.call1((message, error.time(), error.to_string(), kind)));
     match made {

@@ -294,11 +294,58 @@ pub fn of_run<V: AsRef<[f64]>>(
     scenario: &Scenario,
     max_frames: usize,
 ) -> Result<Scene, SceneError> {
+    check_run(columns, scenario)?;
     match scenario.mechanism.kind {
         MechanismType::FourBar => four_bar(columns, scenario, max_frames),
         MechanismType::SliderCrank => slider_crank(columns, scenario, max_frames),
         MechanismType::Custom => custom(columns, scenario, max_frames),
     }
+}
+
+/// What a page can be drawn from: a valid scenario (the rules of `linkdyn run`: no
+/// negative length), and at least two samples of finite values at increasing times.
+fn check_run<V: AsRef<[f64]>>(
+    columns: &[(String, V)],
+    scenario: &Scenario,
+) -> Result<(), SceneError> {
+    linkdyn::model::Model::new(scenario)
+        .map_err(|e| SceneError(format!("the run's scenario is not valid: {e}")))?;
+    let t = columns
+        .iter()
+        .find(|(n, _)| n == "t")
+        .map(|(_, v)| v.as_ref())
+        .ok_or_else(|| SceneError("the run has no `t` column".into()))?;
+    if t.len() < 2 {
+        return Err(SceneError(format!(
+            "the run has {} samples; a viewer needs at least 2",
+            t.len()
+        )));
+    }
+    for (name, values) in columns {
+        let values = values.as_ref();
+        if values.len() != t.len() {
+            return Err(SceneError(format!(
+                "column `{name}` has {} values for {} times",
+                values.len(),
+                t.len()
+            )));
+        }
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            return Err(SceneError(format!(
+                "column `{name}` is {} at sample {k} (t = {}): not a finite number",
+                values[k], t[k]
+            )));
+        }
+    }
+    if let Some(k) = t.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(SceneError(format!(
+            "the times do not increase: t = {} at sample {} after t = {}",
+            t[k + 1],
+            k + 1,
+            t[k]
+        )));
+    }
+    Ok(())
 }
 
 /// A fixed joint at every frame.

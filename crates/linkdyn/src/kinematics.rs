@@ -204,7 +204,8 @@ impl FourBarGeometry {
     pub fn check_assembles(&self, crank_angle: f64, slack: f64) -> Result<(), KinematicsError> {
         let (e2, _) = frame(crank_angle);
         let d = (self.o4 - e2 * self.crank).norm();
-        self.check_distance(crank_angle, d - slack)?;
+        // The nearest B comes to O4 (at O4 itself when the slack exceeds d).
+        self.check_distance(crank_angle, (d - slack).max(0.0))?;
         self.check_distance(crank_angle, d + slack)
     }
 }

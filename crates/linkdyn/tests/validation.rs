@@ -528,19 +528,23 @@ fn a_link_bent_by_its_own_weight_is_refused() {
 
 /// The default step limit grows with the run: 1e6 up to 50 revolutions, 160 000 per
 /// revolution beyond (150 revolutions of the contact model used to stop on 1e6 at
-/// t = 110 s; the flexible contact model takes about 70 000 a revolution over 100); a
-/// given limit is kept.
+/// t = 110 s; the flexible contact model takes about 70 000 a revolution over 100), and
+/// a step per output sample on top (40 revolutions at 2e-5 s are 2e6 samples, each a
+/// step of the exponential integrator); a given limit is kept.
 #[test]
 fn the_default_step_limit_grows_with_long_runs() {
-    let limit = |cycles: f64, given: Option<usize>| {
+    let limit = |cycles: f64, output_step: f64, given: Option<usize>| {
         let mut s = Scenario::default();
         s.simulation.cycles = cycles;
+        s.simulation.output_step = output_step;
         s.simulation.max_steps = given;
         Model::new(&s).unwrap().simulation.max_steps
     };
-    assert_eq!(limit(2.0, None), 1_000_000);
-    assert_eq!(limit(150.0, None), 24_000_000);
-    assert_eq!(limit(150.0, Some(5000)), 5000);
+    // The baseline's 1 rev/s at 5e-4 s: 2000 samples a revolution.
+    assert_eq!(limit(2.0, 5e-4, None), 1_004_000);
+    assert_eq!(limit(150.0, 5e-4, None), 24_300_000);
+    assert_eq!(limit(40.0, 2e-5, None), 8_400_000);
+    assert_eq!(limit(150.0, 5e-4, Some(5000)), 5000);
     assert_message(
         &error(|s| s.simulation.max_steps = Some(0)),
         &["simulation.max_steps = 0", "≥ 1"],

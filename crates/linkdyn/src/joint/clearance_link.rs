@@ -104,6 +104,11 @@ impl JointLaw for ClearanceLink {
     /// Turning with the body that carries the pin (the crank at A; or at `initial_rate`),
     /// at `initial_angle` or the stable quasi-static root, which the balance then refines
     /// with the modes.
+    fn unbalanced_start(&self, key: &str) -> Option<String> {
+        self.initial_angle
+            .is_none()
+            .then(|| format!("{key}.initial_angle (a given angle is not balanced)"))
+    }
     fn start(&self, ctx: &mut dyn StartContext, key: &str) -> Result<JointStart, StartError> {
         let rate = match self.initial_rate {
             Some(rate) => rate,

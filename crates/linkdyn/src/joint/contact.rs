@@ -175,6 +175,10 @@ impl JointLaw for ContactJoint {
             },
         })
     }
+    fn unbalanced_start(&self, key: &str) -> Option<String> {
+        self.start_in_contact
+            .then(|| format!("{key}.initial = \"centred\" (the journal starts in free flight)"))
+    }
     fn switch(&self, state: &mut ContactState, coords: &[f64], rates: &[f64]) -> bool {
         state.active = !state.active;
         if state.active {

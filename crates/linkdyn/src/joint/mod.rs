@@ -176,6 +176,12 @@ pub trait JointLaw {
     fn start(&self, _ctx: &mut dyn StartContext, _key: &str) -> Result<JointStart, StartError> {
         Ok(JointStart::default())
     }
+    /// The setting that starts the law without balancing its coordinates (`key` as in
+    /// [`JointLaw::start`]), named when the balance fails; `None` when its start is never
+    /// balanced.
+    fn unbalanced_start(&self, _key: &str) -> Option<String> {
+        None
+    }
 }
 
 /// The joint's model: one of the laws.
@@ -412,10 +418,18 @@ mod tests {
             panic!("no force expected")
         };
         assert!(reason.contains("joint.initial = \"centred\""), "{reason}");
+        // A failed balance names the start that needs none (not the undeformed links,
+        // which leave the journal's balance to solve).
+        let hint = contact.unbalanced_start("clearances.C").unwrap();
+        assert!(
+            hint.starts_with("clearances.C.initial = \"centred\""),
+            "{hint}"
+        );
         contact.start_in_contact = false;
         assert_eq!(
             contact.start(&mut ctx, "joint").unwrap(),
             JointStart::default()
         );
+        assert_eq!(contact.unbalanced_start("joint"), None);
     }
 }

@@ -591,9 +591,10 @@ impl Model {
                 n
             }
             None => {
+                // A step may end at each output sample (the exponential integrator takes
+                // at least one per sample): the samples are counted on top.
                 let revolutions = duration * drive.speed.abs() / (2.0 * PI);
-                (STEPS_PER_REVOLUTION * revolutions)
-                    .max(DEFAULT_MAX_STEPS as f64)
+                ((STEPS_PER_REVOLUTION * revolutions).max(DEFAULT_MAX_STEPS as f64) + samples)
                     .min(usize::MAX as f64) as usize
             }
         };

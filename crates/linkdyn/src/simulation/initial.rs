@@ -185,16 +185,37 @@ pub(super) fn initial_state(
     }
     let scale = sys.state_scale();
     let scale = &scale.as_slice()[..ny];
-    y = balance(sys, 0.0, &ydot, &y, scale, &free)?;
+    // What starts without the balance, named if it fails: the undeformed links, and each
+    // balanced law's own unbalanced start.
+    let mut alternatives = Vec::new();
+    if quasi_static && ny > nj {
+        alternatives.push("initial.deflection = \"undeformed\"".to_string());
+    }
+    for (site, joint) in model.joint_laws.iter().enumerate() {
+        let k = sys.eom.layout().joint_start[site] - 1;
+        if joint.law.coordinates() > 0 && free.get(k) == Some(&true) {
+            alternatives.extend(joint.law.law().unbalanced_start(&model.joint_key(site)));
+        }
+    }
+    let hinted = |e: SimulationError| match e {
+        SimulationError::QuasiStatic { t, reason } if !alternatives.is_empty() => {
+            SimulationError::QuasiStatic {
+                t,
+                reason: format!("{reason}; try {}", alternatives.join(" or ")),
+            }
+        }
+        other => other,
+    };
+    y = balance(sys, 0.0, &ydot, &y, scale, &free).map_err(hinted)?;
     if balanced_rate.iter().any(|b| *b) && omega != 0.0 {
         let h = 1e-4 * 2.0 * PI / omega.abs();
         for _ in 0..2 {
-            let plus = balance(sys, h, &ydot, &y, scale, &free)?;
-            let minus = balance(sys, -h, &ydot, &y, scale, &free)?;
+            let plus = balance(sys, h, &ydot, &y, scale, &free).map_err(hinted)?;
+            let minus = balance(sys, -h, &ydot, &y, scale, &free).map_err(hinted)?;
             for k in (0..ny).filter(|&k| balanced_rate[k]) {
                 ydot[k] = (plus[k] - minus[k]) / (2.0 * h);
             }
-            y = balance(sys, 0.0, &ydot, &y, scale, &free)?;
+            y = balance(sys, 0.0, &ydot, &y, scale, &free).map_err(hinted)?;
         }
     }
     Ok((y, ydot))

@@ -64,25 +64,31 @@ pub(super) fn integrate_oscillators(
     let substeps = |span: f64| (span / h_max).ceil().max(1.0) as usize;
     let mut planned = 0;
     let mut previous = 0.0;
+    let mut limit_at = None;
     for &ts in times {
         if ts > previous {
             planned += substeps(ts - previous);
-            if planned > model.simulation.max_steps {
-                return Err(SimulationError::StepLimit {
-                    t: ts,
-                    max_steps: model.simulation.max_steps,
-                    reason: format!(
-                        "the exponential integrator's fixed step h = {h_max:.3e} s (set by \
-                         drive.speed and simulation.rtol, or simulation.max_step) needs about \
-                         {:.0} steps over the run: raise simulation.max_steps, loosen \
-                         simulation.rtol or shorten the run (checked before integrating)",
-                        model.simulation.duration / h_max
-                    ),
-                    impacts: 0,
-                });
+            if planned > model.simulation.max_steps && limit_at.is_none() {
+                limit_at = Some(ts);
             }
             previous = ts;
         }
+    }
+    if let Some(t) = limit_at {
+        return Err(SimulationError::StepLimit {
+            t,
+            max_steps: model.simulation.max_steps,
+            reason: format!(
+                "the exponential integrator's fixed step h = {h_max:.3e} s (set by \
+                 drive.speed and simulation.rtol, or simulation.max_step), and at least one \
+                 step per output sample ({} samples at simulation.output_step), need {planned} \
+                 steps over the run: raise simulation.max_steps, loosen simulation.rtol, \
+                 coarsen simulation.output_step or shorten the run (checked before \
+                 integrating)",
+                times.len()
+            ),
+            impacts: 0,
+        });
     }
     let mut revolutions = RevolutionCounter::new(model.drive.speed);
     let mut solver = Etdrk4::new(sys, 0.0, x0)?;

@@ -89,7 +89,8 @@ pub enum SimulationError {
     Kinematics { t: f64, source: KinematicsError },
     /// The integrator failed (its message names the time).
     Solver(SolverError),
-    /// The quasi-static start did not converge.
+    /// The quasi-static start did not converge; `reason` ends with the settings that
+    /// start without the failed balance.
     QuasiStatic { t: f64, reason: String },
     /// An output became NaN or infinite (the first such column and sample time): the
     /// run's scales are beyond what f64 carries.
@@ -150,11 +151,9 @@ impl fmt::Display for SimulationError {
                 write!(f, "; {reason}")
             }
             SimulationError::Cancelled { t } => write!(f, "cancelled at t = {}", Time(*t)),
-            SimulationError::QuasiStatic { t, reason } => write!(
-                f,
-                "quasi-static start failed at t = {}: {reason}; try initial.deflection = \"undeformed\"",
-                Time(*t)
-            ),
+            SimulationError::QuasiStatic { t, reason } => {
+                write!(f, "quasi-static start failed at t = {}: {reason}", Time(*t))
+            }
         }
     }
 }
@@ -266,9 +265,18 @@ pub fn simulate_cancellable(
         clock.elapsed().as_secs_f64(),
     );
     let mut summary = summary;
+    let crossings = recorder.section.len();
     let poincare = after_transient(model, recorder.section);
     check_finite(&poincare)?;
     summary.response = response(&recorder.series, &poincare);
+    if crossings > 0 && poincare.is_empty() {
+        // Every crossing was transient: the run is too short for the question asked.
+        summary.response = Some(crate::poincare::classify(&[]));
+        summary.warnings.push(format!(
+            "analysis.discard_cycles = {} discards all {crossings} Poincaré section crossings of the run: the response is undetermined and no section is written (lower it, or run more revolutions)",
+            model.simulation.discard_cycles
+        ));
+    }
     // The whole run: the summary's statistics and the section's class included.
     summary.wall_time_s = clock.elapsed().as_secs_f64();
     Ok(Run {

@@ -33,6 +33,32 @@ pub(super) fn deflection_warnings(model: &Model, s: &TimeSeries) -> Vec<String> 
 }
 
 /// A warning for each flexible link whose first mode is more than
+/// The fewest output samples per revolution from which the summary's statistics, the
+/// energy balance and the response class are read: a revolution's current swings through
+/// its range in about a tenth of it, and 20 samples put two in each tenth.
+pub const MIN_SAMPLES_PER_REVOLUTION: f64 = 20.0;
+
+/// A warning when the output step is too coarse for the statistics read from the samples
+/// (min, max, mean, rms, the energy residual, the ranges that scale the response class):
+/// at one sample a revolution the mean current is that of one crank angle.
+pub(super) fn sampling_warning(model: &Model) -> Option<String> {
+    let speed = model.drive.speed.abs();
+    if speed == 0.0 {
+        return None;
+    }
+    let per_revolution = 2.0 * PI / speed / model.simulation.output_step;
+    (per_revolution < MIN_SAMPLES_PER_REVOLUTION).then(|| {
+        format!(
+            "simulation.output_step = {} s gives {per_revolution:.3} samples per revolution: the summary's \
+             statistics (min, max, mean, rms), its energy balance and the response class are read \
+             from the samples and do not resolve a revolution; use simulation.output_step ≤ {:.3e} s \
+             ({MIN_SAMPLES_PER_REVOLUTION} samples per revolution)",
+            model.simulation.output_step,
+            2.0 * PI / speed / MIN_SAMPLES_PER_REVOLUTION
+        )
+    })
+}
+
 /// [`RIGID_STIFFNESS_RATIO`] times faster than the crank: its flexibility changes the
 /// current by `(ω/ω₁)²`, less than f64 resolves, so the flexible run costs for nothing.
 pub(super) fn stiffness_warnings(model: &Model) -> Vec<String> {
@@ -205,6 +231,7 @@ pub(super) fn summarize(
     };
     warnings.extend(deflection_warnings(model, s));
     warnings.extend(stiffness_warnings(model));
+    warnings.extend(sampling_warning(model));
     if model.drive.mode == DriveMode::ClosedLoop {
         warnings.extend(model.drive.controller.stability_warning(&model.motor));
     }
