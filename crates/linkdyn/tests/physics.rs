@@ -397,3 +397,29 @@ fn a_damped_free_vibration_is_reported_and_a_kept_one_is_not() {
         resolved.summary.warnings
     );
 }
+
+/// Critical and over-critical modal damping (ζ = 1 and 3 on the coupler) run on the
+/// exponential integrator, whose 2 × 2 mode blocks then have a double or two real
+/// eigenvalues (ζ = 1 used to fail with a non-finite state at t = 8.3e-5 s), and agree with
+/// Radau IIA at rtol = 1e-11 with every mode resolved (no quasi-static cut-off, so both
+/// integrate the same equations). Measured 8.5e-11 and 8.4e-11 of the peak current (1.0e-10
+/// at ζ = 0.5, an under-damped block), falling to 4.7e-12 at rtol = 1e-10: the difference
+/// is the exponential integrator's own error at the default rtol = 1e-8, bounded at 1e-9.
+#[test]
+fn critically_and_over_damped_modes_run_on_the_exponential_integrator() {
+    for zeta in [1.0, 3.0] {
+        let mut s = Scenario::default();
+        s.links.coupler.modal_damping = zeta;
+        s.simulation.cycles = 0.5;
+        let exponential = run(&s);
+        assert_eq!(exponential.summary.solver.method, "exponential");
+        s.simulation.integrator = IntegratorChoice::Radau;
+        s.simulation.rtol = 1e-11;
+        s.simulation.mode_cutoff = Some(1e9);
+        let radau = run(&s);
+        assert_eq!(radau.summary.solver.method, "radau");
+        let peak = max_abs(&radau.series.current);
+        let diff = max_abs_diff(&exponential.series.current, &radau.series.current);
+        assert!(diff <= 1e-9 * peak, "zeta {zeta}: {diff:e} A of {peak} A");
+    }
+}
