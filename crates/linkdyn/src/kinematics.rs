@@ -251,6 +251,26 @@ fn perp(v: Vector2<f64>) -> Vector2<f64> {
     Vector2::new(-v.y, v.x)
 }
 
+/// Whether the factored `n × n` matrix `m` (`lu` its factorisation, `det` its
+/// determinant) is far from singular (see `Linkage::factor`): for `n = 2`, `|det|` above
+/// 1e-12 of the product of the columns' norms; beyond, with the columns scaled to unit
+/// length, the smallest pivot above 1e-12 of the largest. Row swaps keep column `c` of `U`
+/// that of `m`, so the scaled pivots are `|u_cc| / |m_c|`.
+fn well_conditioned(lu: &SmallLu, m: &[f64], det: f64) -> bool {
+    let n = lu.n;
+    let column = |c: usize| (0..n).map(|r| m[r * n + c].powi(2)).sum::<f64>();
+    if n == 2 {
+        return det * det > 1e-24 * (column(0) * column(1));
+    }
+    let (mut smallest, mut largest) = (f64::INFINITY, 0.0f64);
+    for c in 0..n {
+        let pivot = lu.a[c * n + c].abs() / column(c).sqrt();
+        smallest = smallest.min(pivot);
+        largest = largest.max(pivot);
+    }
+    smallest > 1e-12 * largest
+}
+
 /// A small dense LU factorisation with partial pivoting (the loop Jacobian `g_u`, of
 /// size twice the number of loops).
 #[derive(Clone, Debug, Default)]
@@ -738,22 +758,25 @@ impl Linkage {
         }
     }
 
-    /// Factor `g_u`; the sign of its determinant, or `None` when it is singular: when
-    /// `|det g_u|` is below 1e-12 of the product of its columns' norms (for the four-bar,
-    /// `L3 L4 |sin(θ3 − θ4)|` below 1e-12 `L3 L4`: a toggle).
+    /// Factor `g_u`; the sign of its determinant, or `None` when it is singular. The test
+    /// is scale-free, the same for one loop or a thousand: with its columns scaled to unit
+    /// length (which leaves partial pivoting's choices alone), the smallest pivot of the
+    /// factorisation below 1e-12 of the largest. For one loop (`g_u` 2 × 2) that is
+    /// `|det g_u|` below 1e-12 of the product of its columns' norms, up to a factor at most
+    /// 2: for the four-bar, `L3 L4 |sin(θ3 − θ4)|` below 1e-12 `L3 L4`, a toggle. (A ratio
+    /// of the whole determinant to the columns' product, as for one loop, falls
+    /// geometrically with the number of loops: identical well-conditioned dyads were called
+    /// singular from about a hundred of them.) The determinant's sign survives its under-
+    /// or overflow (a product of pivots).
     fn factor(&mut self) -> Option<f64> {
         let (nz, nu, nxi) = (self.nz, self.u.len(), self.nxi());
-        let mut norms2: f64 = 1.0;
         for r in 0..nu {
             for c in 0..nu {
                 self.gu[r * nu + c] = self.g_jacobian[r * nxi + nz + c];
             }
         }
-        for c in 0..nu {
-            norms2 *= (0..nu).map(|r| self.gu[r * nu + c].powi(2)).sum::<f64>();
-        }
         let det = self.lu.factor(nu, &self.gu, 0.0)?;
-        (det * det > 1e-24 * norms2).then_some(det.signum())
+        well_conditioned(&self.lu, &self.gu, det).then_some(det.signum())
     }
 
     /// Solve the loop at crank angle `θ2` for eccentricities `ecc` (one per joint, zero for
@@ -1449,5 +1472,42 @@ fn tree_anchor(topology: &Topology, joint: usize, body: usize) -> Vector2<f64> {
             }
         }
         Connection::Prismatic { .. } => Vector2::zeros(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n/2` identical 2 × 2 blocks `[[1, cos a], [0, sin a]]` (a loop's two unit columns at
+    /// an angle `a`), all at `a = 0.3` but the last at `last`, coupled below the diagonal as
+    /// a chain of dyads is; and whether the factored matrix counts as well conditioned.
+    fn chain(n: usize, last: f64) -> bool {
+        let mut m = vec![0.0; n * n];
+        for b in 0..n / 2 {
+            let a = if b + 1 == n / 2 { last } else { 0.3 };
+            let (r, c) = (2 * b, 2 * b);
+            m[r * n + c] = 1.0;
+            m[r * n + c + 1] = a.cos();
+            m[(r + 1) * n + c + 1] = a.sin();
+            if b > 0 {
+                m[r * n + c - 1] = 0.5;
+            }
+        }
+        let mut lu = SmallLu::default();
+        let det = lu.factor(n, &m, 0.0).expect("non-singular");
+        well_conditioned(&lu, &m, det)
+    }
+
+    /// The test is the same for one loop and five hundred (the determinant's ratio to the
+    /// columns' product, sin(0.3)^500 = 1e-265 here, called the chain singular from 21
+    /// such loops on), and still refuses one loop near a toggle among them.
+    #[test]
+    fn the_singularity_test_does_not_depend_on_the_number_of_loops() {
+        for n in [2, 4, 46, 1000] {
+            assert!(chain(n, 0.3), "{n}");
+            assert!(chain(n, 1e-11), "{n}");
+            assert!(!chain(n, 1e-13), "{n}");
+        }
     }
 }
