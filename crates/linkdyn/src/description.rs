@@ -79,7 +79,20 @@ pub(crate) fn custom_mechanism(scenario: &Scenario) -> Result<Mechanism, ModelEr
     })
 }
 
-/// Names of a list of bodies or joints: non-empty, unique, not the ground's.
+/// A name as an error message shows it: quoted, with its control and invisible
+/// characters escaped (`\n`, `\u{202e}`), and cut after 40 characters.
+fn quoted(name: &str) -> String {
+    const SHOWN: usize = 40;
+    let head: String = name.chars().take(SHOWN).collect();
+    if name.chars().nth(SHOWN).is_some() {
+        format!("{head:?}… ({} characters)", name.chars().count())
+    } else {
+        format!("{head:?}")
+    }
+}
+
+/// Names of a list of bodies or joints: words (letters, digits, `-` or `_`), unique, not
+/// the ground's.
 fn check_names<'a>(
     table: &str,
     names: impl Iterator<Item = &'a str>,
@@ -88,24 +101,28 @@ fn check_names<'a>(
     let mut seen: Vec<&str> = Vec::new();
     for (k, name) in names.enumerate() {
         let key = format!("{table}[{k}].name");
-        if name.trim().is_empty() || name.contains(['.', ' ']) {
+        let word = !name.is_empty()
+            && name
+                .chars()
+                .all(|c| c.is_alphanumeric() || c == '-' || c == '_');
+        if !word {
             return Err(invalid(
                 &key,
-                format!("{name:?}"),
+                quoted(name),
                 "must be a word (letters, digits, - or _): it names keys and output columns",
             ));
         }
         if bodies && name == GROUND {
             return Err(invalid(
                 &key,
-                format!("{name:?}"),
+                quoted(name),
                 "\"ground\" is the fixed frame's name in the joints; give the body another",
             ));
         }
         if seen.contains(&name) {
             return Err(invalid(
                 &key,
-                format!("{name:?}"),
+                quoted(name),
                 "is given twice: names must be unique",
             ));
         }

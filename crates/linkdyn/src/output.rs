@@ -315,6 +315,22 @@ impl TimeSeries {
         slots
     }
 
+    /// Every column name the series may write, filled or not: the named columns the
+    /// mechanism does not omit, the mechanism's own, the modal coordinates, the rates.
+    pub fn possible_column_names(&self) -> Vec<&str> {
+        let omitted = self.set.omitted();
+        let mut names: Vec<&str> = self
+            .named()
+            .into_iter()
+            .map(|(name, _, _, _)| name)
+            .filter(|name| !omitted.contains(name))
+            .collect();
+        names.extend(self.extra.iter().map(|(name, _, _)| name.as_str()));
+        names.extend(self.modal.iter().map(|(name, _)| name.as_str()));
+        names.extend(self.rates.iter().map(|(name, _)| name.as_str()));
+        names
+    }
+
     /// A rate column's unit: rad/s for an angle's, m/s otherwise.
     fn rate_unit(name: &str) -> &'static str {
         if name.starts_with("alpha") || name.contains("_alpha") {

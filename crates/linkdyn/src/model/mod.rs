@@ -632,6 +632,7 @@ impl Model {
             },
             condensed_modes: Vec::new(),
         };
+        crate::simulation::check_column_names(&model)?;
         model.check_assembly()?;
         Ok(model)
     }

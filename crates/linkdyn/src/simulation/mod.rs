@@ -78,6 +78,7 @@ pub use free_crank::FreeCrank;
 use initial::*;
 use integrate::*;
 pub use integrate::{dense_output_step_bound, exponential_step, EXPONENTIAL_STEP};
+pub(crate) use record::check_column_names;
 use record::*;
 pub use summary::MAX_DEFLECTION_RATIO;
 use summary::*;

@@ -2,6 +2,7 @@
 //! turns an evaluated system into a row of the time series.
 
 use super::*;
+use crate::model::{invalid, ModelError};
 
 /// Appends samples to a time series.
 pub(super) struct Recorder<'m> {
@@ -28,6 +29,108 @@ pub(super) struct Recorder<'m> {
     pub(super) spare: Vec<Vec<f64>>,
 }
 
+/// The empty time series of a run of `model` and of its Poincaré section (the same
+/// columns and the rates of the joint laws' and the integrated modal coordinates).
+fn empty_series(model: &Model) -> (TimeSeries, TimeSeries) {
+    let mut series = TimeSeries::default();
+    // Every mode of the scenario's model has its column: the integrated ones, then
+    // each body's condensed ones (its highest).
+    let mut integrated_modes = Vec::new();
+    for (j, (name, link)) in model.body_names().zip(model.links()).enumerate() {
+        for i in 0..link.modes() {
+            integrated_modes.push(format!("q_{name}_{}", i + 1));
+            series
+                .modal
+                .push((format!("q_{name}_{}", i + 1), Vec::new()));
+        }
+        for m in model.condensed_modes_of(j) {
+            series
+                .modal
+                .push((format!("q_{name}_{}", m.mode + 1), Vec::new()));
+        }
+    }
+    series.set = match model.mechanism.template {
+        Template::FourBar(_) => ColumnSet::FourBar,
+        Template::SliderCrank { .. } => ColumnSet::SliderCrank,
+        Template::Custom => ColumnSet::Custom,
+    };
+    series.extra = mechanism_columns(model)
+        .into_iter()
+        .map(|(name, unit)| (name, unit, Vec::new()))
+        .collect();
+    let mut section = series.clone();
+    section.rates = (0..model.joint_laws.len())
+        .flat_map(|site| site_coordinate_names(model, site))
+        .chain(integrated_modes)
+        .map(|n| (format!("{n}_rate"), Vec::new()))
+        .collect();
+    (series, section)
+}
+
+/// Check that no two columns a run of `model` may write have the same name (a custom
+/// mechanism's come from its bodies' and joints' names: a joint `A` and a joint
+/// `A_force` would both give `A_force_x`, a joint `joint` the four-bar's
+/// `joint_force_x`), else an error naming the column and the bodies or joints it comes
+/// from. Every column counts, written or not by this run: the section's rates and the
+/// named columns a run fills only with a clearance or a controller included.
+pub(crate) fn check_column_names(model: &Model) -> Result<(), ModelError> {
+    let (_, section) = empty_series(model);
+    let mut names = section.possible_column_names();
+    names.sort_unstable();
+    let Some(column) = names.windows(2).find(|w| w[0] == w[1]).map(|w| w[0]) else {
+        return Ok(());
+    };
+    // Where the column comes from: the built-in columns, and each body or joint whose
+    // name is a part of it (between underscores or at either end).
+    let topology = &model.mechanism.topology;
+    let part_of = |name: &str| {
+        column.starts_with(&format!("{name}_"))
+            || column.ends_with(&format!("_{name}"))
+            || column.contains(&format!("_{name}_"))
+    };
+    let mut sources: Vec<(String, String)> = Vec::new();
+    for (table, list) in [
+        (
+            "bodies",
+            topology.bodies.iter().map(|b| &b.name).collect::<Vec<_>>(),
+        ),
+        ("joints", topology.joints.iter().map(|j| &j.name).collect()),
+    ] {
+        for name in list.into_iter().filter(|n| part_of(n)) {
+            let noun = if table == "bodies" { "body" } else { "joint" };
+            sources.push((format!("{table}.{name}.name"), format!("{noun} {name:?}")));
+        }
+    }
+    let mut others: Vec<String> = Vec::new();
+    if TimeSeries::default()
+        .possible_column_names()
+        .contains(&column)
+    {
+        others.push("a built-in column".to_string());
+    }
+    let (key, value) = match sources.pop() {
+        Some((key, source)) => (key, source),
+        None => ("bodies".to_string(), "(their names)".to_string()),
+    };
+    others.extend(sources.into_iter().map(|(_, source)| source));
+    let value = value
+        .split_once(' ')
+        .map_or(value.clone(), |(_, v)| v.to_string());
+    Err(invalid(
+        &key,
+        value,
+        format!(
+            "gives the output column {column:?}, which {} also gives: every column of a run \
+             needs its own name, so rename one of them",
+            if others.is_empty() {
+                "another column".to_string()
+            } else {
+                others.join(" and ")
+            }
+        ),
+    ))
+}
+
 /// What a sample of the schedule is for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) struct Role {
@@ -37,38 +140,7 @@ pub(super) struct Role {
 
 impl<'m> Recorder<'m> {
     pub(super) fn new(model: &Model, rigid_model: &'m Model, system: &ConstantSpeed) -> Self {
-        let mut series = TimeSeries::default();
-        // Every mode of the scenario's model has its column: the integrated ones, then
-        // each body's condensed ones (its highest).
-        let mut integrated_modes = Vec::new();
-        for (j, (name, link)) in model.body_names().zip(model.links()).enumerate() {
-            for i in 0..link.modes() {
-                integrated_modes.push(format!("q_{name}_{}", i + 1));
-                series
-                    .modal
-                    .push((format!("q_{name}_{}", i + 1), Vec::new()));
-            }
-            for m in model.condensed_modes_of(j) {
-                series
-                    .modal
-                    .push((format!("q_{name}_{}", m.mode + 1), Vec::new()));
-            }
-        }
-        series.set = match model.mechanism.template {
-            Template::FourBar(_) => ColumnSet::FourBar,
-            Template::SliderCrank { .. } => ColumnSet::SliderCrank,
-            Template::Custom => ColumnSet::Custom,
-        };
-        series.extra = mechanism_columns(model)
-            .into_iter()
-            .map(|(name, unit)| (name, unit, Vec::new()))
-            .collect();
-        let mut section = series.clone();
-        section.rates = (0..model.joint_laws.len())
-            .flat_map(|site| site_coordinate_names(model, site))
-            .chain(integrated_modes)
-            .map(|n| (format!("{n}_rate"), Vec::new()))
-            .collect();
+        let (series, section) = empty_series(model);
         Recorder {
             section,
             roles: Vec::new(),
