@@ -136,6 +136,25 @@ fn a_run_too_short_or_too_coarse_for_its_statistics_says_so() {
         stderr.contains("simulation.output_step = 0.37 s gives 2.703 samples per revolution"),
         "{stderr}"
     );
+    // One sample a revolution, all at one crank angle: the response is still read from
+    // the section, periodic-1 (the rigid ideal mechanism repeats every revolution).
+    let (stderr, s) = run_ok(
+        &[
+            "--set",
+            "simulation.cycles=100",
+            "--set",
+            "simulation.output_step=1",
+            "--set",
+            "links.coupler.modes=0",
+            "--set",
+            "links.rocker.modes=0",
+            "--set",
+            "links.crank.modes=0",
+        ],
+        &out,
+    );
+    assert!(stderr.contains("1.000 samples per revolution"), "{stderr}");
+    assert_eq!(s["summary"]["response"]["class"], "periodic-1");
     std::fs::remove_dir_all(&out).ok();
 }
 

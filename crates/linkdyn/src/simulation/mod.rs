@@ -308,10 +308,15 @@ fn response(series: &TimeSeries, section: &TimeSeries) -> Option<crate::poincare
             let all = series.column(name)?;
             let (lo, hi) = all
                 .iter()
+                .chain(values)
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
                     (l.min(*v), h.max(*v))
                 });
-            (!values.is_empty() && hi > lo).then_some((values, hi - lo))
+            // At least 1e-6 of the coordinate's size: samples that all fall at one crank
+            // angle (an output step of a revolution) leave a range of rounding noise, by
+            // which a periodic section would look scattered.
+            let range = (hi - lo).max(1e-6 * hi.abs().max(lo.abs()));
+            (!values.is_empty() && range > 0.0).then_some((values, range))
         })
         .collect();
     let points: Vec<Vec<f64>> = (0..section.len())
