@@ -261,3 +261,40 @@ fn view_refuses_what_it_cannot_draw() {
     assert!(e.contains("not a sweep folder"), "{e}");
     std::fs::remove_dir_all(&empty).ok();
 }
+
+/// `--jobs` beyond the cores or the runs is capped, and the command says so (ten
+/// thousand threads took over a minute to start for two runs); a billion-run range is
+/// counted and refused before it is built.
+#[test]
+fn sweeps_cap_their_threads_and_count_their_runs_first() {
+    let out = temp_dir("linkdyn-edges", "jobs");
+    let o = linkdyn(&[
+        "sweep",
+        "--set",
+        "simulation.cycles=0.05",
+        "--vary",
+        "joint.clearance=[1e-4, 2e-4]",
+        "--jobs",
+        "10000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("note: --jobs 10000: ") && e.contains(", 2 runs)"),
+        "{e}"
+    );
+    let e = error_of(&[
+        "sweep",
+        "--vary",
+        "drive.speed=1:2:1000000000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        e.contains("1000000000 × drive.speed") && e.contains("more than 10000000 runs"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&out).ok();
+}
