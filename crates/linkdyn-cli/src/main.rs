@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 #[command(
     name = "linkdyn",
     version,
-    about = "Motor-driven flexible four-bar linkage with joint clearance"
+    about = "Motor-driven planar mechanisms with flexible links and joint clearance"
 )]
 struct Cli {
     #[command(subcommand)]

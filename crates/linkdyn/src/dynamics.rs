@@ -545,7 +545,7 @@ impl<'m> EquationsOfMotion<'m> {
         for (joint, load) in self.model.joint_laws.iter().zip(&self.joint_loads) {
             let (journal, bearing) = self.model.mechanism.joint_bodies(joint.at);
             if let Some(b) = bearing {
-                self.moments[b] += load.coupler_moment;
+                self.moments[b] += load.bearing_moment;
             }
             if let Some(b) = journal {
                 self.moments[b] += load.journal_moment;
@@ -562,7 +562,7 @@ impl<'m> EquationsOfMotion<'m> {
 
     /// Force that the journal's body applies to the bearing's body at the model's joint
     /// (for the four-bar: the crank on the coupler at A) (N).
-    pub fn joint_force_on_coupler(&mut self, x: &[f64], a: &[f64]) -> Vector2<f64> {
+    pub fn joint_force_on_bearing(&mut self, x: &[f64], a: &[f64]) -> Vector2<f64> {
         let at = self.model.joint_at();
         self.joint_forces(x, a)[at]
     }

@@ -1,10 +1,12 @@
 //! # linkdyn
 //!
-//! Dynamics of a DC-motor-driven planar four-bar linkage with flexible links (Euler–
-//! Bernoulli beams, pinned–pinned assumed modes in a floating chord frame) and a
-//! crank–coupler joint that can be ideal or have clearance, after Rzine, Moujibi,
-//! El fahime, Radouani and Saka, "Nonlinear dynamic response of flexible mechatronic
-//! system with clearance".
+//! Dynamics of DC-motor-driven planar mechanisms with one degree of freedom (the
+//! four-bar, the slider-crank, or any linkage of bodies and revolute and prismatic
+//! joints) with flexible links (Euler–Bernoulli beams, pinned–pinned assumed modes in a
+//! floating chord frame) and joints that can be ideal or have clearance (the clearance
+//! link, or contact–impact), after Rzine, Moujibi, El fahime, Radouani and Saka,
+//! "Nonlinear dynamic response of flexible mechatronic system with clearance", whose
+//! four-bar is the baseline.
 //!
 //! The crate is organised by physical concept:
 //!

@@ -20,6 +20,7 @@
 
 use super::{JointInput, JointLaw, JointLoad, JointOutput, JointStart, StartContext, StartError};
 use crate::kinematics::Eccentricity;
+use crate::scenario::ContactLaw;
 use nalgebra::Vector2;
 
 /// The continuous contact-force law of a journal bearing with clearance.
@@ -57,6 +58,23 @@ pub struct ContactState {
 }
 
 impl ContactJoint {
+    /// The hysteresis damping factor `D` of `law` at restitution `c_e`:
+    /// `3 (1 − c_e²)/4` (Lankarani–Nikravesh), `8 (1 − c_e)/(5 c_e)` (Flores),
+    /// `3 (1 − c_e)/2` (Hunt–Crossley).
+    pub fn hysteresis_factor(law: ContactLaw, restitution: f64) -> f64 {
+        match law {
+            ContactLaw::LankaraniNikravesh => 0.75 * (1.0 - restitution * restitution),
+            ContactLaw::Flores => 1.6 * (1.0 - restitution) / restitution,
+            ContactLaw::HuntCrossley => 1.5 * (1.0 - restitution),
+        }
+    }
+
+    /// The floor of `δ̇⁻` (m/s): the journal's natural speed, the clearance turned at the
+    /// crank speed `crank_speed` (at least 1 rad/s, for a crank at rest).
+    pub fn min_approach_speed(clearance: f64, crank_speed: f64) -> f64 {
+        clearance * crank_speed.abs().max(1.0)
+    }
+
     /// Generalised Hertz stiffness for journal radius `rj`, clearance `c`, and one material
     /// (Young's modulus `e`, Poisson ratio `nu`) for pin and bearing.
     pub fn hertz_stiffness(rj: f64, c: f64, e: f64, nu: f64) -> f64 {
@@ -66,10 +84,10 @@ impl ContactJoint {
     }
 
     /// The journal's own rate on the contact (rad/s): the linearised Hertz spring at 1 % of
-    /// the clearance's penetration, `sqrt(1.5 K sqrt(0.01 c) / m)`, carrying the coupler's
-    /// mass `m`.
-    pub fn natural_rate(&self, coupler_mass: f64) -> f64 {
-        (1.5 * self.stiffness * (0.01 * self.clearance).sqrt() / coupler_mass).sqrt()
+    /// the clearance's penetration, `sqrt(1.5 K sqrt(0.01 c) / m)`, carrying the bearing's
+    /// body of mass `m`.
+    pub fn natural_rate(&self, bearing_mass: f64) -> f64 {
+        (1.5 * self.stiffness * (0.01 * self.clearance).sqrt() / bearing_mass).sqrt()
     }
 
     /// Elastic (Hertz) part of the normal force `K δ^{3/2}` (N; 0 out of contact).
@@ -228,7 +246,7 @@ impl JointLaw for ContactJoint {
                 sliding_speed: sliding,
                 dissipation: (normal - elastic) * rate - friction * sliding,
                 potential: self.contact_energy(penetration),
-                coupler_moment: -rb * friction,
+                bearing_moment: -rb * friction,
                 journal_moment: rj * friction,
             },
             chord_moment: 0.0,

@@ -237,9 +237,9 @@ pub struct JointLoad {
     pub dissipation: f64,
     /// Elastic contact energy (J).
     pub potential: f64,
-    /// Moment of the joint forces on the bearing's body (the four-bar's coupler) about the
-    /// bearing centre (N m): the friction force acts at the contact point, `R_b` from it.
-    pub coupler_moment: f64,
+    /// Moment of the joint forces on the bearing's body (the four-bar's coupler at A) about
+    /// the bearing centre (N m): the friction force acts at the contact point, `R_b` from it.
+    pub bearing_moment: f64,
     /// Moment of the joint forces on the journal's body about the journal centre (N m):
     /// the friction force at `R_j`.
     pub journal_moment: f64,

@@ -7,7 +7,7 @@ use super::{check, checked, invalid, show, ModelError};
 use crate::joint::{ClearanceLink, ContactJoint, JointModel};
 use crate::kinematics::MAX_KINEMATIC;
 use crate::mechanism::{Connection, Mechanism};
-use crate::scenario::{ContactLaw, JointKind, JointSpec, JournalStart, MechanismType, Scenario};
+use crate::scenario::{JointKind, JointSpec, JournalStart, MechanismType, Scenario};
 
 /// A joint law at one joint of the mechanism.
 #[derive(Clone, Debug, PartialEq)]
@@ -86,9 +86,7 @@ pub(super) fn joint_sites(
             .map_or(0.0, |b| mechanism.bodies[b].mass);
         check_contact_rate(prefix, &law, spec, bearing_mass, crank_speed)?;
         if let JointModel::Contact(c) = &mut law {
-            // The journal's natural speed: the clearance turned at the crank speed (at
-            // least 1 rad/s for a crank at rest).
-            c.min_approach_speed = c.clearance * crank_speed.abs().max(1.0);
+            c.min_approach_speed = ContactJoint::min_approach_speed(c.clearance, crank_speed);
         }
         Ok(JointSite { at, law })
     };
@@ -171,11 +169,7 @@ fn build_contact(
         v1 > friction_v0,
         &format!("must be > {prefix}.friction_v0 = {friction_v0}"),
     )?;
-    let hysteresis = match spec.contact_law {
-        ContactLaw::LankaraniNikravesh => 0.75 * (1.0 - restitution * restitution),
-        ContactLaw::Flores => 1.6 * (1.0 - restitution) / restitution,
-        ContactLaw::HuntCrossley => 1.5 * (1.0 - restitution),
-    };
+    let hysteresis = ContactJoint::hysteresis_factor(spec.contact_law, restitution);
     Ok(ContactJoint {
         clearance,
         journal_radius,
@@ -258,10 +252,10 @@ fn check_joint_scales(
             ));
         }
     }
-    let coupler_mass = bearing
+    let bearing_mass = bearing
         .or(journal)
         .map_or(0.0, |b| mechanism.bodies[b].mass);
-    let weight = coupler_mass * gravity.abs().max(9.81);
+    let weight = bearing_mass * gravity.abs().max(9.81);
     let sinking = (weight / c.stiffness).powf(2.0 / 3.0);
     if !c.stiffness.is_normal() || sinking.is_nan() || sinking >= c.clearance {
         return Err(invalid(
@@ -283,14 +277,14 @@ fn check_contact_rate(
     prefix: &str,
     joint: &JointModel,
     spec: &JointSpec,
-    coupler_mass: f64,
+    bearing_mass: f64,
     crank_speed: f64,
 ) -> Result<(), ModelError> {
     let JointModel::Contact(c) = joint else {
         return Ok(());
     };
     let key = |field: &str| format!("{prefix}.{field}");
-    let ratio = c.natural_rate(coupler_mass) / crank_speed.abs().max(1.0);
+    let ratio = c.natural_rate(bearing_mass) / crank_speed.abs().max(1.0);
     if ratio <= MAX_CONTACT_RATE_RATIO {
         return Ok(());
     }

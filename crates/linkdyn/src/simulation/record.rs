@@ -187,7 +187,7 @@ impl<'m> Recorder<'m> {
         }
         let kinematics = Pose::of(eom, x[0], [self.buffer(), self.buffer()]);
         // The joint forces first: the mechanism's columns read them.
-        let joint_force = eom.joint_force_on_coupler(x, &self.full_accel);
+        let joint_force = eom.joint_force_on_bearing(x, &self.full_accel);
         let mut extra = self.buffer();
         mechanism_values(eom, x, &self.full_accel, &self.impacts, &mut extra);
         self.rate_values.clear();
