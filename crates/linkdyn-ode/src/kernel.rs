@@ -4,10 +4,14 @@
 //! and Newton control, the Jacobians (whole and partial), restarts, the initial step and
 //! the counters, is the same for every stage count and lives in [`Core`] and the solver
 //! [`crate::RadauIIA`] that drives both.
+//!
+//! Uses the control of `control.rs` and the linear algebra of `linalg.rs`; the Jacobian
+//! policy on [`Core`] is in `jacobian.rs`, one layer up.
 
 use nalgebra::{DMatrix, DVector};
 
-use super::radau::{add, weighted_rms, Control, Factors, NewtonRate, Rate, THET, UROUND};
+use super::control::{Control, NewtonRate, Rate, THET};
+use super::linalg::{add, weighted_rms, Factors, UROUND};
 use super::{OdeSystem, SolverStats};
 
 /// Why a step attempt failed before its error test.

@@ -96,7 +96,7 @@
 //! ```
 //!
 //! The complex system is factorised as a complex LU (measured faster than the equivalent
-//! real 2n x 2n system, see `radau.rs`). Starting values come from extrapolating the
+//! real 2n x 2n system, see `linalg.rs`). Starting values come from extrapolating the
 //! collocation polynomial of the previous step (zero on the first step and after a
 //! restart). The iteration stops when eta * ||dW|| <= kappa, eta = theta/(1 - theta),
 //! theta = the observed contraction rate, kappa = FNEWT = max(10 u / rtol',
@@ -155,8 +155,12 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the equations
 
+mod control;
 mod exponential;
+mod jacobian;
 mod kernel;
+mod linalg;
+mod options;
 mod radau;
 mod radau5;
 mod radau9;

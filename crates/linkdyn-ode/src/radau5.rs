@@ -14,7 +14,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::kernel::{Attempt, Core, Kernel};
-use super::radau::Factors;
+use super::linalg::Factors;
 use super::OdeSystem;
 
 #[cfg(test)]
@@ -101,7 +101,7 @@ impl ThreeStages {
     /// of a step `h` (zero on the first step, without a polynomial, or beyond 8 times the
     /// last step: more than the controller proposes, only after a step shortened to land
     /// on t_stop).
-    fn starting_values(&mut self, ctl: &super::radau::Control, h: f64) {
+    fn starting_values(&mut self, ctl: &super::control::Control, h: f64) {
         let n = self.z1.len();
         if ctl.first || !ctl.has_poly || h > 8.0 * ctl.h_old {
             for v in [
@@ -358,5 +358,81 @@ impl ThreeStages {
             let dr = q + (s - C2M1) * k3;
             out[i] = (r + s * dr) * inv_h;
         }
+    }
+}
+
+#[cfg(test)]
+// Tests index several parallel arrays (tableau, nodes, weights) by component.
+#[allow(clippy::needless_range_loop)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix3, Vector3};
+
+    /// Butcher matrix of Radau IIA (s = 3) from its closed form.
+    fn butcher_a() -> Matrix3<f64> {
+        let s6 = 6f64.sqrt();
+        Matrix3::new(
+            (88.0 - 7.0 * s6) / 360.0,
+            (296.0 - 169.0 * s6) / 1800.0,
+            (-2.0 + 3.0 * s6) / 225.0,
+            (296.0 + 169.0 * s6) / 1800.0,
+            (88.0 + 7.0 * s6) / 360.0,
+            (-2.0 - 3.0 * s6) / 225.0,
+            (16.0 - s6) / 36.0,
+            (16.0 + s6) / 36.0,
+            1.0 / 9.0,
+        )
+    }
+
+    #[test]
+    fn transformation_and_tableau_constants() {
+        let t = Matrix3::new(T11, T12, T13, T21, T22, T23, T31, T32, T33);
+        let ti = Matrix3::new(TI11, TI12, TI13, TI21, TI22, TI23, TI31, TI32, TI33);
+        // Hairer's constants have 20 digits: T T^-1 = I up to rounding of 3-term sums of
+        // O(5) products, i.e. a few 1e-15.
+        let id = t * ti;
+        assert!((id - Matrix3::identity()).abs().max() < 1e-14, "{id}");
+        let a = butcher_a();
+        let ainv = a.try_inverse().unwrap();
+        let lambda = ti * ainv * t;
+        let expected = Matrix3::new(GAMMA, 0.0, 0.0, 0.0, ALPHA, -BETA, 0.0, BETA, ALPHA);
+        // A^-1 has entries O(10) and is computed in f64: 1e-12 leaves a wide margin.
+        assert!((lambda - expected).abs().max() < 1e-12, "{lambda}");
+        // gamma, alpha, beta from Hairer's closed form.
+        let u1 = (6.0 + 81f64.cbrt() - 9f64.cbrt()) / 30.0;
+        let al = (12.0 - 81f64.cbrt() + 9f64.cbrt()) / 60.0;
+        let be = (81f64.cbrt() + 9f64.cbrt()) * 3f64.sqrt() / 60.0;
+        let cno = al * al + be * be;
+        assert!((GAMMA - 1.0 / u1).abs() < 1e-14);
+        assert!((ALPHA - al / cno).abs() < 1e-14);
+        assert!((BETA - be / cno).abs() < 1e-14);
+        // Nodes, weights (= last row of A), d_i.
+        let s6 = 6f64.sqrt();
+        assert!((SQ6 - s6).abs() < 1e-15);
+        assert!((RADAU_C[0] - (4.0 - s6) / 10.0).abs() < 1e-16);
+        assert!((RADAU_C[1] - (4.0 + s6) / 10.0).abs() < 1e-16);
+        let b = radau_b();
+        for j in 0..3 {
+            assert!((b[j] - a[(2, j)]).abs() < 1e-15);
+        }
+        assert!((DD1 + (13.0 + 7.0 * s6) / 3.0).abs() < 1e-14);
+        assert!((DD2 - (-13.0 + 7.0 * s6) / 3.0).abs() < 1e-14);
+        // Order conditions: the quadrature (b, c) is exact for polynomials of degree 4
+        // (sum b_i c_i^(k-1) = 1/k, k = 1..5) and the stage order is 3
+        // (sum_j a_ij c_j^(k-1) = c_i^k / k, k = 1..3).
+        for k in 1..=5 {
+            let q: f64 = (0..3).map(|i| b[i] * RADAU_C[i].powi(k - 1)).sum();
+            assert!((q - 1.0 / k as f64).abs() < 1e-15, "k = {k}");
+        }
+        for k in 1..=3 {
+            let ck = Vector3::from_fn(|i, _| RADAU_C[i].powi(k - 1));
+            let lhs = a * ck;
+            for i in 0..3 {
+                assert!((lhs[i] - RADAU_C[i].powi(k) / k as f64).abs() < 1e-15);
+            }
+        }
+        // The error-estimate polynomial: (d1, d2, d3) annihilates the stage values of
+        // polynomials of degree <= 2 up to the f(x_n) term (d . c^k = 0 for k = 1, 2 and
+        // d . c^0 ... ): check d . (c_i) = -1/gamma... left to the convergence tests.
     }
 }

@@ -36,8 +36,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::control::Control;
 use super::kernel::{Attempt, Core, Kernel};
-use super::radau::{Control, Factors};
+use super::linalg::Factors;
 use super::OdeSystem;
 
 /// Number of stages.
