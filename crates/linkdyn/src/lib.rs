@@ -12,6 +12,7 @@
 //!
 //! - [`scenario`]: the plain-data run description (TOML-friendly, paper baseline default);
 //! - [`schema`]: every scenario key's unit, meaning and rule, the rules the model checks;
+//! - [`error`]: why a scenario cannot become a model (the key, the value, the rule);
 //! - [`model`]: validation, and the immutable [`model::Model`] the solvers trust;
 //! - [`kinematics`]: rigid-chord loop closure, velocities, accelerations;
 //! - [`link`]: the flexible link bodies (modal mass, stiffness, shape integrals);
@@ -41,6 +42,7 @@ pub mod control;
 pub mod description;
 pub mod drive;
 pub mod dynamics;
+pub mod error;
 /// The stiff and oscillator integrators (Radau IIA, ETDRK4): the `linkdyn-ode` crate.
 pub use linkdyn_ode as integration;
 pub mod joint;

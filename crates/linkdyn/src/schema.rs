@@ -6,7 +6,10 @@
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
-use crate::model::{invalid, show, ModelError, MAX_MODES};
+use crate::error::{invalid, show, ModelError};
+
+/// Largest number of assumed modes per link.
+pub const MAX_MODES: usize = 50;
 
 /// Largest |angle| accepted for a starting angle (rad): the angle is 2π-periodic, and
 /// beyond it f64 loses the fraction of a turn.

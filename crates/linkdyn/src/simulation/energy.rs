@@ -4,8 +4,22 @@
 
 use super::*;
 
-/// Quadratures carried along the run: input work, dissipated energy, throughput (J).
+/// Quadratures carried along the run (J), indexed by [`INPUT`], [`DISSIPATED`] and
+/// [`THROUGHPUT`] (an array, so that one quadrature loop integrates all three powers).
 pub(super) type Work = [f64; 3];
+
+/// The input work `∫ τ θ̇2 dt` (of the drive) in a [`Work`].
+pub(super) const INPUT: usize = 0;
+/// The dissipated energy (damping, friction, contact hysteresis, copper) in a [`Work`].
+pub(super) const DISSIPATED: usize = 1;
+/// The throughput `∫ |P| dt` (the scale of the residual) in a [`Work`].
+pub(super) const THROUGHPUT: usize = 2;
+
+/// The energy balance's residual `r = W_in − W_diss − ΔE`, with `gained` the mechanical
+/// energy gained since the start, `ΔE` (J): zero for an exact run.
+pub(super) fn residual(work: &Work, gained: f64) -> f64 {
+    work[INPUT] - work[DISSIPATED] - gained
+}
 
 /// Most stages of the collocation methods ([`crate::integration::Collocation`]).
 pub(super) const MAX_STAGES: usize = 5;

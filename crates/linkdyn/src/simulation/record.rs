@@ -332,7 +332,7 @@ impl<'m> Recorder<'m> {
         let energy = sample.energies.mechanical() + sample.drive_energy;
         let e0 = *self.initial_energy.get_or_insert(energy);
         if role.output {
-            self.throughput = work[2];
+            self.throughput = work[THROUGHPUT];
             let (context, outputs, _) = self.split();
             context.fill(outputs, sample, work, energy - e0);
         }
@@ -428,9 +428,9 @@ impl FillContext<'_> {
         s.kinetic_energy.push(sample.energies.kinetic);
         s.elastic_energy.push(sample.energies.elastic);
         s.gravitational_energy.push(sample.energies.gravitational);
-        s.input_work.push(work[0]);
-        s.dissipated_energy.push(work[1]);
-        s.energy_residual.push(work[0] - work[1] - gained);
+        s.input_work.push(work[INPUT]);
+        s.dissipated_energy.push(work[DISSIPATED]);
+        s.energy_residual.push(residual(&work, gained));
         for ((_, col), q) in s.modal.iter_mut().zip(self.modal_values) {
             col.push(*q);
         }
