@@ -255,6 +255,7 @@ pub(super) fn switch_contact<S: RunSystem>(sys: &mut S, state: &DVector<f64>, si
 /// outputs then agree to its tolerance, 1e-10 of the current in the six-bar example).
 pub(super) fn integrate_dynamic<S: RunSystem + Send>(
     mut sys: S,
+    plan: &StructuralPlan,
     recorder: &mut Recorder,
     times: &[f64],
     progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
@@ -262,7 +263,6 @@ pub(super) fn integrate_dynamic<S: RunSystem + Send>(
     let x0 = sys.initial()?;
     let model = sys.run_model();
     let settings = &model.simulation;
-    let plan = StructuralPlan::new(model);
     let (position_offset, rate_offset) = sys.coordinate_offsets();
     let dimension = sys.dimension();
     let five_stages = plan.five_stages(settings.integrator);
@@ -291,9 +291,9 @@ pub(super) fn integrate_dynamic<S: RunSystem + Send>(
     let starts_on_section =
         free && section_level(model.simulation.poincare_angle, x0[0]).fract() == 0.0;
     let output_thread = settings.output_thread && !free && times.len() > 1;
-    let reason = step_limit_reason(model, &plan, mode_bound, options.max_step);
+    let reason = step_limit_reason(model, plan, mode_bound, options.max_step);
     let setup = RunSetup {
-        plan: &plan,
+        plan,
         step_limit_reason: reason,
         starts_on_section,
         output_thread,

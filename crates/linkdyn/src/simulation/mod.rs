@@ -68,6 +68,7 @@ mod energy;
 mod free_crank;
 mod initial;
 mod integrate;
+mod plan;
 mod record;
 mod summary;
 
@@ -78,6 +79,7 @@ pub use free_crank::FreeCrank;
 use initial::*;
 use integrate::*;
 pub use integrate::{dense_output_step_bound, exponential_step, EXPONENTIAL_STEP};
+use plan::RunPlan;
 pub(crate) use record::check_column_names;
 use record::*;
 pub use summary::MAX_DEFLECTION_RATIO;
@@ -207,45 +209,31 @@ pub fn simulate_cancellable(
     progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<Run, SimulationError> {
     let clock = Instant::now();
-    let method = Method::of(model);
-    // Only the Radau IIA runs treat modes quasi-statically (and condense some).
-    let given = model;
-    let plan = StructuralPlan::new(model);
-    let integrated;
-    let model = if method == Method::Radau {
-        integrated = plan.integrated(model);
-        &integrated
-    } else {
-        model
-    };
-    let rigid_model = model.ideal_rigid_counterpart();
+    let plan = RunPlan::new(model);
+    let (given, method, model) = (plan.given, plan.method, plan.model());
     let sys = ConstantSpeed::new(model);
-    let mut recorder = Recorder::new(model, &rigid_model, &sys);
-    let settings = &model.simulation;
-    let outputs = output_times(settings.duration, settings.output_step);
-    recorder.series.reserve(outputs.len());
-    let times = if model.drive.is_free() {
-        outputs
-    } else {
-        let (times, roles) = schedule(&outputs, &section_times(model));
-        recorder.roles = roles;
-        times
-    };
-
+    let mut recorder = Recorder::new(model, &plan.rigid, &sys);
+    recorder.series.reserve(plan.samples);
+    recorder.roles = plan.roles.clone();
+    let times = &plan.times;
     let (solver_summary, monitor) = match method {
         Method::Algebraic => {
             let mut sys = sys;
-            let summary = integrate_algebraic(&mut sys, &mut recorder, &times, progress)?;
+            let summary = integrate_algebraic(&mut sys, &mut recorder, times, progress)?;
             (summary, None)
         }
         Method::Exponential => (
-            integrate_oscillators(sys, &mut recorder, &times, progress)?,
+            integrate_oscillators(sys, &mut recorder, times, progress)?,
             None,
         ),
-        Method::Radau if model.drive.is_free() => {
-            integrate_dynamic(FreeCrank::new(model), &mut recorder, &times, progress)?
-        }
-        Method::Radau => integrate_dynamic(sys, &mut recorder, &times, progress)?,
+        Method::Radau if model.drive.is_free() => integrate_dynamic(
+            FreeCrank::new(model),
+            &plan.applied,
+            &mut recorder,
+            times,
+            progress,
+        )?,
+        Method::Radau => integrate_dynamic(sys, &plan.applied, &mut recorder, times, progress)?,
     };
     let _ = progress(1.0);
     check_finite(&recorder.series)?;
@@ -256,7 +244,7 @@ pub fn simulate_cancellable(
     }
     let summary = summarize(
         given,
-        &plan,
+        &plan.structural,
         method,
         &recorder.series,
         recorder.throughput,
