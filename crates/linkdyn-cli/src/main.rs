@@ -7,6 +7,8 @@
 //!   sweep into one table; `linkdyn sweep merge DIR...` joins its shards.
 //! - `linkdyn view RUN_DIR [--out FILE] [--gif FILE --frames N]` writes the run's viewer,
 //!   one self-contained HTML page (or an animated GIF).
+//! - `linkdyn fit RECORD.csv --estimate joint.clearance=LOW:HIGH` estimates a clearance
+//!   from a measured current.
 //! - `linkdyn scenario` prints the built-in paper baseline as commented TOML.
 
 mod sweep;
@@ -91,6 +93,46 @@ enum Command {
         /// Frames of the GIF, evenly spaced over the run.
         #[arg(long, default_value_t = 120, value_parser = clap::value_parser!(u32).range(1..=5000))]
         frames: u32,
+    },
+    /// Estimate a joint's clearance (or any numeric key) from a measured current record:
+    /// the estimate, its 90 % interval and the evidence that a clearance exists
+    /// (fit.json, fit.md, posterior figures; docs/fit.md).
+    Fit {
+        /// The record: CSV or Parquet with a time and a current column.
+        record: PathBuf,
+        /// Scenario file (TOML): everything but the estimated keys.
+        scenario: Option<PathBuf>,
+        /// Override one key: KEY=VALUE with a TOML value.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// An estimated key and its range, e.g. joint.clearance=5e-5:1e-3 (a log grid for
+        /// a positive range spanning a factor of 10 or more).
+        #[arg(long = "estimate", value_name = "KEY=LOW:HIGH", required = true)]
+        estimates: Vec<String>,
+        /// The record's time column (s).
+        #[arg(long, default_value = "t")]
+        time: String,
+        /// The record's current column (A).
+        #[arg(long, default_value = "current")]
+        current: String,
+        /// Grid points per estimated key (the grid is refined once).
+        #[arg(long, default_value_t = 13, value_parser = clap::value_parser!(u32).range(3..=201))]
+        grid: u32,
+        /// Runs per grid point (independent samples of a chaotic response).
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=100))]
+        replicates: u32,
+        /// Revolutions of each run after its start-up.
+        #[arg(long, default_value_t = 6.0)]
+        revolutions: f64,
+        /// Output folder.
+        #[arg(long, default_value = "out/fit")]
+        out: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Print the built-in baseline scenario as commented TOML.
     Scenario {
@@ -413,6 +455,85 @@ fn view(
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)]
+fn fit(
+    record: &std::path::Path,
+    scenario: Option<&std::path::Path>,
+    sets: Vec<String>,
+    estimates: &[String],
+    (time, current): (&str, &str),
+    settings: linkdyn_fit::Settings,
+    out: &std::path::Path,
+    jobs: Option<u16>,
+    quiet: bool,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let unknowns = estimates
+        .iter()
+        .map(|e| linkdyn_fit::Unknown::parse(e))
+        .collect::<Result<Vec<_>, _>>()?;
+    if !(settings.revolutions >= 1.0 && settings.revolutions <= 1e4) {
+        return Err(format!(
+            "--revolutions {}: expected 1 to 10000 revolutions per run",
+            settings.revolutions
+        )
+        .into());
+    }
+    let (text, origin) = match scenario {
+        Some(p) => (
+            std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (String::new(), String::new()),
+    };
+    let base = linkdyn_io::parse_scenario(&text, &origin, &sets)?;
+    Model::new(&base)?;
+    let data = linkdyn_fit::record::Record::read(record, time, current)?;
+    let at = |values: &[(String, f64)]| {
+        let mut all = sets.clone();
+        all.extend(values.iter().map(|(k, v)| format!("{k}={v:e}")));
+        linkdyn_io::parse_scenario(&text, &origin, &all).map_err(|e| e.to_string())
+    };
+    let grid_points = settings.grid.pow(unknowns.len() as u32);
+    let threads = linkdyn_sweep::worker_threads(jobs.map(usize::from), grid_points);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let start = Instant::now();
+    let result = pool.install(|| linkdyn_fit::fit(&data, &at, &unknowns, &settings))?;
+    prepare_and_write_fit(out, &result, &base, record, quiet, start)
+}
+
+fn prepare_and_write_fit(
+    out: &std::path::Path,
+    result: &linkdyn_fit::Fit,
+    base: &linkdyn::scenario::Scenario,
+    record: &std::path::Path,
+    quiet: bool,
+    start: Instant,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let files = linkdyn_fit::report::write(out, result, base, &record.display().to_string())?;
+    if !quiet {
+        for (key, e) in &result.estimates {
+            say(&format!(
+                "{key} = {:.4e}, 90 % interval {:.4e} … {:.4e}",
+                e.estimate, e.interval[0], e.interval[1]
+            ));
+        }
+        say(&format!(
+            "{} (log Bayes factor {:.1}); misfit {:.2}; {} runs in {:.1} s",
+            result.verdict,
+            result.log_evidence_clearance,
+            result.misfit,
+            result.runs,
+            start.elapsed().as_secs_f64()
+        ));
+        for f in files {
+            say(&format!("  wrote {}", f.display()));
+        }
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -438,6 +559,35 @@ fn main() -> ExitCode {
             gif,
             frames,
         } => view(&run_dir, out.as_deref(), gif.as_deref(), frames),
+        Command::Fit {
+            record,
+            scenario,
+            sets,
+            estimates,
+            time,
+            current,
+            grid,
+            replicates,
+            revolutions,
+            out,
+            jobs,
+            quiet,
+        } => fit(
+            &record,
+            scenario.as_deref(),
+            sets,
+            &estimates,
+            (&time, &current),
+            linkdyn_fit::Settings {
+                grid: grid as usize,
+                replicates: replicates as usize,
+                revolutions,
+                ..linkdyn_fit::Settings::default()
+            },
+            &out,
+            jobs,
+            quiet,
+        ),
         Command::Scenario {
             markdown,
             mechanism,

@@ -1,0 +1,110 @@
+//! `linkdyn fit` as a user runs it: a record written by `linkdyn run` (shifted to start
+//! after the start-up), its files, and the errors of a bad record.
+mod common;
+use common::{linkdyn, temp_dir};
+
+#[test]
+fn fit_writes_its_report_and_finds_the_clearance_region() {
+    let dir = temp_dir("linkdyn-fit-cli", "run");
+    let rigid = [
+        "--set",
+        "links.crank.modes=0",
+        "--set",
+        "links.coupler.modes=0",
+        "--set",
+        "links.rocker.modes=0",
+        "--set",
+        "joint.model=\"contact\"",
+    ];
+    let mut args = vec!["run", "--quiet", "--out", dir.to_str().unwrap()];
+    args.extend(rigid);
+    args.extend([
+        "--set",
+        "joint.clearance=4e-4",
+        "--set",
+        "simulation.cycles=6.5",
+    ]);
+    let o = linkdyn(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The record: revolutions 2.5 to 6.5, renamed columns, times from 0.
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (it, ic) = (
+        header.iter().position(|h| *h == "t").unwrap(),
+        header.iter().position(|h| *h == "current").unwrap(),
+    );
+    let mut record = String::from("time,amps\n");
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let t: f64 = f[it].parse().unwrap();
+        if t >= 2.5 {
+            record += &format!("{},{}\n", t - 2.5, f[ic]);
+        }
+    }
+    let measured = dir.join("measured.csv");
+    std::fs::write(&measured, record).unwrap();
+    let out = dir.join("fit");
+    let mut args = vec![
+        "fit",
+        measured.to_str().unwrap(),
+        "--time",
+        "time",
+        "--current",
+        "amps",
+    ];
+    args.extend(rigid);
+    args.extend([
+        "--estimate",
+        "joint.clearance=1e-4:1e-3",
+        "--grid",
+        "7",
+        "--replicates",
+        "1",
+        "--revolutions",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let o = linkdyn(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fit: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("fit.json")).unwrap()).unwrap();
+    let e = &fit["estimates"]["joint.clearance"];
+    let (lo, hi) = (
+        e["interval"][0].as_f64().unwrap(),
+        e["interval"][1].as_f64().unwrap(),
+    );
+    assert!(lo < hi && lo > 1e-4 && hi < 1e-3, "{e}");
+    assert!(
+        fit["evidence"]["log_bayes_factor_clearance_vs_ideal"]
+            .as_f64()
+            .unwrap()
+            > 3.0
+    );
+    for f in [
+        "fit.md",
+        "posterior_joint_clearance.png",
+        "posterior_joint_clearance.svg",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    // A bad record names its row.
+    std::fs::write(&measured, "time,amps\n0,1\n0.001,2\n0.0005,3\n0.003,4\n").unwrap();
+    let o = linkdyn(&[
+        "fit",
+        measured.to_str().unwrap(),
+        "--time",
+        "time",
+        "--current",
+        "amps",
+        "--estimate",
+        "joint.clearance=1e-4:1e-3",
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && e.contains("row 3") && e.contains("times must increase"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

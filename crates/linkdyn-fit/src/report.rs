@@ -1,0 +1,142 @@
+//! A fit's files: `fit.json` (the result, the settings and the scenario), `fit.md` (the
+//! report), and per estimated key the posterior over its range (`posterior_<key>.png`
+//! and `.svg`).
+
+use crate::{stats, Fit, FitError};
+use linkdyn::scenario::Scenario;
+use linkdyn_plot::{padded_range, Axis, Figure, Panel, Series};
+use std::path::{Path, PathBuf};
+
+fn file_error(path: &Path, e: impl std::fmt::Display) -> FitError {
+    FitError::Setup(format!("{}: {e}", path.display()))
+}
+
+/// Write the fit's files into `dir`; the paths written.
+pub fn write(
+    dir: &Path,
+    fit: &Fit,
+    scenario: &Scenario,
+    record: &str,
+) -> Result<Vec<PathBuf>, FitError> {
+    std::fs::create_dir_all(dir).map_err(|e| file_error(dir, e))?;
+    let mut files = Vec::new();
+    let json = dir.join("fit.json");
+    let value = serde_json::json!({
+        "linkdyn_version": env!("CARGO_PKG_VERSION"),
+        "record": record,
+        "estimates": fit.estimates.iter().map(|(k, e)| (k.clone(), serde_json::to_value(e).unwrap_or_default())).collect::<serde_json::Map<_, _>>(),
+        "evidence": {
+            "log_bayes_factor_clearance_vs_ideal": fit.log_evidence_clearance,
+            "verdict": fit.verdict,
+        },
+        "goodness_of_fit": {
+            "misfit": fit.misfit,
+            "statistics": stats::NAMES,
+            "measured": fit.measured,
+            "simulated": fit.simulated,
+        },
+        "record_summary": {
+            "revolutions": fit.revolutions,
+            "sampling_step": fit.sampling_step,
+            "noise": fit.noise,
+        },
+        "settings": fit.settings,
+        "unknowns": fit.unknowns,
+        "runs": fit.runs,
+        "scenario": scenario,
+    });
+    let text = serde_json::to_string_pretty(&value).map_err(|e| file_error(&json, e))?;
+    linkdyn_io::write_atomic(&json, (text + "\n").as_bytes()).map_err(|e| file_error(&json, e))?;
+    files.push(json);
+    for (key, e) in &fit.estimates {
+        let unknown = fit
+            .unknowns
+            .iter()
+            .find(|u| &u.key == key)
+            .expect("an estimated key");
+        let density: Vec<(f64, f64)> = e
+            .grid
+            .iter()
+            .copied()
+            .zip(e.posterior.iter().copied())
+            .collect();
+        // A log axis labels its decades: the refined grid spans less than one.
+        let x = if unknown.log && e.grid[e.grid.len() - 1] >= 10.0 * e.grid[0] {
+            Axis::log(key, (e.grid[0], e.grid[e.grid.len() - 1]))
+        } else {
+            Axis::linear(key, padded_range(e.grid.iter().copied(), 0.02))
+        };
+        let top = e.posterior.iter().copied().fold(0.0, f64::max);
+        let marks = vec![
+            Series::line(
+                "90 % interval",
+                vec![(e.interval[0], 0.0), (e.interval[0], top)],
+                1,
+            )
+            .dashed(),
+            Series::line("", vec![(e.interval[1], 0.0), (e.interval[1], top)], 1)
+                .dashed()
+                .unlabelled(),
+            Series::line("estimate", vec![(e.estimate, 0.0), (e.estimate, top)], 2),
+        ];
+        let mut series =
+            vec![Series::line("posterior (grid cell mass)", density, 0).with_markers()];
+        series.extend(marks);
+        let panel = Panel::new(
+            &format!("{key}: posterior given the record"),
+            x,
+            Axis::linear("probability", (0.0, 1.05 * top.max(1e-12))),
+        )
+        .with_series(series);
+        let safe: String = key
+            .chars()
+            .map(|c| if c.is_alphanumeric() { c } else { '_' })
+            .collect();
+        let written = Figure::new("linkdyn fit", 1, vec![panel])
+            .save(dir.join(format!("posterior_{safe}")))
+            .map_err(|e| FitError::Setup(e.to_string()))?;
+        files.extend(written);
+    }
+    let md = dir.join("fit.md");
+    linkdyn_io::write_atomic(&md, markdown(fit, record).as_bytes())
+        .map_err(|e| file_error(&md, e))?;
+    files.push(md);
+    Ok(files)
+}
+
+/// The report.
+pub fn markdown(fit: &Fit, record: &str) -> String {
+    let mut s = format!(
+        "# linkdyn fit\n\nRecord `{record}`: {} whole revolutions sampled every {:.3e} s, sensor noise about {:.3} A (estimated from the record).\n\n**{}.** Log Bayes factor of the clearance against an ideal joint: {:.1}.\n\n",
+        fit.revolutions, fit.sampling_step, fit.noise, capital(&fit.verdict), fit.log_evidence_clearance
+    );
+    s += "| key | estimate | 90 % interval | interval / range (log where the range is) |\n|---|---|---|---|\n";
+    for (key, e) in &fit.estimates {
+        s += &format!(
+            "| `{key}` | {:.4e} | {:.4e} … {:.4e} | {:.2} |\n",
+            e.estimate, e.interval[0], e.interval[1], e.interval_share
+        );
+    }
+    s += &format!(
+        "\nGoodness of fit: the best point is {:.2} standard deviations per statistic from the record (above {} the model does not describe it).\n\n| statistic of \\|i − mean\\| per revolution (A) | measured | simulated at the best point |\n|---|---|---|\n",
+        fit.misfit,
+        crate::MISFIT_LIMIT
+    );
+    for (k, name) in stats::NAMES.iter().enumerate() {
+        s += &format!(
+            "| {name} | {:.4} | {:.4} |\n",
+            fit.measured[k], fit.simulated[k]
+        );
+    }
+    s += &format!(
+        "\nMethod: synthetic likelihood of the per-revolution statistics on a grid of {} points per key, refined once over the posterior's support, {} runs per point of {} revolutions after {} of start-up ({} runs in all); docs/fit.md.\n",
+        fit.settings.grid, fit.settings.replicates, fit.settings.revolutions, fit.settings.transient, fit.runs
+    );
+    s
+}
+
+fn capital(text: &str) -> String {
+    let mut c = text.chars();
+    c.next()
+        .map_or(String::new(), |f| f.to_uppercase().chain(c).collect())
+}
