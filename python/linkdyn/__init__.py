@@ -19,13 +19,16 @@ study as the ``linkdyn`` command, with the results as numpy arrays and pandas fr
 from . import _native
 from ._run import Run, View, run, scenario, scenario_keys
 from ._sweep import paper, sweep
+from ._fit import Fit, fit
 from .errors import LinkdynError, ScenarioError, SolverError
 
 __version__: str = _native.__version__
 
 __all__ = [
+    "Fit",
     "Run",
     "View",
+    "fit",
     "run",
     "scenario",
     "scenario_keys",

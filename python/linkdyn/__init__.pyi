@@ -1,4 +1,4 @@
-# Type stubs of the public API (the implementation is in _run.py, _sweep.py, errors.py).
+# Type stubs of the public API (the implementation is in _run.py, _sweep.py, _fit.py, errors.py).
 import os
 from typing import Any, Callable, Dict, List, Mapping, Optional, Union
 
@@ -90,3 +90,28 @@ def paper(
     progress: Progress = ...,
 ) -> Dict[str, Any]:
     """Reproduce the source study into ``out`` (default ``out/paper``)."""
+
+class Fit:
+    """A fit's result (``fit.json`` of ``linkdyn fit``)."""
+
+    json: Dict[str, Any]
+    estimates: Dict[str, Dict[str, Any]]
+    evidence: Dict[str, Any]
+    verdict: str
+    misfit: float
+    def to_pandas(self) -> pandas.DataFrame: ...
+
+def fit(
+    record: Any,
+    scenario: ScenarioLike = ...,
+    *,
+    estimate: Mapping[str, Any],
+    set: Optional[Mapping[str, Any]] = ...,
+    time: str = ...,
+    current: str = ...,
+    grid: int = ...,
+    replicates: int = ...,
+    revolutions: float = ...,
+    jobs: Optional[int] = ...,
+) -> Fit:
+    """Estimate scenario keys (a clearance) from a measured current record."""

@@ -44,3 +44,12 @@ def paper(
     progress: Optional[Callable[[int, int], Any]] = ...,
 ) -> Tuple[List[str], float, int, List[Tuple[str, float, float, float]]]: ...
 def view_page(columns: List[Tuple[str, Float64Buffer]], scenario_json: str) -> str: ...
+def fit(
+    text: str,
+    origin: str,
+    sets: List[str],
+    record: Tuple[Optional[str], str, str, List[float], List[float]],
+    estimates: List[str],
+    settings: Tuple[int, int, float],
+    jobs: Optional[int] = ...,
+) -> str: ...

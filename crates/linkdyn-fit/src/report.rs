@@ -21,30 +21,7 @@ pub fn write(
     std::fs::create_dir_all(dir).map_err(|e| file_error(dir, e))?;
     let mut files = Vec::new();
     let json = dir.join("fit.json");
-    let value = serde_json::json!({
-        "linkdyn_version": env!("CARGO_PKG_VERSION"),
-        "record": record,
-        "estimates": fit.estimates.iter().map(|(k, e)| (k.clone(), serde_json::to_value(e).unwrap_or_default())).collect::<serde_json::Map<_, _>>(),
-        "evidence": {
-            "log_bayes_factor_clearance_vs_ideal": fit.log_evidence_clearance,
-            "verdict": fit.verdict,
-        },
-        "goodness_of_fit": {
-            "misfit": fit.misfit,
-            "statistics": stats::NAMES,
-            "measured": fit.measured,
-            "simulated": fit.simulated,
-        },
-        "record_summary": {
-            "revolutions": fit.revolutions,
-            "sampling_step": fit.sampling_step,
-            "noise": fit.noise,
-        },
-        "settings": fit.settings,
-        "unknowns": fit.unknowns,
-        "runs": fit.runs,
-        "scenario": scenario,
-    });
+    let value = self::json(fit, scenario, record);
     let text = serde_json::to_string_pretty(&value).map_err(|e| file_error(&json, e))?;
     linkdyn_io::write_atomic(&json, (text + "\n").as_bytes()).map_err(|e| file_error(&json, e))?;
     files.push(json);
@@ -102,6 +79,34 @@ pub fn write(
         .map_err(|e| file_error(&md, e))?;
     files.push(md);
     Ok(files)
+}
+
+/// What `fit.json` holds.
+pub fn json(fit: &Fit, scenario: &Scenario, record: &str) -> serde_json::Value {
+    serde_json::json!({
+        "linkdyn_version": env!("CARGO_PKG_VERSION"),
+        "record": record,
+        "estimates": fit.estimates.iter().map(|(k, e)| (k.clone(), serde_json::to_value(e).unwrap_or_default())).collect::<serde_json::Map<_, _>>(),
+        "evidence": {
+            "log_bayes_factor_clearance_vs_ideal": fit.log_evidence_clearance,
+            "verdict": fit.verdict,
+        },
+        "goodness_of_fit": {
+            "misfit": fit.misfit,
+            "statistics": stats::NAMES,
+            "measured": fit.measured,
+            "simulated": fit.simulated,
+        },
+        "record_summary": {
+            "revolutions": fit.revolutions,
+            "sampling_step": fit.sampling_step,
+            "noise": fit.noise,
+        },
+        "settings": fit.settings,
+        "unknowns": fit.unknowns,
+        "runs": fit.runs,
+        "scenario": scenario,
+    })
 }
 
 /// The report.

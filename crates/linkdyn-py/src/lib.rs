@@ -380,6 +380,59 @@ fn paper(
     ))
 }
 
+/// A fit (`linkdyn fit`) of the record `(t, current)` (or, with `path`, the record file's
+/// columns `time` and `current`): `fit.json`'s content as JSON text.
+#[pyfunction]
+#[pyo3(signature = (text, origin, sets, record, estimates, settings, jobs=None))]
+#[allow(clippy::too_many_arguments)]
+fn fit(
+    py: Python<'_>,
+    text: &str,
+    origin: &str,
+    sets: Vec<String>,
+    record: (Option<String>, String, String, Vec<f64>, Vec<f64>),
+    estimates: Vec<String>,
+    settings: (usize, usize, f64),
+    jobs: Option<usize>,
+) -> PyResult<String> {
+    let (path, time, current, t, i) = record;
+    let record = match &path {
+        Some(p) => linkdyn_fit::record::Record::read(std::path::Path::new(p), &time, &current),
+        None => {
+            let r = linkdyn_fit::record::Record { t, current: i };
+            r.check("record", &time, &current).map(|()| r)
+        }
+    }
+    .map_err(|e| scenario_error(py, e.to_string()))?;
+    let unknowns = estimates
+        .iter()
+        .map(|e| linkdyn_fit::Unknown::parse(e))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| scenario_error(py, e.to_string()))?;
+    let base = load(py, text, origin, &sets)?;
+    Model::new(&base).map_err(|e| scenario_error(py, e.to_string()))?;
+    let (grid, replicates, revolutions) = settings;
+    let settings = linkdyn_fit::Settings {
+        grid,
+        replicates,
+        revolutions,
+        ..linkdyn_fit::Settings::default()
+    };
+    let pool = thread_pool(py, jobs, grid.pow(unknowns.len() as u32), "grid points")?;
+    let report = count_report(&None);
+    let result = detached(py, &report, |_| {
+        let at = |values: &[(String, f64)]| {
+            let mut all = sets.clone();
+            all.extend(values.iter().map(|(k, v)| format!("{k}={v:e}")));
+            linkdyn_io::parse_scenario(text, origin, &all).map_err(|e| e.to_string())
+        };
+        pool.install(|| linkdyn_fit::fit(&record, &at, &unknowns, &settings))
+    })?
+    .map_err(|e| scenario_error(py, e.to_string()))?;
+    let shown = path.unwrap_or_else(|| "(arrays)".into());
+    to_json(&linkdyn_fit::report::json(&result, &base, &shown))
+}
+
 /// The viewer's page (`linkdyn view`) of a run's columns (the buffers of [`run`], read in
 /// place) and its scenario (JSON).
 #[pyfunction]
@@ -414,5 +467,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_table, m)?)?;
     m.add_function(wrap_pyfunction!(paper, m)?)?;
     m.add_function(wrap_pyfunction!(view_page, m)?)?;
+    m.add_function(wrap_pyfunction!(fit, m)?)?;
     Ok(())
 }
