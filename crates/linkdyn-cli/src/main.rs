@@ -500,18 +500,20 @@ fn fit(
         .build()?;
     let start = Instant::now();
     let result = pool.install(|| linkdyn_fit::fit(&data, &at, &unknowns, &settings))?;
-    prepare_and_write_fit(out, &result, &base, record, quiet, start)
+    let (current, per) = linkdyn_fit::current_at_estimate(&data, &at, &result)?;
+    let comparison = linkdyn_fit::report::Comparison::new(&data, &current, per);
+    let files = linkdyn_fit::report::write(
+        out,
+        &result,
+        comparison.as_ref(),
+        &base,
+        &record.display().to_string(),
+    )?;
+    say_fit(&result, &files, quiet, start);
+    Ok(())
 }
 
-fn prepare_and_write_fit(
-    out: &std::path::Path,
-    result: &linkdyn_fit::Fit,
-    base: &linkdyn::scenario::Scenario,
-    record: &std::path::Path,
-    quiet: bool,
-    start: Instant,
-) -> Result<(), Box<dyn std::error::Error>> {
-    let files = linkdyn_fit::report::write(out, result, base, &record.display().to_string())?;
+fn say_fit(result: &linkdyn_fit::Fit, files: &[PathBuf], quiet: bool, start: Instant) {
     if !quiet {
         for (key, e) in &result.estimates {
             say(&format!(
@@ -531,7 +533,6 @@ fn prepare_and_write_fit(
             say(&format!("  wrote {}", f.display()));
         }
     }
-    Ok(())
 }
 
 fn main() -> ExitCode {

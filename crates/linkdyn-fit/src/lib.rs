@@ -230,6 +230,33 @@ fn simulated_stats(
     ))
 }
 
+/// The current of a run of `scenario_at` at the estimates (the posterior medians),
+/// sampled like `record`, after `settings.transient` revolutions of start-up; and the
+/// samples a revolution.
+pub fn current_at_estimate(
+    record: &Record,
+    scenario_at: &ScenarioAt<'_>,
+    fit: &Fit,
+) -> Result<(Vec<f64>, usize), FitError> {
+    let keyed: Vec<(String, f64)> = fit
+        .estimates
+        .iter()
+        .map(|(k, e)| (k.clone(), e.estimate))
+        .collect();
+    let mut s = scenario_at(&keyed).map_err(FitError::Setup)?;
+    let dt = record.step();
+    let period = 2.0 * std::f64::consts::PI / s.drive.speed.abs();
+    s.simulation.cycles = fit.settings.transient + fit.settings.revolutions;
+    s.simulation.duration = None;
+    s.simulation.output_step = dt;
+    s.simulation.output_thread = false;
+    let model = Model::new(&s).map_err(|e| FitError::Setup(e.to_string()))?;
+    let run = simulate(&model, &mut |_| {}).map_err(|e| FitError::Setup(e.to_string()))?;
+    let first = (fit.settings.transient * period / dt).round() as usize;
+    let current = run.series.current.get(first..).unwrap_or_default().to_vec();
+    Ok((current, (period / dt).round() as usize))
+}
+
 /// The synthetic log-likelihood of the record's statistics `measured` (mean of `n`
 /// revolutions) under the simulated sample `sim`, and the squared Mahalanobis distance.
 fn log_likelihood(measured: &Stats, n: usize, sim: &[Stats]) -> (f64, f64) {

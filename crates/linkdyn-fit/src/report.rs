@@ -15,6 +15,7 @@ fn file_error(path: &Path, e: impl std::fmt::Display) -> FitError {
 pub fn write(
     dir: &Path,
     fit: &Fit,
+    comparison: Option<&Comparison>,
     scenario: &Scenario,
     record: &str,
 ) -> Result<Vec<PathBuf>, FitError> {
@@ -74,11 +75,83 @@ pub fn write(
             .map_err(|e| FitError::Setup(e.to_string()))?;
         files.extend(written);
     }
+    if let Some(c) = comparison {
+        let range = padded_range(c.measured.iter().chain(&c.simulated).copied(), 0.05);
+        let panel = Panel::new(
+            "the record against a run at the estimate (phase aligned)",
+            Axis::linear("time in the record (s)", (c.t[0], c.t[c.t.len() - 1])),
+            Axis::linear("current (A)", range),
+        )
+        .with_series(vec![
+            Series::line(
+                "measured",
+                c.t.iter()
+                    .copied()
+                    .zip(c.measured.iter().copied())
+                    .collect(),
+                0,
+            ),
+            Series::line(
+                "simulated at the estimate",
+                c.t.iter()
+                    .copied()
+                    .zip(c.simulated.iter().copied())
+                    .collect(),
+                1,
+            ),
+        ]);
+        let written = Figure::new("linkdyn fit", 1, vec![panel])
+            .save(dir.join("current_comparison"))
+            .map_err(|e| FitError::Setup(e.to_string()))?;
+        files.extend(written);
+    }
     let md = dir.join("fit.md");
     linkdyn_io::write_atomic(&md, markdown(fit, record).as_bytes())
         .map_err(|e| file_error(&md, e))?;
     files.push(md);
     Ok(files)
+}
+
+/// The record's first two revolutions and a run at the estimate over as long, shifted
+/// to the record's phase (the lag that best correlates their first revolutions): chaos
+/// parts them after the first impacts, so the figure shows the size and the spacing of
+/// the spikes, not a match.
+pub struct Comparison {
+    pub t: Vec<f64>,
+    pub measured: Vec<f64>,
+    pub simulated: Vec<f64>,
+}
+
+impl Comparison {
+    /// `record` against `simulated` (sampled alike, after its start-up), `per` samples a
+    /// revolution.
+    pub fn new(
+        record: &crate::record::Record,
+        simulated: &[f64],
+        per: usize,
+    ) -> Option<Comparison> {
+        let n = (2 * per).min(record.current.len());
+        if per == 0 || simulated.len() < n + per {
+            return None;
+        }
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (mr, ms) = (mean(&record.current[..per]), mean(&simulated[..2 * per]));
+        let lag = (0..per)
+            .max_by(|&a, &b| {
+                let c = |l: usize| -> f64 {
+                    (0..per)
+                        .map(|k| (record.current[k] - mr) * (simulated[k + l] - ms))
+                        .sum()
+                };
+                c(a).total_cmp(&c(b))
+            })
+            .unwrap_or(0);
+        Some(Comparison {
+            t: record.t[..n].iter().map(|t| t - record.t[0]).collect(),
+            measured: record.current[..n].to_vec(),
+            simulated: simulated[lag..lag + n].to_vec(),
+        })
+    }
 }
 
 /// What `fit.json` holds.
@@ -133,6 +206,7 @@ pub fn markdown(fit: &Fit, record: &str) -> String {
             fit.measured[k], fit.simulated[k]
         );
     }
+    s += "\n![the record against a run at the estimate](current_comparison.png)\n";
     s += &format!(
         "\nMethod: synthetic likelihood of the per-revolution statistics on a grid of {} points per key, refined once over the posterior's support, {} runs per point of {} revolutions after {} of start-up ({} runs in all); docs/fit.md.\n",
         fit.settings.grid, fit.settings.replicates, fit.settings.revolutions, fit.settings.transient, fit.runs
