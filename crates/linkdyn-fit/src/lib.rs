@@ -187,6 +187,34 @@ pub struct Fit {
     pub runs: usize,
 }
 
+/// Standard normal deviates from the xorshift64 state `state` (non-zero), by Box–Muller:
+/// reproducible noise.
+pub fn normal_deviates(mut state: u64) -> impl FnMut() -> f64 {
+    move || {
+        let mut unit = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (u, v) = (unit().max(1e-300), unit());
+        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    }
+}
+
+/// The current of a run of `scenario` over `settings.transient + settings.revolutions`
+/// revolutions, sampled every `dt` s.
+fn sampled_current(scenario: &Scenario, settings: &Settings, dt: f64) -> Result<Vec<f64>, String> {
+    let mut s = scenario.clone();
+    s.simulation.cycles = settings.transient + settings.revolutions;
+    s.simulation.duration = None;
+    s.simulation.output_step = dt;
+    s.simulation.output_thread = false;
+    let model = Model::new(&s).map_err(|e| e.to_string())?;
+    let run = simulate(&model, &mut |_| {}).map_err(|e| e.to_string())?;
+    Ok(run.series.current)
+}
+
 /// The statistics of a simulated run of `scenario` sampled like the record, with noise
 /// of deviation `noise` added (seeded by `seed`).
 fn simulated_stats(
@@ -196,29 +224,9 @@ fn simulated_stats(
     noise: f64,
     seed: u64,
 ) -> Result<Vec<Stats>, String> {
-    let mut s = scenario.clone();
-    s.simulation.cycles = settings.transient + settings.revolutions;
-    s.simulation.duration = None;
-    s.simulation.output_step = dt;
-    s.simulation.output_thread = false;
-    let model = Model::new(&s).map_err(|e| e.to_string())?;
-    let run = simulate(&model, &mut |_| {}).map_err(|e| e.to_string())?;
-    let period = 2.0 * std::f64::consts::PI / s.drive.speed.abs();
-    let mut rng = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-    let mut normal = || {
-        // Box–Muller on a xorshift generator: reproducible noise.
-        let mut unit = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            (rng >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let (u, v) = (unit().max(1e-300), unit());
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    };
-    let current: Vec<f64> = run
-        .series
-        .current
+    let period = 2.0 * std::f64::consts::PI / scenario.drive.speed.abs();
+    let mut normal = normal_deviates(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let current: Vec<f64> = sampled_current(scenario, settings, dt)?
         .iter()
         .map(|i| i + noise * normal())
         .collect();
@@ -243,17 +251,12 @@ pub fn current_at_estimate(
         .iter()
         .map(|(k, e)| (k.clone(), e.estimate))
         .collect();
-    let mut s = scenario_at(&keyed).map_err(FitError::Setup)?;
+    let s = scenario_at(&keyed).map_err(FitError::Setup)?;
     let dt = record.step();
     let period = 2.0 * std::f64::consts::PI / s.drive.speed.abs();
-    s.simulation.cycles = fit.settings.transient + fit.settings.revolutions;
-    s.simulation.duration = None;
-    s.simulation.output_step = dt;
-    s.simulation.output_thread = false;
-    let model = Model::new(&s).map_err(|e| FitError::Setup(e.to_string()))?;
-    let run = simulate(&model, &mut |_| {}).map_err(|e| FitError::Setup(e.to_string()))?;
+    let all = sampled_current(&s, &fit.settings, dt).map_err(FitError::Setup)?;
     let first = (fit.settings.transient * period / dt).round() as usize;
-    let current = run.series.current.get(first..).unwrap_or_default().to_vec();
+    let current = all.get(first..).unwrap_or_default().to_vec();
     Ok((current, (period / dt).round() as usize))
 }
 

@@ -29,17 +29,7 @@ fn record(joint: &str, c: f64, start: f64, span: f64, noise: f64, seed: u64) -> 
     s.simulation.output_step = 5e-4;
     let run = simulate(&Model::new(&s).unwrap(), &mut |_| {}).unwrap();
     let first = (start / 5e-4).round() as usize;
-    let mut rng = seed.wrapping_mul(0x2545_F491_4F6C_DD1D) | 1;
-    let mut normal = || {
-        let mut unit = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            (rng >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let (u, v) = (unit().max(1e-300), unit());
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    };
+    let mut normal = linkdyn_fit::normal_deviates(seed.wrapping_mul(0x2545_F491_4F6C_DD1D) | 1);
     Record {
         t: run.series.t[first..].to_vec(),
         current: run.series.current[first..]
