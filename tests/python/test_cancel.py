@@ -87,3 +87,19 @@ def test_the_gil_is_released_while_simulating():
     # With the GIL held the thread would tick only in the 5 ms switch intervals between
     # Python bytecodes of the caller, i.e. not at all during the native call.
     assert len(during) > 0.3 * wall / 0.001, (len(during), wall)
+
+
+def test_ctrl_c_stops_a_fit():
+    import numpy as np
+
+    t = np.arange(0.0, 5.0, 1e-3)
+    record = {"t": t, "current": 10 * np.sin(2 * np.pi * t)}
+    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        # Flexible links with the contact joint: each of the fit's runs takes seconds.
+        linkdyn.fit(record, set={"joint.model": "contact"},
+                    estimate={"joint.clearance": (1e-4, 1e-3)}, jobs=2)
+    timer.cancel()
+    assert time.perf_counter() - start < 2.0

@@ -32,12 +32,14 @@ pub mod stats;
 
 use linkdyn::model::Model;
 use linkdyn::scenario::{JointKind, Scenario};
-use linkdyn::simulation::simulate;
+use linkdyn::simulation::simulate_cancellable;
 use rayon::prelude::*;
 use record::Record;
 use serde::Serialize;
 use stats::Stats;
 use std::fmt;
+use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The share of each statistic the model is trusted to: 2 %, the spread of the
 /// statistics between independent full-model ensembles over 100 revolutions
@@ -204,14 +206,26 @@ pub fn normal_deviates(mut state: u64) -> impl FnMut() -> f64 {
 
 /// The current of a run of `scenario` over `settings.transient + settings.revolutions`
 /// revolutions, sampled every `dt` s.
-fn sampled_current(scenario: &Scenario, settings: &Settings, dt: f64) -> Result<Vec<f64>, String> {
+fn sampled_current(
+    scenario: &Scenario,
+    settings: &Settings,
+    dt: f64,
+    cancel: &AtomicBool,
+) -> Result<Vec<f64>, String> {
     let mut s = scenario.clone();
     s.simulation.cycles = settings.transient + settings.revolutions;
     s.simulation.duration = None;
     s.simulation.output_step = dt;
     s.simulation.output_thread = false;
     let model = Model::new(&s).map_err(|e| e.to_string())?;
-    let run = simulate(&model, &mut |_| {}).map_err(|e| e.to_string())?;
+    let mut stop = |_| {
+        if cancel.load(Ordering::Relaxed) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    let run = simulate_cancellable(&model, &mut stop).map_err(|e| e.to_string())?;
     Ok(run.series.current)
 }
 
@@ -223,10 +237,11 @@ fn simulated_stats(
     dt: f64,
     noise: f64,
     seed: u64,
+    cancel: &AtomicBool,
 ) -> Result<Vec<Stats>, String> {
     let period = 2.0 * std::f64::consts::PI / scenario.drive.speed.abs();
     let mut normal = normal_deviates(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
-    let current: Vec<f64> = sampled_current(scenario, settings, dt)?
+    let current: Vec<f64> = sampled_current(scenario, settings, dt, cancel)?
         .iter()
         .map(|i| i + noise * normal())
         .collect();
@@ -254,7 +269,8 @@ pub fn current_at_estimate(
     let s = scenario_at(&keyed).map_err(FitError::Setup)?;
     let dt = record.step();
     let period = 2.0 * std::f64::consts::PI / s.drive.speed.abs();
-    let all = sampled_current(&s, &fit.settings, dt).map_err(FitError::Setup)?;
+    let all =
+        sampled_current(&s, &fit.settings, dt, &AtomicBool::new(false)).map_err(FitError::Setup)?;
     let first = (fit.settings.transient * period / dt).round() as usize;
     let current = all.get(first..).unwrap_or_default().to_vec();
     Ok((current, (period / dt).round() as usize))
@@ -295,6 +311,24 @@ pub fn fit(
     unknowns: &[Unknown],
     settings: &Settings,
 ) -> Result<Fit, FitError> {
+    fit_cancellable(
+        record,
+        scenario_at,
+        unknowns,
+        settings,
+        &AtomicBool::new(false),
+    )
+}
+
+/// [`fit`], stopped (an error `cancelled at t = …`) within a step of the runs under way
+/// once `cancel` is set.
+pub fn fit_cancellable(
+    record: &Record,
+    scenario_at: &ScenarioAt<'_>,
+    unknowns: &[Unknown],
+    settings: &Settings,
+    cancel: &AtomicBool,
+) -> Result<Fit, FitError> {
     if unknowns.is_empty() {
         return Err(FitError::Setup(
             "give at least one --estimate KEY=LOW:HIGH".into(),
@@ -333,7 +367,14 @@ pub fn fit(
             if ideal {
                 s.joint.model = JointKind::Ideal;
             }
-            all.extend(simulated_stats(&s, settings, dt, noise, r as u64 + 1)?);
+            all.extend(simulated_stats(
+                &s,
+                settings,
+                dt,
+                noise,
+                r as u64 + 1,
+                cancel,
+            )?);
         }
         Ok(all)
     };

@@ -420,13 +420,16 @@ fn fit(
     };
     let pool = thread_pool(py, jobs, grid.pow(unknowns.len() as u32), "grid points")?;
     let report = count_report(&None);
-    let result = detached(py, &report, |_| {
+    // Ctrl-C sets the cancel flag: the runs under way stop within a step.
+    let result = detached(py, &report, |shared| {
         let at = |values: &[(String, f64)]| {
             let mut all = sets.clone();
             all.extend(values.iter().map(|(k, v)| format!("{k}={v:e}")));
             linkdyn_io::parse_scenario(text, origin, &all).map_err(|e| e.to_string())
         };
-        pool.install(|| linkdyn_fit::fit(&record, &at, &unknowns, &settings))
+        pool.install(|| {
+            linkdyn_fit::fit_cancellable(&record, &at, &unknowns, &settings, &shared.cancel)
+        })
     })?
     .map_err(|e| scenario_error(py, e.to_string()))?;
     let shown = path.unwrap_or_else(|| "(arrays)".into());

@@ -39,7 +39,6 @@
 
 pub mod analysis;
 pub mod control;
-pub mod description;
 pub mod drive;
 pub mod dynamics;
 pub mod error;
@@ -50,6 +49,8 @@ pub mod kinematics;
 pub mod link;
 pub mod mechanism;
 pub mod model;
+/// A custom mechanism's description, checked (now with the other builders, in `model`).
+pub use model::description;
 pub mod output;
 pub mod poincare;
 pub mod scenario;

@@ -17,6 +17,7 @@ use crate::scenario::{
 };
 use std::f64::consts::PI;
 
+pub mod description;
 mod joints;
 pub use joints::{JointSite, MAX_CLEARANCE_JOINTS, MAX_CONTACT_RATE_RATIO, MIN_CLEARANCE_RATIO};
 
@@ -736,11 +737,8 @@ impl Model {
                 }
             }
             Template::Custom => {
-                crate::description::check_custom_assembly(
-                    &self.mechanism,
-                    (0..samples).map(sampled),
-                )
-                .map_err(wrap)?;
+                description::check_custom_assembly(&self.mechanism, (0..samples).map(sampled))
+                    .map_err(wrap)?;
             }
             Template::SliderCrank {
                 offset,
@@ -844,7 +842,7 @@ fn build_mechanism(scenario: &Scenario, crank_angle: f64) -> Result<Mechanism, M
         }
     }
     let mechanism = match mech.kind {
-        MechanismType::Custom => crate::description::custom_mechanism(scenario)?,
+        MechanismType::Custom => description::custom_mechanism(scenario)?,
         MechanismType::FourBar => {
             let crank = build_link("crank", &links.crank)?;
             let ground_length = checked("mechanism.ground_length", mech.ground_length)?;

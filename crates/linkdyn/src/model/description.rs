@@ -5,13 +5,13 @@
 //! and what was expected; what the topology itself gets wrong (a body not connected, the
 //! wrong number of degrees of freedom) comes from [`Topology::new`] and names the joints.
 
+use super::{build_link_at, check, checked, invalid, show, ModelError};
 use crate::kinematics::{Eccentricity, Linkage};
 use crate::link::Link;
 use crate::mechanism::{
     Anchor, BodyGeometry, BodyKind, Connection, JointGeometry, Mechanism, Template, Topology,
     TreeCoordinate,
 };
-use crate::model::{build_link_at, check, checked, invalid, show, ModelError};
 use crate::scenario::{AnchorSpec, BodySpec, BodyType, JointDescription, JointType, Scenario};
 use nalgebra::Vector2;
 
