@@ -191,6 +191,21 @@ impl LazyProgress {
     }
 }
 
+/// The threads for `work` runs of `what` when `--jobs` asked for `jobs` (one per core
+/// when none), capped at the cores and the work ([`linkdyn_sweep::worker_threads`]), with
+/// a note on stderr when capped.
+fn worker_threads(jobs: Option<u16>, work: usize, what: &str) -> usize {
+    let threads = linkdyn_sweep::worker_threads(jobs.map(usize::from), work);
+    if let Some(j) = jobs.filter(|j| usize::from(*j) > threads) {
+        eprintln!(
+            "note: --jobs {j}: {threads} thread{} ({} cores, {work} {what})",
+            if threads == 1 { "" } else { "s" },
+            linkdyn_sweep::cores()
+        );
+    }
+    threads
+}
+
 /// "eta …" for a run that has done `fraction` of its simulated time in `elapsed` s.
 fn remaining(elapsed: f64, fraction: f64) -> String {
     if fraction <= 0.0 {
@@ -362,14 +377,7 @@ fn paper(
     let start = Instant::now();
     if let Some(jobs) = jobs {
         let cases = linkdyn_study::cases::study_cases().len();
-        let threads = linkdyn_sweep::worker_threads(Some(jobs.into()), cases);
-        if usize::from(jobs) > threads {
-            eprintln!(
-                "note: --jobs {jobs}: {threads} thread{} ({} cores, {cases} cases)",
-                if threads == 1 { "" } else { "s" },
-                std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
-            );
-        }
+        let threads = worker_threads(Some(jobs), cases, "cases");
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build_global()?;
@@ -494,7 +502,7 @@ fn fit(
         linkdyn_io::parse_scenario(&text, &origin, &all).map_err(|e| e.to_string())
     };
     let grid_points = settings.grid.pow(unknowns.len() as u32);
-    let threads = linkdyn_sweep::worker_threads(jobs.map(usize::from), grid_points);
+    let threads = worker_threads(jobs, grid_points, "grid points");
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;

@@ -111,17 +111,7 @@ fn execute(
     jobs: Option<u16>,
     quiet: bool,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let work = (0..sweep.plan.points.len())
-        .filter(|i| sweep.shard.is_none_or(|(k, n)| i % n == k - 1))
-        .count();
-    let threads = linkdyn_sweep::worker_threads(jobs.map(usize::from), work);
-    if let Some(j) = jobs.filter(|j| usize::from(*j) > threads) {
-        eprintln!(
-            "note: --jobs {j}: {threads} thread{} ({} cores, {work} runs)",
-            if threads == 1 { "" } else { "s" },
-            std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
-        );
-    }
+    let threads = crate::worker_threads(jobs, linkdyn_sweep::shard_runs(sweep), "runs");
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;

@@ -240,7 +240,7 @@ fn thread_pool(
     }
     let threads = linkdyn_sweep::worker_threads(jobs, work);
     if let Some(j) = jobs.filter(|j| *j > threads) {
-        let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+        let cores = linkdyn_sweep::cores();
         let message = std::ffi::CString::new(format!(
             "jobs={j}: {threads} threads ({cores} cores, {work} {what})"
         ))

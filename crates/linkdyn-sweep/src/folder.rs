@@ -40,6 +40,12 @@ pub fn plan_hash(sweep: &Sweep) -> String {
     digest(text.as_bytes())
 }
 
+/// Whether run `index` is in the shard `(K, N)` (index ≡ K − 1 mod N; every run without
+/// a shard).
+pub fn in_shard(shard: Option<(usize, usize)>, index: usize) -> bool {
+    shard.is_none_or(|(k, n)| index % n == k - 1)
+}
+
 /// What `plan.json` holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
@@ -73,7 +79,7 @@ impl Manifest {
 
     /// Whether run `index` belongs to this folder's shard.
     pub fn holds(&self, index: usize) -> bool {
-        index < self.runs && self.shard.is_none_or(|(k, n)| index % n == k - 1)
+        index < self.runs && in_shard(self.shard, index)
     }
 
     /// "shard 2/3" or "the whole sweep".

@@ -77,8 +77,20 @@ pub(crate) fn file_error(path: &Path, e: impl fmt::Display) -> SweepError {
 /// none): at most one per core and one per run, at least one. More threads than cores or
 /// runs would only wait (and ten thousand of them take a minute to start).
 pub fn worker_threads(requested: Option<usize>, work: usize) -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let cores = cores();
     requested.unwrap_or(cores).min(cores).min(work).max(1)
+}
+
+/// The cores this process may use.
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+}
+
+/// The runs of `sweep` its shard holds (all without a shard).
+pub fn shard_runs(sweep: &Sweep) -> usize {
+    (0..sweep.plan.points.len())
+        .filter(|&i| folder::in_shard(sweep.shard, i))
+        .count()
 }
 
 /// Parse `K/N` (1 ≤ K ≤ N) into `(K, N)`.
