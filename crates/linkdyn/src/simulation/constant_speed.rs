@@ -1,7 +1,7 @@
 //! The mechanism with its crank prescribed at constant speed: the first-order system
 //! `X = (y, ẏ)`, its drive torque and the torque's rate along the flow.
 
-use super::energy::PowerHistory;
+use super::energy::{PowerHistory, Powers};
 use super::initial::initial_state;
 use super::integrate::RunSystem;
 use super::record::{Recorder, Sample};
@@ -216,15 +216,19 @@ impl<'m> ConstantSpeed<'m> {
         t: f64,
         y: &[f64],
         ydot: &[f64],
-    ) -> Result<[f64; 3], KinematicsError> {
+    ) -> Result<Powers, KinematicsError> {
         self.evaluate(t, y, ydot)?;
         Ok(self.powers_of_last())
     }
 
     /// [`Self::powers`] of the last evaluation.
-    fn powers_of_last(&self) -> [f64; 3] {
+    fn powers_of_last(&self) -> Powers {
         let p = self.torque * self.v[0];
-        [p, self.eom.dissipation(&self.v), p.abs()]
+        Powers {
+            input: p,
+            dissipated: self.eom.dissipation(&self.v),
+            magnitude: p.abs(),
+        }
     }
 }
 
@@ -354,14 +358,11 @@ impl RunSystem for ConstantSpeed<'_> {
     fn coordinate_offsets(&self) -> (isize, isize) {
         (-1, self.free_coordinates() as isize - 1)
     }
-    fn eom(&self) -> &EquationsOfMotion<'_> {
-        &self.eom
-    }
-    fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<[f64; 3], KinematicsError> {
+    fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<Powers, KinematicsError> {
         let (y, ydot) = state.as_slice().split_at(self.free_coordinates());
         self.powers(t, y, ydot)
     }
-    fn recorded_powers(&self, t: f64) -> Option<[f64; 3]> {
+    fn recorded_powers(&self, t: f64) -> Option<Powers> {
         self.history.find(t)
     }
     fn sample(

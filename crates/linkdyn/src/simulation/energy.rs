@@ -5,21 +5,51 @@
 use super::record::Sample;
 use crate::integration::{radau_b, RADAU_C};
 
-/// Quadratures carried along the run (J), indexed by [`INPUT`], [`DISSIPATED`] and
-/// [`THROUGHPUT`] (an array, so that one quadrature loop integrates all three powers).
-pub(super) type Work = [f64; 3];
+/// The quadrature integrands at an instant (W): the drive's input power `τ θ̇2`, the power
+/// dissipated inside the mechanism (damping, friction, contact hysteresis, copper), and
+/// `|τ θ̇2|`, whose integral scales the residual.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct Powers {
+    pub(super) input: f64,
+    pub(super) dissipated: f64,
+    pub(super) magnitude: f64,
+}
 
-/// The input work `∫ τ θ̇2 dt` (of the drive) in a [`Work`].
-pub(super) const INPUT: usize = 0;
-/// The dissipated energy (damping, friction, contact hysteresis, copper) in a [`Work`].
-pub(super) const DISSIPATED: usize = 1;
-/// The throughput `∫ |P| dt` (the scale of the residual) in a [`Work`].
-pub(super) const THROUGHPUT: usize = 2;
+/// The quadratures of [`Powers`] carried along the run (J).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct Work {
+    /// The input work `∫ τ θ̇2 dt` (of the drive).
+    pub(super) input: f64,
+    /// The dissipated energy `∫ P_diss dt`.
+    pub(super) dissipated: f64,
+    /// The throughput `∫ |τ θ̇2| dt` (the scale of the residual).
+    pub(super) throughput: f64,
+}
 
-/// The energy balance's residual `r = W_in − W_diss − ΔE`, with `gained` the mechanical
-/// energy gained since the start, `ΔE` (J): zero for an exact run.
-pub(super) fn residual(work: &Work, gained: f64) -> f64 {
-    work[INPUT] - work[DISSIPATED] - gained
+impl Work {
+    /// The energy balance's residual `r = W_in − W_diss − ΔE`, with `gained` the
+    /// mechanical energy gained since the start, `ΔE` (J): zero for an exact run.
+    pub(super) fn residual(&self, gained: f64) -> f64 {
+        self.input - self.dissipated - gained
+    }
+
+    /// This work plus one collocation quadrature over a step of length `h`,
+    /// `h Σ_i w_i p_i`, with `weights` and `stages` the weights and powers at the step's
+    /// nodes.
+    pub(super) fn plus_step(&self, h: f64, weights: &[f64], stages: &[Powers]) -> Work {
+        let sum = |power: fn(&Powers) -> f64| {
+            h * weights
+                .iter()
+                .zip(stages)
+                .map(|(w, p)| w * power(p))
+                .sum::<f64>()
+        };
+        Work {
+            input: self.input + sum(|p| p.input),
+            dissipated: self.dissipated + sum(|p| p.dissipated),
+            throughput: self.throughput + sum(|p| p.magnitude),
+        }
+    }
 }
 
 /// The energy bookkeeping's output columns ([`crate::output`]): the energies, the work
@@ -106,7 +136,7 @@ pub(super) fn step_weights(nodes: &[f64]) -> [f64; MAX_STAGES] {
 #[derive(Default)]
 pub(super) struct HermiteWork {
     pub(super) total: Work,
-    previous: Option<(f64, [f64; 3], f64)>,
+    previous: Option<(f64, Powers, f64)>,
     /// Momentum form: p_θ(0), ∫ g dt, and the last samples `(t, g, ġ)`, newest first.
     momentum_start: f64,
     momentum_integral: f64,
@@ -126,25 +156,24 @@ impl HermiteWork {
         let (p, p_rate) = sample.powers();
         if let Some((t0, p0, r0)) = self.previous {
             let h = t - t0;
-            let same_sign = p0[0].signum() == p[0].signum();
-            let slopes = [
-                r0 - p_rate,
-                0.0,
-                if same_sign {
-                    p0[0].signum() * (r0 - p_rate)
-                } else {
-                    0.0
-                },
-            ];
-            for q in 0..3 {
-                self.total[q] += 0.5 * h * (p0[q] + p[q]) + h * h / 12.0 * slopes[q];
-            }
+            // The Hermite rule of one integrand, with `slope` = ṗ₀ − ṗ₁.
+            let hermite = |a: f64, b: f64, slope: f64| 0.5 * h * (a + b) + h * h / 12.0 * slope;
+            let slope = r0 - p_rate;
+            let magnitude_slope = if p0.input.signum() == p.input.signum() {
+                p0.input.signum() * slope
+            } else {
+                0.0
+            };
+            let total = &mut self.total;
+            total.input += hermite(p0.input, p.input, slope);
+            total.dissipated += hermite(p0.dissipated, p.dissipated, 0.0);
+            total.throughput += hermite(p0.magnitude, p.magnitude, magnitude_slope);
             // |P| ≥ 0: a Hermite correction that would make an interval's throughput
             // negative (or halve it) means the power is not resolved by the samples (a
             // mode ringing far faster than the output step); the trapezoid is kept.
-            let trapezoid = 0.5 * h * (p0[2] + p[2]);
-            if (h * h / 12.0 * slopes[2]).abs() > 0.5 * trapezoid {
-                self.total[2] -= h * h / 12.0 * slopes[2];
+            let trapezoid = 0.5 * h * (p0.magnitude + p.magnitude);
+            if (h * h / 12.0 * magnitude_slope).abs() > 0.5 * trapezoid {
+                total.throughput -= h * h / 12.0 * magnitude_slope;
             }
         }
         if self.momentum_form {
@@ -180,7 +209,7 @@ impl HermiteWork {
         self.recent.insert(0, (t, g, slope));
         self.recent.truncate(2);
         let omega = sample.kinematics.rates[0];
-        self.total[0] =
+        self.total.input =
             omega * (sample.crank_momentum - self.momentum_start + self.momentum_integral);
     }
 }
@@ -193,27 +222,27 @@ impl HermiteWork {
 /// per step, a third of all.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct PowerHistory {
-    entries: [(f64, [f64; 3]); 8],
+    entries: [(f64, Powers); 8],
     next: usize,
 }
 
 impl Default for PowerHistory {
     fn default() -> Self {
         PowerHistory {
-            entries: [(f64::NAN, [0.0; 3]); 8],
+            entries: [(f64::NAN, Powers::default()); 8],
             next: 0,
         }
     }
 }
 
 impl PowerHistory {
-    pub(super) fn record(&mut self, t: f64, powers: [f64; 3]) {
+    pub(super) fn record(&mut self, t: f64, powers: Powers) {
         self.entries[self.next] = (t, powers);
         self.next = (self.next + 1) % self.entries.len();
     }
 
     /// The most recent entry at exactly `t`.
-    pub(super) fn find(&self, t: f64) -> Option<[f64; 3]> {
+    pub(super) fn find(&self, t: f64) -> Option<Powers> {
         let n = self.entries.len();
         (1..=n)
             .map(|k| self.entries[(self.next + n - k) % n])
@@ -252,16 +281,20 @@ mod tests {
 
     #[test]
     fn power_history_finds_the_newest_entry_at_a_time() {
+        let input = |input| Powers {
+            input,
+            ..Powers::default()
+        };
         let mut h = PowerHistory::default();
         assert_eq!(h.find(0.0), None);
         for k in 0..20 {
             // Two evaluations at each time, the second newer.
-            h.record(k as f64, [k as f64, 0.0, 0.0]);
-            h.record(k as f64, [k as f64 + 0.5, 0.0, 0.0]);
+            h.record(k as f64, input(k as f64));
+            h.record(k as f64, input(k as f64 + 0.5));
         }
         // Eight entries kept: times 16..19, the newer of each pair found.
-        assert_eq!(h.find(19.0), Some([19.5, 0.0, 0.0]));
-        assert_eq!(h.find(16.0), Some([16.5, 0.0, 0.0]));
+        assert_eq!(h.find(19.0), Some(input(19.5)));
+        assert_eq!(h.find(16.0), Some(input(16.5)));
         assert_eq!(h.find(15.0), None);
         assert_eq!(h.find(f64::NAN), None);
     }

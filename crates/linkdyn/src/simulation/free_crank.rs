@@ -2,7 +2,7 @@
 //! `X = (x, ẋ, i[, I])` with the motor's armature circuit and the controller.
 
 use super::constant_speed::ConstantSpeed;
-use super::energy::PowerHistory;
+use super::energy::{PowerHistory, Powers};
 use super::initial::initial_state;
 use super::integrate::RunSystem;
 use super::record::{Recorder, Sample};
@@ -53,13 +53,17 @@ impl<'m> FreeCrank<'m> {
     }
 
     /// Input power, losses and |input power| of the last evaluation, at `state`.
-    fn powers_of_last(&self, state: &DVector<f64>) -> [f64; 3] {
+    fn powers_of_last(&self, state: &DVector<f64>) -> Powers {
         let n = self.generalised();
         let (omega, current) = (state[n], state[2 * n]);
         let m = &self.eom.model().motor;
         let input = self.voltage * current;
         let losses = m.losses(current, omega) + self.eom.dissipation(&state.as_slice()[n..2 * n]);
-        [input, losses, input.abs()]
+        Powers {
+            input,
+            dissipated: losses,
+            magnitude: input.abs(),
+        }
     }
 
     /// Evaluate `ẍ`, the drive torque, the voltage and the current and integral rates.
@@ -188,17 +192,14 @@ impl RunSystem for FreeCrank<'_> {
     fn coordinate_offsets(&self) -> (isize, isize) {
         (0, self.generalised() as isize)
     }
-    fn eom(&self) -> &EquationsOfMotion<'_> {
-        &self.eom
-    }
 
     /// Electrical input `V i`; losses `R i² + n² B θ̇2² + n TL θ̇2 + n (Kg − Km) i θ̇2` and the
     /// mechanism's dissipation.
-    fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<[f64; 3], KinematicsError> {
+    fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<Powers, KinematicsError> {
         self.evaluate(t, state.as_slice())?;
         Ok(self.powers_of_last(state))
     }
-    fn recorded_powers(&self, t: f64) -> Option<[f64; 3]> {
+    fn recorded_powers(&self, t: f64) -> Option<Powers> {
         self.history.find(t)
     }
 

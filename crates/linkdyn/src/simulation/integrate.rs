@@ -3,8 +3,9 @@
 //! crossings) and its step-limit diagnosis.
 
 use super::constant_speed::ConstantSpeed;
-use super::energy::{collocation_weights, step_weights, HermiteWork, Work, MAX_STAGES};
+use super::energy::{collocation_weights, step_weights, HermiteWork, Powers, Work, MAX_STAGES};
 use super::initial::initial_state;
+use super::plan::RunPlan;
 use super::record::{Recorder, Sample};
 use super::{report, SimulationError};
 use crate::dynamics::{CoordinateLayout, EquationsOfMotion};
@@ -21,14 +22,15 @@ use nalgebra::DVector;
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
 
-/// Rigid links, ideal joint: τ is algebraic in t. The quadratures use the two-point
-/// Hermite rule on each output interval ([`HermiteWork`]).
+/// Rigid links, ideal joint: τ is algebraic in t, evaluated at the plan's times. The
+/// quadratures use the two-point Hermite rule on each output interval ([`HermiteWork`]).
 pub(super) fn integrate_algebraic(
     sys: &mut ConstantSpeed,
+    plan: &RunPlan,
     recorder: &mut Recorder,
-    times: &[f64],
     progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<SolverSummary, SimulationError> {
+    let times = &plan.times;
     let mut work = HermiteWork::default();
     let end = *times.last().unwrap_or(&0.0);
     for (k, &t) in times.iter().enumerate() {
@@ -62,17 +64,17 @@ pub const EXPONENTIAL_STEP: f64 = 1.5e-3;
 /// the modes are linear oscillators with slowly varying frequencies, integrated by the
 /// exponential method ETDRK4 ([`Etdrk4`]), which propagates their free vibration exactly:
 /// every mode is resolved, at fixed steps set by the crank ([`exponential_step`]), landing
-/// on every output time. Quadratures as [`integrate_algebraic`]. `rigid` is the run's
-/// rigid counterpart (the plan's), which the joint laws' start may ask about.
+/// on every one of the plan's times. Quadratures as [`integrate_algebraic`]. The joint
+/// laws' start may ask the plan's rigid counterpart.
 pub(super) fn integrate_oscillators(
     sys: ConstantSpeed,
-    rigid: &Model,
+    plan: &RunPlan,
     recorder: &mut Recorder,
-    times: &[f64],
     progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<SolverSummary, SimulationError> {
+    let times = &plan.times;
     let mut sys = sys;
-    let (y, ydot) = initial_state(&mut sys, rigid)?;
+    let (y, ydot) = initial_state(&mut sys, &plan.rigid)?;
     let model = sys.eom.model();
     let h_max = exponential_step(model.simulation.rtol, model.drive.speed)
         .min(model.simulation.max_step.unwrap_or(f64::INFINITY));
@@ -182,7 +184,8 @@ pub fn dense_output_step_bound(rtol: f64, crank_speed: f64) -> f64 {
 /// What the run loop needs from a system it integrates: the prescribed crank
 /// ([`ConstantSpeed`]) and the free crank ([`FreeCrank`]).
 pub(super) trait RunSystem: OdeSystem {
-    /// The equations of motion (with the joints' contact states).
+    /// The equations of motion: the joints' contact states, and buffers that hold the
+    /// last evaluation (mass matrix, joint loads).
     fn equations(&self) -> &EquationsOfMotion<'_>;
     /// The model.
     fn run_model(&self) -> &Model {
@@ -193,16 +196,14 @@ pub(super) trait RunSystem: OdeSystem {
     fn initial(&mut self, rigid: &Model) -> Result<DVector<f64>, SimulationError>;
     /// Natural scale of each state component.
     fn scale(&self) -> DVector<f64>;
-    /// The equations of motion (their buffers hold the last evaluation).
-    fn eom(&self) -> &EquationsOfMotion<'_>;
     /// Offsets from a generalised coordinate's index in `x` to its position and its rate in
     /// the state `X`.
     fn coordinate_offsets(&self) -> (isize, isize);
     /// Quadrature integrands at a state: input power, dissipated power, |input power| (W).
-    fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<[f64; 3], KinematicsError>;
+    fn powers_at(&mut self, t: f64, state: &DVector<f64>) -> Result<Powers, KinematicsError>;
     /// The quadrature integrands of the solver's most recent right-hand-side evaluation at
     /// time `t`, if one of the last few was there ([`PowerHistory`]).
-    fn recorded_powers(&self, t: f64) -> Option<[f64; 3]>;
+    fn recorded_powers(&self, t: f64) -> Option<Powers>;
     /// The joint laws' loads at a state (after [`Self::powers_at`]'s evaluation there).
     fn loads_at(
         &mut self,
@@ -210,7 +211,7 @@ pub(super) trait RunSystem: OdeSystem {
         state: &DVector<f64>,
     ) -> Result<Vec<crate::joint::JointLoad>, KinematicsError> {
         self.powers_at(t, state)?;
-        Ok(self.eom().joint_loads.clone())
+        Ok(self.equations().joint_loads.clone())
     }
     /// Every output at a state.
     fn sample(
@@ -265,8 +266,10 @@ fn switch_contact<S: RunSystem>(sys: &mut S, state: &DVector<f64>, site: usize) 
 }
 
 /// Integrate a system with Radau IIA, sampling the outputs and the quadratures, and
-/// locating the contact events. The modes are resolved or quasi-static by the model's
-/// [`StructuralPlan`]: resolved ones bound the step, quasi-static ones leave the error test.
+/// locating the contact events, at the plan's times from its rigid counterpart's start.
+/// The modes are resolved or quasi-static by the integrated model's [`StructuralPlan`]
+/// (the plan's `applied`): resolved ones bound the step, quasi-static ones leave the error
+/// test.
 /// With `simulation.output_thread` (a prescribed crank), the outputs are evaluated on a
 /// second thread from the states this one interpolates, in the same order and with the
 /// same contact states: the same outputs, bit for bit where the loops close in closed form
@@ -274,13 +277,12 @@ fn switch_contact<S: RunSystem>(sys: &mut S, state: &DVector<f64>, site: usize) 
 /// outputs then agree to its tolerance, 1e-10 of the current in the six-bar example).
 pub(super) fn integrate_dynamic<S: RunSystem + Send>(
     mut sys: S,
-    plan: &StructuralPlan,
-    rigid: &Model,
+    run_plan: &RunPlan,
     recorder: &mut Recorder,
-    times: &[f64],
     progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<(SolverSummary, Option<ModeMonitor>), SimulationError> {
-    let x0 = sys.initial(rigid)?;
+    let (plan, times) = (&run_plan.applied, &run_plan.times);
+    let x0 = sys.initial(&run_plan.rigid)?;
     let model = sys.run_model();
     let settings = &model.simulation;
     let (position_offset, rate_offset) = sys.coordinate_offsets();
@@ -389,9 +391,9 @@ fn drive<S: RunSystem + Send, C: Collocation<S>>(
         wear_from,
     };
     let sample = run.solver.system_mut().sample(recorder, 0.0, &x0)?;
-    recorder.push(&sample, [0.0; 3]);
+    recorder.push(&sample, Work::default());
     if starts_on_section {
-        recorder.push_section(&sample, [0.0; 3]);
+        recorder.push_section(&sample, Work::default());
     }
     recorder.recycle(sample);
     let sampler = output_thread
@@ -544,7 +546,7 @@ impl<S: RunSystem, C: Collocation<S>> RunLoop<S, C> {
         let model_gear_km = model.motor.gear_ratio * model.motor.torque_constant;
         let free = model.drive.is_free();
         let mut impacts = 0;
-        let mut work: Work = [0.0; 3];
+        let mut work = Work::default();
         let x0 = solver.state().clone();
         let b = step_weights(C::NODES);
         let stages = C::NODES.len();
@@ -566,7 +568,7 @@ impl<S: RunSystem, C: Collocation<S>> RunLoop<S, C> {
             let h = t_new - t_old;
             revolutions.step(t_new);
             let current_scale = 1.0 / model_gear_km;
-            let mass = &solver.system().eom().mass;
+            let mass = &solver.system().equations().mass;
             self.monitor.step(
                 h,
                 |k| start[(k as isize + position_offset) as usize],
@@ -576,7 +578,7 @@ impl<S: RunSystem, C: Collocation<S>> RunLoop<S, C> {
             // Stage powers of this step. The solver evaluated the right-hand side at every
             // stage in its last Newton iteration and at the new state: their powers are
             // reused where recorded, and evaluated (from a copy of the stage) where not.
-            let mut g = [[0.0; 3]; MAX_STAGES];
+            let mut g = [Powers::default(); MAX_STAGES];
             for i in 0..stages {
                 let ts = solver.stage(i).0;
                 g[i] = match solver.system().recorded_powers(ts) {
@@ -596,10 +598,7 @@ impl<S: RunSystem, C: Collocation<S>> RunLoop<S, C> {
             while next < times.len() && times[next] <= t_cut {
                 let ts = times[next];
                 let w = collocation_weights(C::NODES, (ts - t_old) / h);
-                let mut sample_work = work;
-                for q in 0..3 {
-                    sample_work[q] += h * (0..stages).map(|i| w[i] * g[i][q]).sum::<f64>();
-                }
+                let sample_work = work.plus_step(h, &w[..stages], &g[..stages]);
                 solver.interpolate(ts, &mut dense);
                 match outputs {
                     Outputs::Direct(recorder) => {
@@ -632,9 +631,7 @@ impl<S: RunSystem, C: Collocation<S>> RunLoop<S, C> {
             } else {
                 b
             };
-            for q in 0..3 {
-                work[q] += h * (0..stages).map(|i| w[i] * g[i][q]).sum::<f64>();
-            }
+            work = work.plus_step(h, &w[..stages], &g[..stages]);
             // Archard's wear by the same quadrature, from the loads at the stages.
             if !self.wear.is_empty() {
                 for i in 0..stages {
@@ -659,7 +656,7 @@ impl<S: RunSystem, C: Collocation<S>> RunLoop<S, C> {
                     Outputs::Direct(recorder) => recorder.impacts[site] += usize::from(impact),
                     Outputs::Thread { .. } => {
                         let job = OutputJob::Switch {
-                            contacts: solver.system().eom().contacts.clone(),
+                            contacts: solver.system().equations().contacts.clone(),
                             impact: impact.then_some(site),
                         };
                         if !outputs.send(job) {

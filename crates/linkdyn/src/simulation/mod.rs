@@ -217,33 +217,20 @@ pub fn simulate_cancellable(
     let mut recorder = Recorder::new(model, &plan.rigid, &sys);
     recorder.series.reserve(plan.samples);
     recorder.roles = plan.roles.clone();
-    let times = &plan.times;
     let (solver_summary, monitor) = match method {
         Method::Algebraic => {
             let mut sys = sys;
-            let summary = integrate_algebraic(&mut sys, &mut recorder, times, progress)?;
+            let summary = integrate_algebraic(&mut sys, &plan, &mut recorder, progress)?;
             (summary, None)
         }
         Method::Exponential => (
-            integrate_oscillators(sys, &plan.rigid, &mut recorder, times, progress)?,
+            integrate_oscillators(sys, &plan, &mut recorder, progress)?,
             None,
         ),
-        Method::Radau if model.drive.is_free() => integrate_dynamic(
-            FreeCrank::new(model),
-            &plan.applied,
-            &plan.rigid,
-            &mut recorder,
-            times,
-            progress,
-        )?,
-        Method::Radau => integrate_dynamic(
-            sys,
-            &plan.applied,
-            &plan.rigid,
-            &mut recorder,
-            times,
-            progress,
-        )?,
+        Method::Radau if model.drive.is_free() => {
+            integrate_dynamic(FreeCrank::new(model), &plan, &mut recorder, progress)?
+        }
+        Method::Radau => integrate_dynamic(sys, &plan, &mut recorder, progress)?,
     };
     let _ = progress(1.0);
     check_finite(&recorder.series)?;

@@ -2,7 +2,7 @@
 //! turns an evaluated system into a row of the time series.
 
 use super::constant_speed::DerivativeRule;
-use super::energy::{residual, Work, DISSIPATED, INPUT, THROUGHPUT};
+use super::energy::{Powers, Work};
 use super::{ConstantSpeed, FreeCrank, SimulationError};
 use crate::dynamics::{Energies, EquationsOfMotion};
 use crate::joint::JointSample;
@@ -343,7 +343,7 @@ impl<'m> Recorder<'m> {
         let energy = sample.energies.mechanical() + sample.drive_energy;
         let e0 = *self.initial_energy.get_or_insert(energy);
         if role.output {
-            self.throughput = work[THROUGHPUT];
+            self.throughput = work.throughput;
             let (context, outputs, _) = self.split();
             context.fill(outputs, sample, work, energy - e0);
         }
@@ -433,9 +433,9 @@ impl FillContext<'_> {
         s.kinetic_energy.push(sample.energies.kinetic);
         s.elastic_energy.push(sample.energies.elastic);
         s.gravitational_energy.push(sample.energies.gravitational);
-        s.input_work.push(work[INPUT]);
-        s.dissipated_energy.push(work[DISSIPATED]);
-        s.energy_residual.push(residual(&work, gained));
+        s.input_work.push(work.input);
+        s.dissipated_energy.push(work.dissipated);
+        s.energy_residual.push(work.residual(gained));
         for ((_, col), q) in s.modal.iter_mut().zip(self.modal_values) {
             col.push(*q);
         }
@@ -622,13 +622,15 @@ impl Pose {
 
 impl Sample {
     /// Input power, dissipated power, |input power| and the rate of the input power.
-    pub(super) fn powers(&self) -> ([f64; 3], f64) {
+    pub(super) fn powers(&self) -> (Powers, f64) {
         let omega = self.kinematics.rates[0];
         let p = self.torque * omega;
-        (
-            [p, self.energies.dissipation, p.abs()],
-            self.torque_rate * omega,
-        )
+        let powers = Powers {
+            input: p,
+            dissipated: self.energies.dissipation,
+            magnitude: p.abs(),
+        };
+        (powers, self.torque_rate * omega)
     }
 }
 
