@@ -9,6 +9,31 @@ use crate::scenario::Assembly;
 use nalgebra::Vector2;
 use std::fmt;
 
+/// Check that two circles of radii whose difference and sum are `min` and `max`, with
+/// centres `d` apart, intersect away from a toggle: `d` within `[min, max]` and not 0
+/// (coincident centres). A toggle (`d` at a bound) makes the velocity problem singular: a
+/// relative margin of 1e-9 counts as reaching it.
+pub(crate) fn check_reach(
+    crank_angle: f64,
+    d: f64,
+    min: f64,
+    max: f64,
+) -> Result<(), KinematicsError> {
+    let margin = 1e-9 * max.abs().max(min.abs());
+    if !(d > min - margin && d < max + margin) || d == 0.0 {
+        return Err(KinematicsError::CannotAssemble {
+            crank_angle,
+            distance: d,
+            min,
+            max,
+        });
+    }
+    if d < min + margin || d > max - margin {
+        return Err(KinematicsError::Toggle { crank_angle });
+    }
+    Ok(())
+}
+
 /// Why the loop cannot be solved at a crank angle.
 #[derive(Clone, Debug, PartialEq)]
 pub enum KinematicsError {
@@ -119,25 +144,8 @@ impl FourBarGeometry {
 
     /// Check that the distance `d = |O4 − B|` lets the loop close away from a toggle.
     fn check_distance(&self, crank_angle: f64, d: f64) -> Result<(), KinematicsError> {
-        let (min, max) = (
-            (self.coupler - self.rocker).abs(),
-            self.coupler + self.rocker,
-        );
-        // A toggle (d at a bound) makes the velocity problem singular: treat a relative
-        // margin of 1e-9 as reaching it.
-        let margin = 1e-9 * max;
-        if !(d > min - margin && d < max + margin) || d == 0.0 {
-            return Err(KinematicsError::CannotAssemble {
-                crank_angle,
-                distance: d,
-                min,
-                max,
-            });
-        }
-        if d < min + margin || d > max - margin {
-            return Err(KinematicsError::Toggle { crank_angle });
-        }
-        Ok(())
+        let (l3, l4) = (self.coupler, self.rocker);
+        check_reach(crank_angle, d, (l3 - l4).abs(), l3 + l4)
     }
 
     /// Solve the loop for C given B.

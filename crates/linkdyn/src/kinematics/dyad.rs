@@ -4,6 +4,7 @@
 use super::{
     perp, rotate, tree_anchor, BodyFrame, Eccentricity, KinematicsError, Linkage, MAX_KINEMATIC,
 };
+use crate::closure::check_reach;
 use crate::link::frame;
 use crate::mechanism::{Anchor, BodyKind, Connection, Topology, TreeCoordinate};
 use nalgebra::{Vector2, Vector3};
@@ -42,23 +43,6 @@ pub(super) struct DyadSide {
     /// sign of the tree joint's eccentricity from that side to the bar's.
     pivot: Anchor,
     pivot_sign: f64,
-}
-
-/// `|d|` within `[min, max]` away from its ends (a toggle there), as the four-bar's check.
-fn check_reach(crank_angle: f64, d: f64, min: f64, max: f64) -> Result<(), KinematicsError> {
-    let margin = 1e-9 * max.abs().max(min.abs());
-    if !(d > min - margin && d < max + margin) {
-        return Err(KinematicsError::CannotAssemble {
-            crank_angle,
-            distance: d,
-            min,
-            max,
-        });
-    }
-    if d < min + margin || d > max - margin {
-        return Err(KinematicsError::Toggle { crank_angle });
-    }
-    Ok(())
 }
 
 /// `R(−α) v` for the direction `(cos α, sin α)`.
