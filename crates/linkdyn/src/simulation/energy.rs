@@ -37,19 +37,21 @@ impl Work {
     /// `h Σ_i w_i p_i`, with `weights` and `stages` the weights and powers at the step's
     /// nodes.
     pub(super) fn plus_step(&self, h: f64, weights: &[f64], stages: &[Powers]) -> Work {
-        let sum = |power: fn(&Powers) -> f64| {
-            h * weights
-                .iter()
-                .zip(stages)
-                .map(|(w, p)| w * power(p))
-                .sum::<f64>()
-        };
         Work {
-            input: self.input + sum(|p| p.input),
-            dissipated: self.dissipated + sum(|p| p.dissipated),
-            throughput: self.throughput + sum(|p| p.magnitude),
+            input: self.input + quadrature(h, weights, stages, |p| p.input),
+            dissipated: self.dissipated + quadrature(h, weights, stages, |p| p.dissipated),
+            throughput: self.throughput + quadrature(h, weights, stages, |p| p.magnitude),
         }
     }
+}
+
+/// `h Σ_i w_i power(p_i)` over a step's nodes.
+fn quadrature(h: f64, weights: &[f64], stages: &[Powers], power: impl Fn(&Powers) -> f64) -> f64 {
+    h * weights
+        .iter()
+        .zip(stages)
+        .map(|(w, p)| w * power(p))
+        .sum::<f64>()
 }
 
 /// The energy bookkeeping's output columns ([`crate::output`]): the energies, the work
