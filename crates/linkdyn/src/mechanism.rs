@@ -476,7 +476,9 @@ const SLIDER_CRANK_COLUMNS: [(&str, &str, &str); 5] = [
 
 impl Mechanism {
     /// The bodies' output columns ([`crate::output`]); `flexible(j)`: whether body `j` has
-    /// modes (integrated or condensed).
+    /// modes (integrated or condensed). Each body's coordinate (a bar's angle, a block's
+    /// position) is the first column it declares (`by` = `body <name>`) in its unit, rad
+    /// or m: a reader finds a body's pose by that rule (the viewer does).
     ///
     /// Every mechanism: the crank angle `theta2` and rate `omega2`. The four-bar: the
     /// coupler and rocker chord angles and rates `theta3`, `theta4`, `omega3`, `omega4`,
@@ -497,10 +499,12 @@ impl Mechanism {
         let own = |name: String, unit, meaning: String, by: &str| {
             Declared::extra(name, unit, meaning, by.to_string())
         };
+        // The crank's columns are the driven body's (a custom mechanism's need not be first).
+        let crank = self.topology.driven_body();
         let mut columns = BodyColumns {
             common: vec![
-                named("theta2", "rad", "crank angle θ2", 0),
-                named("omega2", "rad/s", "crank rate θ̇2", 0),
+                named("theta2", "rad", "crank angle θ2", crank),
+                named("omega2", "rad/s", "crank rate θ̇2", crank),
             ],
             ..BodyColumns::default()
         };
@@ -540,7 +544,6 @@ impl Mechanism {
                     .collect();
             }
             Template::Custom => {
-                let driven = self.topology.driven_body();
                 for (j, body) in self.topology.bodies.iter().enumerate() {
                     let name = &body.name;
                     let by = format!("body {name}");
@@ -551,7 +554,7 @@ impl Mechanism {
                     };
                     match body.kind {
                         BodyKind::Bar { .. } => {
-                            if j != driven {
+                            if j != crank {
                                 push(
                                     &format!("theta_{name}"),
                                     "rad",

@@ -16,7 +16,9 @@ use crate::mechanism::{
     Anchor, BodyGeometry, BodyKind, Connection, JointGeometry, Mechanism, Template, Topology,
     TreeCoordinate,
 };
-use crate::scenario::{AnchorSpec, BodySpec, BodyType, JointDescription, JointType, Scenario};
+use crate::scenario::{
+    AnchorSpec, BodySpec, BodyType, JointDescription, JointType, MechanismType, Scenario,
+};
 use nalgebra::Vector2;
 use std::borrow::Cow;
 
@@ -50,6 +52,25 @@ pub(crate) fn custom(scenario: &Scenario) -> Description<'_> {
         drive: scenario.mechanism.drive.clone(),
         template: Template::Custom,
     }
+}
+
+/// The description of any scenario's mechanism, the one [`crate::model::Model::new`]
+/// builds: a custom scenario's own `[[bodies]]` and `[[joints]]`, a template's generated
+/// from its `links.*` and geometry keys, its bodies' starts the closed-form assembly at
+/// `drive.initial_angle`. For what reads a run by its bodies and joints (the viewer); it
+/// checks the template's keys it reads, not the scenario (a scenario that
+/// [`crate::model::Model::new`] accepts has one).
+pub fn of(scenario: &Scenario) -> Result<Description<'_>, ModelError> {
+    at(scenario, scenario.drive.initial_angle)
+}
+
+/// The description of a scenario's mechanism, a template's assembled at `crank_angle`.
+pub(crate) fn at(scenario: &Scenario, crank_angle: f64) -> Result<Description<'_>, ModelError> {
+    Ok(match scenario.mechanism.kind {
+        MechanismType::Custom => custom(scenario),
+        MechanismType::FourBar => super::templates::four_bar(scenario, crank_angle)?,
+        MechanismType::SliderCrank => super::templates::slider_crank(scenario, crank_angle)?,
+    })
 }
 
 /// The mechanism of a description (its loops not yet checked over the run).

@@ -808,10 +808,5 @@ fn build_mechanism(scenario: &Scenario, crank_angle: f64) -> Result<Mechanism, M
     {
         return Err(foreign_key(key, mech.kind));
     }
-    let description = match mech.kind {
-        MechanismType::Custom => description::custom(scenario),
-        MechanismType::FourBar => templates::four_bar(scenario, crank_angle)?,
-        MechanismType::SliderCrank => templates::slider_crank(scenario, crank_angle)?,
-    };
-    description::build(description)
+    description::build(description::at(scenario, crank_angle)?)
 }
