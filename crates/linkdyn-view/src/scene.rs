@@ -1,19 +1,38 @@
 //! What the viewer draws, as plain data: joints with a position per frame, bodies between
-//! two joints with their modal deflection, the clearance joint's journal, and the plots.
+//! two joints with their modal deflection, the clearance joints' journals, and the plots.
 //!
-//! The page knows nothing of four-bars: it draws joints and bodies. This module is the one
-//! place that maps a run's outputs onto them, from the run's own columns and scenario:
+//! The page knows nothing of mechanisms: it draws joints and bodies. This module is the one
+//! place that maps a run's outputs onto them, for every mechanism alike, from the run's
+//! columns and its mechanism's description ([`linkdyn::model::description::of`]: a custom
+//! scenario's `[[bodies]]` and `[[joints]]`, a template's generated ones). Each joint is
+//! drawn at its pin `P`, a revolute joint's journal point or a prismatic joint's block: the
+//! run's `<joint>_x`, `<joint>_y` where the model declares them (a custom mechanism), else
+//! from the bodies' poses, placed down the spanning tree from the ground, each body by its
+//! coordinate column (the first its body declares in rad or m: `theta2`, `theta3`,
+//! `theta_<name>`, `slider_position`, `<name>_position`) and the joint that places it:
 //!
 //! ```text
-//! O2 = 0,  O4 = L1 e(θ1),  A = L2 e(θ2),  B = A + ε,  C = B + L3 e(θ3)  (= O4 + L4 e(θ4))
+//! bar at angle θ:       origin = P_other ± ε − R(θ) p    (p: the joint's point on the bar)
+//! block at position s:  origin = O + s e(φ) + e n(φ)    (its guide through O at φ, offset e)
+//! pin:                  P = origin + R(θ) p              (on the journal's body)
 //! ```
 //!
-//! with `ε = (ex, ey)` for the contact joint, `c e(α2)` for the clearance link and 0 for
-//! the ideal joint; a flexible link bends by `w(ξ) = Σ_i q_i sin(iπξ)` along the normal of
-//! its chord, `ξ ∈ [0, 1]` from its first joint to its second.
+//! where a bearing sits at its journal + ε, with `ε = (ex, ey)` for a contact, `c e(α)` for
+//! a clearance link and 0 for an ideal joint; the joint `joint.*` models has its bearing
+//! drawn apart, at `P + ε` (`<joint>'`). The four-bar: `O2 = 0`, `A = L2 e(θ2)`,
+//! `A' = A + ε`, `C = A' + L3 e(θ3)` (`= O4 + L4 e(θ4)`), `O4 = L1 e(θ1)`. Each bar is its
+//! chord from its joint at `[0, 0]` to its joint at `[L, 0]`, bent by
+//! `w(ξ) = Σ_i q_i sin(iπξ)` along the chord's normal, `ξ ∈ [0, 1]` from the first to the
+//! second; a bar with more joints (a ternary link) adds a rigid edge to each of them from
+//! its first one; a block is drawn at its pin, with its guide line.
 
+use linkdyn::mechanism::{Anchor, BodyKind, Connection, Topology};
+use linkdyn::model::description::Description;
+use linkdyn::model::Model;
+use linkdyn::output::Declared;
 use linkdyn::scenario::{
-    AnchorSpec, BodyType, JointKind, JointSpec, JointType, MechanismType, Scenario, LINK_NAMES,
+    AnchorSpec, BodySpec, BodyType, JointDescription, JointKind, JointSpec, JointType,
+    MechanismType, Scenario,
 };
 use std::fmt;
 
@@ -116,15 +135,15 @@ pub struct Scene {
     pub clearances: Vec<Clearance>,
     pub plots: Vec<Plot>,
     /// Deflection magnification: the largest deflection drawn as 5 % of the mechanism's
-    /// size (1 when nothing bends).
+    /// size, its longest bar (1 when nothing bends).
     pub magnification: f64,
 }
 
 /// A run's columns by name.
 struct Columns<'a, V>(&'a [(String, V)]);
 
-impl<V: AsRef<[f64]>> Columns<'_, V> {
-    fn get(&self, name: &str) -> Result<&[f64], SceneError> {
+impl<'a, V: AsRef<[f64]>> Columns<'a, V> {
+    fn get(&self, name: &str) -> Result<&'a [f64], SceneError> {
         self.0
             .iter()
             .find(|(n, _)| n == name)
@@ -287,19 +306,23 @@ fn plots<V: AsRef<[f64]>>(c: &Columns<'_, V>, keep: &[usize]) -> Result<Vec<Plot
     Ok(plots)
 }
 
-/// The scene of a run of any built-in mechanism, from its columns (owned or borrowed) and
-/// scenario, with at most `max_frames` frames.
+/// The scene of a run of any mechanism, from its columns (owned or borrowed) and scenario,
+/// with at most `max_frames` frames.
 pub fn of_run<V: AsRef<[f64]>>(
     columns: &[(String, V)],
     scenario: &Scenario,
     max_frames: usize,
 ) -> Result<Scene, SceneError> {
     let model = check_run(columns, scenario)?;
-    match scenario.mechanism.kind {
-        MechanismType::FourBar => four_bar(columns, scenario, max_frames),
-        MechanismType::SliderCrank => slider_crank(columns, scenario, max_frames),
-        MechanismType::Custom => custom(columns, scenario, &model, max_frames),
-    }
+    let description = linkdyn::model::description::of(scenario)
+        .map_err(|e| SceneError(format!("the run's scenario is not valid: {e}")))?;
+    scene(
+        &Columns(columns),
+        scenario,
+        &model,
+        &description,
+        max_frames,
+    )
 }
 
 /// What a page can be drawn from: a valid scenario (the rules of `linkdyn run`: no
@@ -359,171 +382,6 @@ fn fixed(name: &str, (x, y): (f64, f64), frames: usize) -> Joint {
     }
 }
 
-/// A moving joint at the frames `keep`.
-fn moving(name: &str, keep: &[usize], at: &dyn Fn(usize) -> (f64, f64)) -> Joint {
-    let (x, y) = keep.iter().map(|&k| at(k)).unzip();
-    Joint {
-        name: name.into(),
-        ground: false,
-        x,
-        y,
-    }
-}
-
-/// The insets of the clearance joints: `joint.*`'s (named `name`, drawn as joint `index`,
-/// eccentricity `ecc`), then each `[clearances.<joint>]` table's, at the drawn joint of its
-/// name.
-fn insets<V: AsRef<[f64]>>(
-    c: &Columns<'_, V>,
-    scenario: &Scenario,
-    (name, index, ecc): (&str, usize, (&[f64], &[f64])),
-    joints: &[Joint],
-    keep: &[usize],
-) -> Result<Vec<Clearance>, SceneError> {
-    let first = (name, &scenario.joint, index);
-    let mut out: Vec<Clearance> = inset(c, first, ecc, &LawColumns::of(None), keep)?
-        .into_iter()
-        .collect();
-    let samples = c.get("t")?.len();
-    for (name, joint) in &scenario.clearances {
-        let names = LawColumns::of(Some(name));
-        let (ex, ey) = eccentricity(c, joint, samples, &names)?;
-        let index = joints.iter().position(|j| j.name == *name).unwrap_or(0);
-        out.extend(inset(c, (name, joint, index), (&ex, &ey), &names, keep)?);
-    }
-    Ok(out)
-}
-
-/// The clearance inset of joint `name`, drawn as joint `index`.
-fn inset<V: AsRef<[f64]>>(
-    c: &Columns<'_, V>,
-    (name, joint, index): (&str, &JointSpec, usize),
-    (ex, ey): (&[f64], &[f64]),
-    names: &LawColumns,
-    keep: &[usize],
-) -> Result<Option<Clearance>, SceneError> {
-    Ok(match joint.model {
-        JointKind::Ideal => None,
-        model => Some(Clearance {
-            name: name.to_string(),
-            joint: index,
-            model: match model {
-                JointKind::Contact => "contact".into(),
-                _ => "clearance-link".into(),
-            },
-            clearance: joint.clearance,
-            // The journal relative to the bearing: −ε.
-            x: keep.iter().map(|&k| -ex[k] / joint.clearance).collect(),
-            y: keep.iter().map(|&k| -ey[k] / joint.clearance).collect(),
-            force: if model == JointKind::Contact {
-                let f = c.get(&names.force)?;
-                keep.iter().map(|&k| f[k]).collect()
-            } else {
-                Vec::new()
-            },
-        }),
-    })
-}
-
-/// The scene of a slider-crank run: the crank O → A, the rod from its bearing at A (A + ε
-/// with the clearance there) to its pin B, the slider block at its bearing S on the guide
-/// (S = B + ε with the clearance at B, the default), drawn as a short bar along the guide,
-/// and the guide itself.
-pub fn slider_crank<V: AsRef<[f64]>>(
-    columns: &[(String, V)],
-    scenario: &Scenario,
-    max_frames: usize,
-) -> Result<Scene, SceneError> {
-    let c = Columns(columns);
-    let t = c.get("t")?;
-    let keep = frames(t.len(), max_frames.max(2));
-    let (m, links, joint) = (&scenario.mechanism, &scenario.links, &scenario.joint);
-    let rod = links
-        .rod
-        .as_ref()
-        .ok_or_else(|| SceneError("the slider-crank scenario has no links.rod".into()))?;
-    let (l2, l3) = (links.crank.length, rod.length);
-    let (theta2, theta3) = (c.get("theta2")?, c.get("theta3")?);
-    let slide = c.get("slider_position")?;
-    let (ex, ey) = eccentricity(&c, joint, t.len(), &LawColumns::of(None))?;
-    let at_a = joint.at.as_deref() == Some("A");
-    let guide = m.guide_angle.unwrap_or(0.0);
-    let offset = m.offset.unwrap_or(0.0);
-    let (sg, cg) = guide.sin_cos();
-    let a = |k: usize| (l2 * theta2[k].cos(), l2 * theta2[k].sin());
-    let eps_a = |k: usize| if at_a { (ex[k], ey[k]) } else { (0.0, 0.0) };
-    let start = |k: usize| (a(k).0 + eps_a(k).0, a(k).1 + eps_a(k).1);
-    let b = |k: usize| {
-        let s = start(k);
-        (s.0 + l3 * theta3[k].cos(), s.1 + l3 * theta3[k].sin())
-    };
-    let pin = |k: usize| (slide[k] * cg - offset * sg, slide[k] * sg + offset * cg);
-    let block = 0.3 * l2;
-    let n = keep.len();
-    let reach = (l2 + l3) * 1.1;
-    let mut joints = vec![fixed("O", (0.0, 0.0), n), moving("A", &keep, &a)];
-    let rod_start = if at_a && joint.model != JointKind::Ideal {
-        joints.push(moving("A'", &keep, &start));
-        joints.len() - 1
-    } else {
-        1
-    };
-    joints.push(moving("B", &keep, &b));
-    let b_index = joints.len() - 1;
-    let slider_index = if !at_a && joint.model != JointKind::Ideal {
-        joints.push(moving("S", &keep, &pin));
-        joints.len() - 1
-    } else {
-        b_index
-    };
-    joints.push(moving("S'", &keep, &|k| {
-        let p = pin(k);
-        (p.0 + block * cg, p.1 + block * sg)
-    }));
-    let front = joints.len() - 1;
-    let line = |s: f64| (s * cg - offset * sg, s * sg + offset * cg);
-    joints.push(fixed("G", line(l3 - l2 - block), n));
-    joints.push(fixed("G'", line(reach), n));
-    let g = joints.len() - 2;
-    let mut bodies = vec![
-        body(&c, "crank", (0, 1), &keep)?,
-        body(&c, "rod", (rod_start, b_index), &keep)?,
-        body(&c, "slider", (slider_index, front), &keep)?,
-        body(&c, "guide", (g, g + 1), &keep)?,
-    ];
-    bodies.retain(|b| b.from != b.to);
-    let largest = largest_deflection(&bodies, keep.len());
-    let size = l2.max(l3);
-    let clearance_joint = if at_a { rod_start } else { slider_index };
-    let name = if at_a { "A" } else { "B" };
-    let first = (name, clearance_joint, (&ex[..], &ey[..]));
-    let clearances = insets(&c, scenario, first, &joints, &keep)?;
-    let describe = |name: &str, l: &linkdyn::scenario::LinkSpec| {
-        if l.modes == 0 {
-            format!("{name} rigid")
-        } else {
-            format!("{name} EI = {:e} N m²", l.flexural_rigidity)
-        }
-    };
-    let duration = t.last().copied().unwrap_or(0.0);
-    Ok(Scene {
-        title: format!(
-            "slider-crank, {}{}, {}, {}, {duration} s",
-            joint_words(joint, if at_a { "A" } else { "B" }),
-            other_joints(scenario),
-            describe("crank", &links.crank),
-            describe("rod", rod)
-        ),
-        t: keep.iter().map(|&k| t[k]).collect(),
-        plots: plots(&c, &keep)?,
-        samples: keep,
-        joints,
-        bodies,
-        clearances,
-        magnification: magnification(size, largest),
-    })
-}
-
 /// The `[clearances.<joint>]` joints for a title: ", clearance-link joint C (c = 0.1 mm)".
 fn other_joints(scenario: &Scenario) -> String {
     scenario
@@ -548,91 +406,6 @@ fn joint_words(joint: &JointSpec, at: &str) -> String {
     }
 }
 
-/// The scene of a four-bar run from its columns (owned or borrowed) and scenario, with
-/// at most `max_frames` frames.
-pub fn four_bar<V: AsRef<[f64]>>(
-    columns: &[(String, V)],
-    scenario: &Scenario,
-    max_frames: usize,
-) -> Result<Scene, SceneError> {
-    let c = Columns(columns);
-    let t = c.get("t")?;
-    let keep = frames(t.len(), max_frames.max(2));
-    let (m, links, joint) = (&scenario.mechanism, &scenario.links, &scenario.joint);
-    let (l2, l3) = (links.crank.length, links.coupler.length);
-    let (theta2, theta3) = (c.get("theta2")?, c.get("theta3")?);
-    let (ex, ey) = eccentricity(&c, joint, t.len(), &LawColumns::of(None))?;
-    let a = |k: usize| (l2 * theta2[k].cos(), l2 * theta2[k].sin());
-    let b = |k: usize| (a(k).0 + ex[k], a(k).1 + ey[k]);
-    let (sin1, cos1) = m.ground_angle.sin_cos();
-    let n = keep.len();
-    let mut joints = vec![
-        fixed("O2", (0.0, 0.0), n),
-        fixed("O4", (m.ground_length * cos1, m.ground_length * sin1), n),
-        moving("A", &keep, &a),
-    ];
-    // The ideal joint has no B apart from A.
-    if joint.at.as_deref().is_some_and(|at| at != "A") {
-        return Err(SceneError(format!(
-            "the viewer draws the four-bar's clearance at A only (this run has it at {})",
-            joint.at.as_deref().unwrap_or("A")
-        )));
-    }
-    let b_index = if joint.model == JointKind::Ideal {
-        2
-    } else {
-        joints.push(moving("B", &keep, &b));
-        3
-    };
-    joints.push(moving("C", &keep, &|k| {
-        (b(k).0 + l3 * theta3[k].cos(), b(k).1 + l3 * theta3[k].sin())
-    }));
-    let c_index = joints.len() - 1;
-    let ends = [(0, 2), (b_index, c_index), (1, c_index)];
-    let bodies = LINK_NAMES
-        .iter()
-        .zip(ends)
-        .map(|(name, ends)| body(&c, name, ends, &keep))
-        .collect::<Result<Vec<_>, _>>()?;
-    let largest = largest_deflection(&bodies, keep.len());
-    let size = m.ground_length.max(l2).max(l3).max(links.rocker.length);
-    let first = ("A", b_index, (&ex[..], &ey[..]));
-    let clearances = insets(&c, scenario, first, &joints, &keep)?;
-    Ok(Scene {
-        title: title(scenario, t.last().copied().unwrap_or(0.0)),
-        t: keep.iter().map(|&k| t[k]).collect(),
-        plots: plots(&c, &keep)?,
-        samples: keep,
-        joints,
-        bodies,
-        clearances,
-        magnification: magnification(size, largest),
-    })
-}
-
-/// "four-bar, contact joint A (c = 0.2 mm), crank rigid, coupler EI = 2.37e3 N m², rocker
-/// rigid, 2 s".
-fn title(scenario: &Scenario, duration: f64) -> String {
-    let links = &scenario.links;
-    let joint = joint_words(&scenario.joint, "A");
-    let stiffness: Vec<String> = [&links.crank, &links.coupler, &links.rocker]
-        .iter()
-        .zip(LINK_NAMES)
-        .map(|(l, name)| {
-            if l.modes == 0 {
-                format!("{name} rigid")
-            } else {
-                format!("{name} EI = {:e} N m²", l.flexural_rigidity)
-            }
-        })
-        .collect();
-    format!(
-        "four-bar, {joint}{}, {}, {duration} s",
-        other_joints(scenario),
-        stiffness.join(", ")
-    )
-}
-
 /// The deflection magnification that draws the largest deflection at 5 % of the
 /// mechanism's size (1 when nothing deflects).
 fn magnification(size: f64, largest: f64) -> f64 {
@@ -643,71 +416,328 @@ fn magnification(size: f64, largest: f64) -> f64 {
     }
 }
 
-/// The scene of a custom mechanism's run, from its joint columns `<joint>_x`, `<joint>_y`
-/// (each revolute joint's pin, each prismatic joint's block): a joint with a ground side is
-/// fixed; the clearance joint's bearing is drawn apart from its pin (at pin + ε); each bar
-/// is its chord from its joint at `[0, 0]` to its joint at `[L, 0]` (bent by its modes),
-/// and a bar with more joints (a ternary link) adds a rigid edge to each of them from its
-/// first one; a block is drawn at its pin, with its guide line.
-pub fn custom<V: AsRef<[f64]>>(
-    columns: &[(String, V)],
+/// The scene of a run from its columns, model and description, with at most `max_frames`
+/// frames.
+fn scene<V: AsRef<[f64]>>(
+    c: &Columns<'_, V>,
     scenario: &Scenario,
-    model: &linkdyn::model::Model,
+    model: &Model,
+    description: &Description<'_>,
     max_frames: usize,
 ) -> Result<Scene, SceneError> {
-    let c = Columns(columns);
     let t = c.get("t")?;
     let keep = frames(t.len(), max_frames.max(2));
-    let joint = &scenario.joint;
-    let (ex, ey) = eccentricity(&c, joint, t.len(), &LawColumns::of(None))?;
-    // The joint the joint keys model, as the model resolves it (its default included).
-    let at = model.mechanism.topology.joints[model.joint_at()]
-        .name
-        .clone();
+    let at = model.joint_at();
+    let eccentrics = eccentrics(c, scenario, model)?;
+    let primary = eccentrics.iter().find(|e| e.joint == at);
+    let pins = pins(c, model, &eccentrics, &keep)?;
+    let (mut joints, sides) = drawn_joints(&description.joints, &pins, primary, &keep);
+    let (mut bodies, size) = drawn_bodies(c, description, &sides, &keep)?;
+    for (j, guide) in guides(&description.joints, size, keep.len()) {
+        joints.extend(guide);
+        let ends = (joints.len() - 2, joints.len() - 1);
+        bodies.push(body(c, &format!("{j} guide"), ends, &keep)?);
+    }
+    bodies.retain(|b| b.from != b.to);
+    let largest = largest_deflection(&bodies, keep.len());
+    let bearing = sides.get(at).map_or(0, |s| s.1);
+    let clearances = insets(c, &eccentrics, (at, bearing), &joints, &keep)?;
+    let name = &model.mechanism.topology.joints[at].name;
+    let duration = t.last().copied().unwrap_or(0.0);
+    Ok(Scene {
+        title: title(scenario, &description.bodies, name, duration),
+        t: keep.iter().map(|&k| t[k]).collect(),
+        plots: plots(c, &keep)?,
+        samples: keep,
+        joints,
+        bodies,
+        clearances,
+        magnification: magnification(size, largest),
+    })
+}
+
+/// A clearance joint of the run, `joint.*`'s or a `[clearances.<joint>]` table's: its
+/// joint (name, index), keys and columns, and its `ε` at every sample.
+struct Eccentric<'a> {
+    name: &'a str,
+    joint: usize,
+    spec: &'a JointSpec,
+    columns: LawColumns,
+    ex: Vec<f64>,
+    ey: Vec<f64>,
+}
+
+/// The run's clearance joints: `joint.*`'s first, then each `[clearances.<joint>]` table's
+/// (the ideal ones left out), the order of the model's joint laws.
+fn eccentrics<'a, V: AsRef<[f64]>>(
+    c: &Columns<'_, V>,
+    scenario: &'a Scenario,
+    model: &'a Model,
+) -> Result<Vec<Eccentric<'a>>, SceneError> {
+    let samples = c.get("t")?.len();
+    let joints = &model.mechanism.topology.joints;
+    let first = (
+        joints[model.joint_at()].name.as_str(),
+        &scenario.joint,
+        None,
+    );
+    let tables = (scenario.clearances.iter()).map(|(n, spec)| (n.as_str(), spec, Some(n.as_str())));
+    let mut out = Vec::new();
+    for (name, spec, table) in std::iter::once(first).chain(tables) {
+        if spec.model == JointKind::Ideal {
+            continue;
+        }
+        let joint = joints.iter().position(|j| j.name == name).ok_or_else(|| {
+            SceneError(format!(
+                "[clearances.{name}] names no joint of the mechanism"
+            ))
+        })?;
+        let columns = LawColumns::of(table);
+        let (ex, ey) = eccentricity(c, spec, samples, &columns)?;
+        out.push(Eccentric {
+            name,
+            joint,
+            spec,
+            columns,
+            ex,
+            ey,
+        });
+    }
+    Ok(out)
+}
+
+/// `ε` of joint `j` at sample `k`: its clearance joint's, 0 at an ideal joint (m).
+fn epsilon(eccentrics: &[Eccentric<'_>], j: usize, k: usize) -> [f64; 2] {
+    (eccentrics.iter().find(|e| e.joint == j)).map_or([0.0; 2], |e| [e.ex[k], e.ey[k]])
+}
+
+/// Each joint's pin (x and y) at the frames `keep`, in the joints' order: the run's
+/// `<joint>_x`, `<joint>_y` where the model declares them (a custom mechanism's), else from
+/// the bodies' poses ([`poses`]).
+fn pins<V: AsRef<[f64]>>(
+    c: &Columns<'_, V>,
+    model: &Model,
+    eccentrics: &[Eccentric<'_>],
+    keep: &[usize],
+) -> Result<Vec<(Vec<f64>, Vec<f64>)>, SceneError> {
+    let declared = model.output_columns();
+    let topology = &model.mechanism.topology;
+    let written = |name: &str| declared.iter().any(|d| d.name == format!("{name}_x"));
+    let posed = if topology.joints.iter().all(|j| written(&j.name)) {
+        Vec::new()
+    } else {
+        let coordinates = coordinates(c, topology, &declared)?;
+        (keep.iter())
+            .map(|&k| poses(topology, &coordinates, eccentrics, k))
+            .collect()
+    };
+    let mut out = Vec::with_capacity(topology.joints.len());
+    for joint in &topology.joints {
+        out.push(if written(&joint.name) {
+            let x = c.get(&format!("{}_x", joint.name))?;
+            let y = c.get(&format!("{}_y", joint.name))?;
+            keep.iter().map(|&k| (x[k], y[k])).unzip()
+        } else {
+            posed
+                .iter()
+                .map(|p| pin(&joint.connection, p).into())
+                .unzip()
+        });
+    }
+    Ok(out)
+}
+
+/// Each body's coordinate at every sample, by the model's declared columns: the first its
+/// body declares in the coordinate's unit, rad for a bar's angle (`theta2`, `theta3`,
+/// `theta4`, `theta_<name>`), m for a block's position (`slider_position`,
+/// `<name>_position`).
+fn coordinates<'c, V: AsRef<[f64]>>(
+    c: &Columns<'c, V>,
+    topology: &Topology,
+    declared: &[Declared],
+) -> Result<Vec<&'c [f64]>, SceneError> {
+    let column = |name: &str, kind: BodyKind| {
+        let (unit, what) = match kind {
+            BodyKind::Bar { .. } => ("rad", "angle"),
+            BodyKind::Block => ("m", "position"),
+        };
+        let by = format!("body {name}");
+        let found = declared.iter().find(|d| d.by == by && d.unit == unit);
+        let found = found.ok_or_else(|| {
+            SceneError(format!("the run declares no {what} column of body {name}"))
+        })?;
+        c.get(&found.name)
+    };
+    (topology.bodies.iter())
+        .map(|b| column(&b.name, b.kind))
+        .collect()
+}
+
+/// A body's frame: its origin (m) and its axis's angle (rad).
+#[derive(Clone, Copy, Debug, Default)]
+struct Pose {
+    origin: [f64; 2],
+    angle: f64,
+}
+
+impl Pose {
+    /// The point `p` of the body (in its frame) in the world: `origin + R(θ) p` (m).
+    fn point(&self, p: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.angle.sin_cos();
+        let [x, y] = self.origin;
+        [x + p[0] * c - p[1] * s, y + p[0] * s + p[1] * c]
+    }
+}
+
+/// An anchor's point in the world at the poses `poses` (m).
+fn anchor(a: &Anchor, poses: &[Pose]) -> [f64; 2] {
+    match a {
+        Anchor::Ground(p) => [p.x, p.y],
+        Anchor::Body { body, point } => poses[*body].point([point.x, point.y]),
+    }
+}
+
+/// A joint's pin in the poses: a revolute joint's journal point, a prismatic joint's
+/// block (m).
+fn pin(connection: &Connection, poses: &[Pose]) -> [f64; 2] {
+    match connection {
+        Connection::Revolute { journal, .. } => anchor(journal, poses),
+        Connection::Prismatic { body, .. } => poses[*body].origin,
+    }
+}
+
+/// Every body's pose at sample `k`, down the spanning tree from the ground: each body at
+/// its coordinate, placed by its tree joint ([`placed`]).
+fn poses(
+    topology: &Topology,
+    coordinates: &[&[f64]],
+    eccentrics: &[Eccentric<'_>],
+    k: usize,
+) -> Vec<Pose> {
+    let mut poses = vec![Pose::default(); topology.bodies.len()];
+    for node in &topology.tree {
+        let connection = &topology.joints[node.joint].connection;
+        let eps = epsilon(eccentrics, node.joint, k);
+        let coordinate = coordinates[node.body][k];
+        poses[node.body] = placed(connection, node.body, (coordinate, eps), &poses);
+    }
+    poses
+}
+
+/// The pose of `body` at `coordinate` that `connection` gives it, with its joint's `ε`
+/// and the poses of the bodies before it: a block on its guide through `O` at `φ`,
+/// `origin = O + s e(φ) + e n(φ)`; a bar at angle θ with its point `p` where the joint's
+/// other side puts it (a bearing at the journal + ε, a journal at the bearing − ε),
+/// `origin = P − R(θ) p`.
+fn placed(
+    connection: &Connection,
+    body: usize,
+    (coordinate, eps): (f64, [f64; 2]),
+    poses: &[Pose],
+) -> Pose {
+    match *connection {
+        Connection::Prismatic {
+            origin,
+            angle,
+            offset,
+            ..
+        } => {
+            let on_line = Pose {
+                origin: [origin.x, origin.y],
+                angle,
+            };
+            Pose {
+                origin: on_line.point([coordinate, offset]),
+                angle,
+            }
+        }
+        Connection::Revolute { journal, bearing } => {
+            let (own, other, sign) = if bearing.body() == Some(body) {
+                (bearing, journal, 1.0)
+            } else {
+                (journal, bearing, -1.0)
+            };
+            // origin = (P_other ± ε) − R(θ) p: the point −p from the placed point.
+            let p = anchor(&other, poses);
+            let local = match own {
+                Anchor::Body { point, .. } => [-point.x, -point.y],
+                Anchor::Ground(_) => [0.0; 2],
+            };
+            let at = Pose {
+                origin: [p[0] + sign * eps[0], p[1] + sign * eps[1]],
+                angle: coordinate,
+            };
+            Pose {
+                origin: at.point(local),
+                angle: coordinate,
+            }
+        }
+    }
+}
+
+/// The drawn joints, in the description's order: each at its pin, fixed where it has a
+/// ground side, and the bearing of the joint `primary` models apart at the pin + ε
+/// (`<joint>'`); and per joint, where its journal side and its bearing side are drawn.
+fn drawn_joints(
+    description: &[JointDescription],
+    pins: &[(Vec<f64>, Vec<f64>)],
+    primary: Option<&Eccentric<'_>>,
+    keep: &[usize],
+) -> (Vec<Joint>, Vec<(usize, usize)>) {
     let mut joints = Vec::new();
-    // Per joint: where its journal side and its bearing side are drawn.
     let mut sides = Vec::new();
-    for j in &scenario.joints {
-        let (x, y) = (
-            c.get(&format!("{}_x", j.name))?,
-            c.get(&format!("{}_y", j.name))?,
-        );
+    for (index, (j, (x, y))) in description.iter().zip(pins).enumerate() {
         let ground = j.kind == JointType::Revolute
             && [&j.journal, &j.bearing]
                 .iter()
                 .any(|a| a.as_ref().is_some_and(|a| a.body == "ground"));
-        let pin = |k: usize| (x[k], y[k]);
         joints.push(if ground {
-            fixed(&j.name, pin(keep[0]), keep.len())
+            fixed(&j.name, (x[0], y[0]), keep.len())
         } else {
-            moving(&j.name, &keep, &pin)
+            moving(&j.name, x.clone(), y.clone())
         });
         let journal = joints.len() - 1;
-        let bearing = if j.name == at && joint.model != JointKind::Ideal {
-            joints.push(moving(&format!("{}'", j.name), &keep, &|k| {
-                (x[k] + ex[k], y[k] + ey[k])
-            }));
-            joints.len() - 1
-        } else {
-            journal
+        let bearing = match primary.filter(|e| e.joint == index) {
+            Some(e) => {
+                let side =
+                    |p: &[f64], eps: &[f64]| keep.iter().zip(p).map(|(&k, p)| p + eps[k]).collect();
+                joints.push(moving(
+                    &format!("{}'", j.name),
+                    side(x, &e.ex),
+                    side(y, &e.ey),
+                ));
+                joints.len() - 1
+            }
+            None => journal,
         };
         sides.push((journal, bearing));
     }
+    (joints, sides)
+}
+
+/// A moving joint at the positions `x`, `y` (one per frame).
+fn moving(name: &str, x: Vec<f64>, y: Vec<f64>) -> Joint {
+    Joint {
+        name: name.into(),
+        ground: false,
+        x,
+        y,
+    }
+}
+
+/// The drawn bodies and the mechanism's size (its longest bar, m): each bar as its chord
+/// from its joint at `[0, 0]` to its joint at `[L, 0]`, and from its first drawn joint a
+/// rigid edge (`<body>'`) to each other joint on it (a ternary link's third, a block's).
+fn drawn_bodies<V: AsRef<[f64]>>(
+    c: &Columns<'_, V>,
+    description: &Description<'_>,
+    sides: &[(usize, usize)],
+    keep: &[usize],
+) -> Result<(Vec<Body>, f64), SceneError> {
     let mut bodies = Vec::new();
     let mut size: f64 = 0.0;
-    for b in &scenario.bodies {
-        // The drawn joints on this body, with their points in its frame.
-        let on = |a: &Option<AnchorSpec>| a.as_ref().is_some_and(|a| a.body == b.name);
-        let mut points: Vec<(usize, [f64; 2])> = Vec::new();
-        for (j, &(journal, bearing)) in scenario.joints.iter().zip(&sides) {
-            if on(&j.journal) {
-                points.push((journal, j.journal.as_ref().map_or([0.0; 2], |a| a.point)));
-            } else if on(&j.bearing) {
-                points.push((bearing, j.bearing.as_ref().map_or([0.0; 2], |a| a.point)));
-            } else if j.kind == JointType::Prismatic && j.body.as_deref() == Some(&b.name) {
-                points.push((journal, [0.0; 2]));
-            }
-        }
+    for b in description.bodies.iter() {
+        let points = points_on(b, &description.joints, sides);
         let length = b.length.unwrap_or(0.0);
         size = size.max(length);
         let find = |x: f64| {
@@ -724,71 +754,137 @@ pub fn custom<V: AsRef<[f64]>>(
             .map(|(from, _)| from)
             .or(points.first().map(|(k, _)| *k));
         if let Some((from, to)) = chord {
-            bodies.push(body(&c, &b.name, (from, to), &keep)?);
+            bodies.push(body(c, &b.name, (from, to), keep)?);
         }
         if let Some(first) = first {
             for &(k, _) in &points {
                 if k != first && chord.is_none_or(|(_, to)| k != to) {
-                    bodies.push(body(&c, &format!("{}'", b.name), (first, k), &keep)?);
+                    bodies.push(body(c, &format!("{}'", b.name), (first, k), keep)?);
                 }
             }
         }
     }
-    for j in scenario
-        .joints
-        .iter()
-        .filter(|j| j.kind == JointType::Prismatic)
-    {
-        let origin = j.origin.unwrap_or([0.0; 2]);
-        let (s, co) = j.angle.unwrap_or(0.0).sin_cos();
-        let e = j.offset.unwrap_or(0.0);
-        let reach = 2.0 * size.max(1e-3);
-        let line = |d: f64| (origin[0] + d * co - e * s, origin[1] + d * s + e * co);
-        joints.push(fixed(&format!("{}-", j.name), line(-reach), keep.len()));
-        joints.push(fixed(&format!("{}+", j.name), line(reach), keep.len()));
-        let g = joints.len() - 2;
-        bodies.push(body(&c, &format!("{} guide", j.name), (g, g + 1), &keep)?);
+    Ok((bodies, size))
+}
+
+/// The drawn joints on body `b`, with their points in its frame: each joint's journal or
+/// bearing side on it, and a prismatic joint's block at its origin.
+fn points_on(
+    b: &BodySpec,
+    joints: &[JointDescription],
+    sides: &[(usize, usize)],
+) -> Vec<(usize, [f64; 2])> {
+    let on = |a: &Option<AnchorSpec>| a.as_ref().is_some_and(|a| a.body == b.name);
+    let mut points = Vec::new();
+    for (j, &(journal, bearing)) in joints.iter().zip(sides) {
+        if on(&j.journal) {
+            points.push((journal, j.journal.as_ref().map_or([0.0; 2], |a| a.point)));
+        } else if on(&j.bearing) {
+            points.push((bearing, j.bearing.as_ref().map_or([0.0; 2], |a| a.point)));
+        } else if j.kind == JointType::Prismatic && j.body.as_deref() == Some(&b.name) {
+            points.push((journal, [0.0; 2]));
+        }
     }
-    bodies.retain(|b| b.from != b.to);
-    let largest = largest_deflection(&bodies, keep.len());
-    let clearance_joint = scenario
-        .joints
-        .iter()
-        .position(|j| j.name == at)
-        .map_or(0, |k| sides[k].1);
-    let first = (at.as_str(), clearance_joint, (&ex[..], &ey[..]));
-    let clearances = insets(&c, scenario, first, &joints, &keep)?;
-    let flexible: Vec<String> = scenario
-        .bodies
-        .iter()
-        .filter(|b| b.modes > 0)
-        .map(|b| {
-            format!(
-                "{} EI = {:e} N m²",
-                b.name,
-                b.flexural_rigidity.unwrap_or(0.0)
-            )
+    points
+}
+
+/// Each prismatic joint's guide line, by the joint's name: its two fixed ends
+/// (`<joint>-`, `<joint>+`), `2 size` either side of its origin.
+fn guides(joints: &[JointDescription], size: f64, frames: usize) -> Vec<(&str, [Joint; 2])> {
+    let prismatic = joints.iter().filter(|j| j.kind == JointType::Prismatic);
+    prismatic
+        .map(|j| {
+            let origin = j.origin.unwrap_or([0.0; 2]);
+            let (s, co) = j.angle.unwrap_or(0.0).sin_cos();
+            let e = j.offset.unwrap_or(0.0);
+            let reach = 2.0 * size.max(1e-3);
+            let line = |d: f64| (origin[0] + d * co - e * s, origin[1] + d * s + e * co);
+            let ends = [
+                fixed(&format!("{}-", j.name), line(-reach), frames),
+                fixed(&format!("{}+", j.name), line(reach), frames),
+            ];
+            (j.name.as_str(), ends)
         })
-        .collect();
-    let duration = t.last().copied().unwrap_or(0.0);
-    Ok(Scene {
-        title: format!(
-            "custom mechanism ({} bodies), {}{}, {}, {duration} s",
-            scenario.bodies.len(),
-            joint_words(joint, &at),
-            other_joints(scenario),
-            if flexible.is_empty() {
+        .collect()
+}
+
+/// The insets of the clearance joints, each at its drawn joint: the one `joint.*` models
+/// at its bearing (`at` drawn as `bearing`), the others at their pins.
+fn insets<V: AsRef<[f64]>>(
+    c: &Columns<'_, V>,
+    eccentrics: &[Eccentric<'_>],
+    (at, bearing): (usize, usize),
+    joints: &[Joint],
+    keep: &[usize],
+) -> Result<Vec<Clearance>, SceneError> {
+    let drawn = |e: &Eccentric<'_>| {
+        if e.joint == at {
+            bearing
+        } else {
+            joints.iter().position(|j| j.name == e.name).unwrap_or(0)
+        }
+    };
+    (eccentrics.iter())
+        .map(|e| inset(c, e, drawn(e), keep))
+        .collect()
+}
+
+/// The clearance inset of `e`, drawn as joint `index`: the journal relative to the
+/// bearing, `−ε / c`, and a contact's force.
+fn inset<V: AsRef<[f64]>>(
+    c: &Columns<'_, V>,
+    e: &Eccentric<'_>,
+    index: usize,
+    keep: &[usize],
+) -> Result<Clearance, SceneError> {
+    let contact = e.spec.model == JointKind::Contact;
+    let clearance = e.spec.clearance;
+    Ok(Clearance {
+        name: e.name.to_string(),
+        joint: index,
+        model: if contact { "contact" } else { "clearance-link" }.into(),
+        clearance,
+        x: keep.iter().map(|&k| -e.ex[k] / clearance).collect(),
+        y: keep.iter().map(|&k| -e.ey[k] / clearance).collect(),
+        force: if contact {
+            let f = c.get(&e.columns.force)?;
+            keep.iter().map(|&k| f[k]).collect()
+        } else {
+            Vec::new()
+        },
+    })
+}
+
+/// The page's title: the mechanism, its clearance joints (`at`: the one `joint.*`
+/// models), its bars' stiffness and the run's span: "four-bar, contact joint A (c = 0.2
+/// mm), crank rigid, coupler EI = 2.37e3 N m², rocker rigid, 2 s", "custom mechanism (5
+/// bodies), contact joint E (c = 0.1 mm), link EI = 50 N m², 0.5 s".
+fn title(scenario: &Scenario, bodies: &[BodySpec], at: &str, duration: f64) -> String {
+    let stiffness = |b: &BodySpec| {
+        let ei = b.flexural_rigidity.unwrap_or(0.0);
+        (b.modes > 0).then(|| format!("{} EI = {ei:e} N m²", b.name))
+    };
+    let (noun, links) = match scenario.mechanism.kind {
+        MechanismType::Custom => {
+            let flexible: Vec<String> = bodies.iter().filter_map(stiffness).collect();
+            let words = if flexible.is_empty() {
                 "rigid bodies".to_string()
             } else {
                 flexible.join(", ")
-            }
-        ),
-        t: keep.iter().map(|&k| t[k]).collect(),
-        plots: plots(&c, &keep)?,
-        samples: keep,
-        joints,
-        bodies,
-        clearances,
-        magnification: magnification(size, largest),
-    })
+            };
+            (format!("custom mechanism ({} bodies)", bodies.len()), words)
+        }
+        kind => {
+            let bars = bodies.iter().filter(|b| b.kind == BodyType::Bar);
+            let words: Vec<String> = bars
+                .map(|b| stiffness(b).unwrap_or_else(|| format!("{} rigid", b.name)))
+                .collect();
+            (kind.noun().to_string(), words.join(", "))
+        }
+    };
+    format!(
+        "{noun}, {}{}, {links}, {duration} s",
+        joint_words(&scenario.joint, at),
+        other_joints(scenario)
+    )
 }
