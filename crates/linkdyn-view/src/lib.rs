@@ -9,8 +9,6 @@
 pub mod gif;
 pub mod html;
 pub mod scene;
-#[doc(hidden)]
-pub mod scene_old;
 
 use std::path::{Path, PathBuf};
 
