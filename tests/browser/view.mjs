@@ -40,8 +40,9 @@ function readCsv(file) {
   return cols;
 }
 
-// Where the run puts the joints at sample k: O2 = 0, O4 = L1 e(θ1), A = L2 e(θ2),
-// B = A + ε, C = O4 + L4 e(θ4) (the rocker's side: the page draws C from the coupler's).
+// Where the run puts the joints at sample k: O2 = 0, O4 = L1 e(θ1), A = L2 e(θ2), the
+// coupler's bearing A' = A + ε, C = O4 + L4 e(θ4) (the rocker's side: the page draws C
+// from the coupler's).
 function expectedJoints(cols, scenario, k) {
   const L1 = scenario.mechanism.ground_length, th1 = scenario.mechanism.ground_angle;
   const L2 = scenario.links.crank.length, L4 = scenario.links.rocker.length;
@@ -49,8 +50,8 @@ function expectedJoints(cols, scenario, k) {
   const O4 = [L1 * Math.cos(th1), L1 * Math.sin(th1)];
   const out = { O2: [0, 0], O4, A, C: [O4[0] + L4 * Math.cos(cols.theta4[k]), O4[1] + L4 * Math.sin(cols.theta4[k])] };
   const c = scenario.joint.clearance;
-  if (scenario.joint.model === "contact") out.B = [A[0] + cols.ex[k], A[1] + cols.ey[k]];
-  if (scenario.joint.model === "clearance-link") out.B = [A[0] + c * Math.cos(cols.alpha2[k]), A[1] + c * Math.sin(cols.alpha2[k])];
+  if (scenario.joint.model === "contact") out["A'"] = [A[0] + cols.ex[k], A[1] + cols.ey[k]];
+  if (scenario.joint.model === "clearance-link") out["A'"] = [A[0] + c * Math.cos(cols.alpha2[k]), A[1] + c * Math.sin(cols.alpha2[k])];
   return out;
 }
 

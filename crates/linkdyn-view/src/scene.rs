@@ -511,6 +511,9 @@ fn epsilon(eccentrics: &[Eccentric<'_>], j: usize, k: usize) -> [f64; 2] {
     (eccentrics.iter().find(|e| e.joint == j)).map_or([0.0; 2], |e| [e.ex[k], e.ey[k]])
 }
 
+/// A point's position per frame, x and y (m).
+type Track = (Vec<f64>, Vec<f64>);
+
 /// Each joint's pin (x and y) at the frames `keep`, in the joints' order: the run's
 /// `<joint>_x`, `<joint>_y` where the model declares them (a custom mechanism's), else from
 /// the bodies' poses ([`poses`]).
@@ -519,7 +522,7 @@ fn pins<V: AsRef<[f64]>>(
     model: &Model,
     eccentrics: &[Eccentric<'_>],
     keep: &[usize],
-) -> Result<Vec<(Vec<f64>, Vec<f64>)>, SceneError> {
+) -> Result<Vec<Track>, SceneError> {
     let declared = model.output_columns();
     let topology = &model.mechanism.topology;
     let written = |name: &str| declared.iter().any(|d| d.name == format!("{name}_x"));
@@ -680,7 +683,7 @@ fn placed(
 /// (`<joint>'`); and per joint, where its journal side and its bearing side are drawn.
 fn drawn_joints(
     description: &[JointDescription],
-    pins: &[(Vec<f64>, Vec<f64>)],
+    pins: &[Track],
     primary: Option<&Eccentric<'_>>,
     keep: &[usize],
 ) -> (Vec<Joint>, Vec<(usize, usize)>) {
