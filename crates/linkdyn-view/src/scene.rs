@@ -24,7 +24,8 @@
 //! chord from its joint at `[0, 0]` to its joint at `[L, 0]`, bent by
 //! `w(ξ) = Σ_i q_i sin(iπξ)` along the chord's normal, `ξ ∈ [0, 1]` from the first to the
 //! second; a bar with more joints (a ternary link) adds a rigid edge to each of them from
-//! its first one; a block is drawn at its pin, with its guide line.
+//! its first one; a block is drawn as a short bar along its guide from its pin
+//! (`<block>+` its front), on its guide line (`<block> guide`).
 
 use linkdyn::mechanism::{Anchor, BodyKind, Connection, Topology};
 use linkdyn::model::description::Description;
@@ -433,10 +434,13 @@ fn scene<V: AsRef<[f64]>>(
     let pins = pins(c, model, &eccentrics, &keep)?;
     let (mut joints, sides) = drawn_joints(&description.joints, &pins, primary, &keep);
     let (mut bodies, size) = drawn_bodies(c, description, &sides, &keep)?;
-    for (j, guide) in guides(&description.joints, size, keep.len()) {
-        joints.extend(guide);
+    for guide in guides(&description.joints, &joints, &sides, size) {
+        joints.extend(guide.ends);
         let ends = (joints.len() - 2, joints.len() - 1);
-        bodies.push(body(c, &format!("{j} guide"), ends, &keep)?);
+        bodies.push(body(c, &format!("{} guide", guide.block), ends, &keep)?);
+        joints.push(guide.front);
+        let block = (guide.pin, joints.len() - 1);
+        bodies.push(body(c, guide.block, block, &keep)?);
     }
     bodies.retain(|b| b.from != b.to);
     let largest = largest_deflection(&bodies, keep.len());
@@ -759,9 +763,12 @@ fn drawn_bodies<V: AsRef<[f64]>>(
         if let Some((from, to)) = chord {
             bodies.push(body(c, &b.name, (from, to), keep)?);
         }
+        let first_point = points.first().map(|(_, p)| *p);
         if let Some(first) = first {
-            for &(k, _) in &points {
-                if k != first && chord.is_none_or(|(_, to)| k != to) {
+            for &(k, p) in &points {
+                // An edge to a joint at the first one's point would have no length.
+                let apart = chord.is_some() || Some(p) != first_point;
+                if k != first && apart && chord.is_none_or(|(_, to)| k != to) {
                     bodies.push(body(c, &format!("{}'", b.name), (first, k), keep)?);
                 }
             }
@@ -791,22 +798,60 @@ fn points_on(
     points
 }
 
-/// Each prismatic joint's guide line, by the joint's name: its two fixed ends
-/// (`<joint>-`, `<joint>+`), `2 size` either side of its origin.
-fn guides(joints: &[JointDescription], size: f64, frames: usize) -> Vec<(&str, [Joint; 2])> {
-    let prismatic = joints.iter().filter(|j| j.kind == JointType::Prismatic);
+/// A prismatic joint's guide and block, drawn: the block as a bar of [`BLOCK`] `size`
+/// along the guide from its pin (drawn as joint `pin`) to its front (`<block>+`), and the
+/// guide line's two fixed ends (`<joint>-`, `<joint>+`), a block's length beyond the
+/// block's travel over the run.
+struct Guide<'a> {
+    block: &'a str,
+    pin: usize,
+    ends: [Joint; 2],
+    front: Joint,
+}
+
+/// A block's drawn length, in units of the mechanism's size.
+const BLOCK: f64 = 0.15;
+
+/// Each prismatic joint's [`Guide`], with `sides` where each joint is drawn.
+fn guides<'a>(
+    joints: &'a [JointDescription],
+    drawn: &[Joint],
+    sides: &[(usize, usize)],
+    size: f64,
+) -> Vec<Guide<'a>> {
+    let frames = drawn.first().map_or(0, |j| j.x.len());
+    let prismatic = joints.iter().zip(sides);
     prismatic
-        .map(|j| {
+        .filter(|(j, _)| j.kind == JointType::Prismatic)
+        .map(|(j, &(pin, _))| {
             let origin = j.origin.unwrap_or([0.0; 2]);
             let (s, co) = j.angle.unwrap_or(0.0).sin_cos();
             let e = j.offset.unwrap_or(0.0);
-            let reach = 2.0 * size.max(1e-3);
             let line = |d: f64| (origin[0] + d * co - e * s, origin[1] + d * s + e * co);
+            let block = j.body.as_deref().unwrap_or(&j.name);
+            let length = BLOCK * size.max(1e-3);
+            let at = &drawn[pin];
+            // The pin's position along the guide, at every frame.
+            let along = at.x.iter().zip(&at.y);
+            let along = along.map(|(x, y)| (x - origin[0]) * co + (y - origin[1]) * s);
+            let (low, high) = along.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), d| {
+                (l.min(d), h.max(d))
+            });
+            let front = moving(
+                &format!("{block}+"),
+                at.x.iter().map(|x| x + length * co).collect(),
+                at.y.iter().map(|y| y + length * s).collect(),
+            );
             let ends = [
-                fixed(&format!("{}-", j.name), line(-reach), frames),
-                fixed(&format!("{}+", j.name), line(reach), frames),
+                fixed(&format!("{}-", j.name), line(low - length), frames),
+                fixed(&format!("{}+", j.name), line(high + 2.0 * length), frames),
             ];
-            (j.name.as_str(), ends)
+            Guide {
+                block,
+                pin,
+                ends,
+                front,
+            }
         })
         .collect()
 }

@@ -420,6 +420,26 @@ fn the_slider_crank_block_stays_on_its_guide_and_the_bars_keep_their_lengths() {
                 "{sets:?}: {end}"
             );
         }
+        // The block: a bar along the guide, ahead of its pin, inside the guide's ends.
+        let front = joint(&scene, "slider+");
+        let block = scene.bodies.iter().find(|b| b.name == "slider").unwrap();
+        let index = |name: &str| scene.joints.iter().position(|j| j.name == name);
+        assert_eq!(
+            (Some(block.from), Some(block.to)),
+            (index("guide"), index("slider+"))
+        );
+        let (low, high) = (joint(&scene, "guide-"), joint(&scene, "guide+"));
+        let (low, high) = (dot(e, low.x[0], low.y[0]), dot(e, high.x[0], high.y[0]));
+        for f in 0..scene.t.len() {
+            let ahead = dot(e, front.x[f] - p.x[f], front.y[f] - p.y[f]);
+            let across = dot(n, front.x[f] - p.x[f], front.y[f] - p.y[f]);
+            assert!(ahead > 0.05 * l2 && across.abs() < tol, "{sets:?}: block");
+            let (back, tip) = (dot(e, p.x[f], p.y[f]), dot(e, front.x[f], front.y[f]));
+            assert!(
+                low < back && tip < high,
+                "{sets:?}: the block leaves its guide"
+            );
+        }
     }
 }
 
