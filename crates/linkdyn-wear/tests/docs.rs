@@ -4,8 +4,9 @@
 
 use linkdyn_wear::{folder, WornJoint};
 
-const BEGIN: &str = "<!-- wear.csv columns: generated -->\n";
-const END: &str = "<!-- end of the generated table -->";
+const BEGIN: &str =
+    "<!-- generated: wear_columns (LINKDYN_BLESS=1 cargo test -p linkdyn-wear --test docs) -->\n";
+const END: &str = "<!-- end generated -->";
 
 fn table() -> String {
     let a = WornJoint {
