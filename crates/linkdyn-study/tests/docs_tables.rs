@@ -165,6 +165,9 @@ fn the_slider_crank_table_of_mechanisms_md_is_the_examples() {
     table += &row("largest penetration", &|r| {
         contact(r, &|c| format!("{:.0} µm", 1e6 * c.max_penetration))
     });
+    table += &row("energy balance (of the throughput)", &|r| {
+        format!("{:.1e}", r.summary.energy.relative_residual)
+    });
     check_block("mechanisms.md", "slider-crank", &table);
 }
 
@@ -204,4 +207,88 @@ fn the_column_tables_of_usage_md_are_the_declarations() {
     check_block("usage.md", "four_bar_columns", &markdown(&four_bar));
     check_block("usage.md", "slider_crank_columns", &markdown(&slider));
     check_block("usage.md", "custom_columns", &markdown(&six_bar));
+}
+
+/// The study's case count, as README.md and docs/study.md state it.
+#[test]
+fn the_case_count_of_readme_and_study_md_is_the_studys() {
+    let n = linkdyn_study::cases::study_cases().len();
+    // Whitespace (a line break) counts as one space.
+    let words = |file: &str| {
+        let text = std::fs::read_to_string(page(file)).unwrap();
+        text.split_whitespace().collect::<Vec<_>>().join(" ")
+    };
+    let (readme, study) = (words("../README.md"), words("study.md"));
+    assert!(
+        readme.contains(&format!("runs the study's {n} cases")),
+        "README.md must say the study runs its {n} cases"
+    );
+    assert!(
+        study.contains(&format!("## Cases ({n})")),
+        "docs/study.md must head its cases `## Cases ({n})`"
+    );
+}
+
+/// The four-bar with two contact clearances of mechanisms.md (`examples/`), against the
+/// same four-bar with the clearance at A alone.
+#[test]
+fn the_two_clearances_table_of_mechanisms_md_is_the_examples() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/four-bar-two-clearances.toml"
+    );
+    let both = linkdyn_io::load_scenario(Some(std::path::Path::new(file)), &[]).unwrap();
+    // The example without its `[clearances.C]` table.
+    let alone: Vec<String> = [
+        "links.crank.modes=0",
+        "links.coupler.modes=0",
+        "links.rocker.modes=0",
+        "joint.model=\"contact\"",
+        "joint.clearance=0.2e-3",
+        "simulation.cycles=2",
+        "simulation.output_step=1e-4",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let alone = linkdyn_io::parse_scenario("", "", &alone).unwrap();
+    let runs: Vec<Run> = [both, alone].par_iter().map(run).collect();
+    let (both, alone) = (&runs[0], &runs[1]);
+    let at = |r: &Run, f: &dyn Fn(&linkdyn::output::ContactSummary) -> String| {
+        let a = f(r.summary.contact.as_ref().unwrap());
+        let c = r
+            .summary
+            .other_contacts
+            .iter()
+            .find(|c| c.joint == "C")
+            .map_or("—".to_string(), |c| f(&c.contact));
+        format!("{a} / {c}")
+    };
+    let row = |label: &str, cell: &dyn Fn(&Run) -> String| {
+        format!("| {label} | {} | {} |\n", cell(both), cell(alone))
+    };
+    let mut table =
+        String::from("| | contact at A and C (the example) | at A alone |\n|---|---|---|\n");
+    table += &row("impacts at A / C", &|r| at(r, &|c| c.impacts.to_string()));
+    table += &row("samples in contact at A / C", &|r| {
+        at(r, &|c| format!("{:.1} %", 100.0 * c.contact_fraction))
+    });
+    table += &row("peak contact force at A / C (kN)", &|r| {
+        at(r, &|c| format!("{:.2}", c.max_contact_force / 1e3))
+    });
+    table += &row("largest penetration at A / C (µm)", &|r| {
+        at(r, &|c| format!("{:.1}", 1e6 * c.max_penetration))
+    });
+    table += &row("crank torque (N m)", &|r| {
+        format!(
+            "{} … {}",
+            whole(r.summary.torque.min),
+            whole(r.summary.torque.max)
+        )
+    });
+    table += &row("energy balance (of the throughput)", &|r| {
+        let e = &r.summary.energy;
+        format!("{:.1e} of {:.1} J", e.relative_residual, e.throughput)
+    });
+    check_block("mechanisms.md", "two-clearances", &table);
 }
