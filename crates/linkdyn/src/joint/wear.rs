@@ -41,10 +41,17 @@ pub struct WearTally {
     pub depth: Vec<f64>,
 }
 
-/// The most critical points of the reach that a contact takes ([`Wear::reaches`]).
-/// Three flanks and the two minima between them (three were too few on a measured
-/// profile: its block's energy residual rose to 2.5e-6).
-pub const MAX_CRITICAL: usize = 5;
+/// The most critical points of the reach that a contact takes ([`Wear::reaches`]): six
+/// flanks and the five minima between them. Beyond them a contact takes its deepest point
+/// alone, and where two flanks are nearly as deep that choice flips from step to step:
+/// the force jumps in direction and the run stalls. Five were too few on the worn profile
+/// of a 10-hour wear block of docs/wear.md's worked example (the journal between two worn
+/// bands: 131 000 steps for its first 0.995 s, then `simulation.max_steps`; with eleven,
+/// 53 000, and the 6-revolution block in 189 000 steps with an energy residual of 3.9e-9;
+/// nine left 2.2e-7), three on a measured profile (an energy residual of 2.5e-6). Each
+/// one beyond the first is a [`super::ContactPoint`] in every [`super::JointLoad`]: eleven
+/// cost round bearings 1.3 % more instructions than five (rigid contact, 5 revolutions).
+pub const MAX_CRITICAL: usize = 11;
 
 /// A critical point of a journal's reach past the worn surface, `f(φ) = ρ cos(α − φ) −
 /// w(φ)`: its angle (rad, bearing frame), `f` there (m), and whether it is a maximum (a
