@@ -94,7 +94,7 @@ pub struct Settings {
     /// rates before they are extrapolated (0: none). A block samples the contact angles
     /// of a few revolutions only; extrapolated over hours, that sampling noise becomes a
     /// rough surface of narrow grooves between which the journal wedges (the contact
-    /// law's several points, with friction: the runs grow slow, and stall). The average
+    /// law's several points, and slower runs). The average
     /// keeps the volume exactly.
     #[serde(default)]
     pub smooth: f64,
