@@ -408,11 +408,7 @@ impl Life {
             .zip(&rates)
             .map(|(w, rate)| w.iter().zip(rate).map(|(w, r)| w + interval * r).collect())
             .collect();
-        let deepest = self
-            .joints
-            .iter()
-            .zip(&next)
-            .find(|(j, p)| p.iter().any(|d| *d > MAX_DEPTH_RATIO * j.clearance));
+        let unfit = unfit_profile(&self.joints, &next);
         let mut row = Row {
             update,
             hours,
@@ -422,19 +418,42 @@ impl Life {
             block,
             profile_checksum: profile_digest(&current),
         };
-        if let Some((joint, _)) = deepest {
+        if let Some(why) = unfit {
             row.interval = 0.0;
-            self.stopped = Some(format!(
-                "at {hours:.3} h the next update would wear joint {}'s bearing deeper than {MAX_DEPTH_RATIO} × its clearance ({:.3e} m), the model's bound on a worn depth: the joint is worn out",
-                joint.name,
-                MAX_DEPTH_RATIO * joint.clearance
-            ));
+            self.stopped = Some(format!("at {hours:.3} h the next update would {why}"));
         } else if interval > 0.0 {
             self.profiles.push(next);
         }
         self.rows.push(row);
         Ok(self.rows.last().expect("a row was pushed"))
     }
+}
+
+/// Why the extrapolated `profiles` (one per joint) cannot be worn, if they cannot: a depth
+/// beyond [`MAX_DEPTH_RATIO`] × the clearance (the model's bound: the joint is worn out),
+/// or below 0. A depth falls only where a bin's rate is negative: where a contact's
+/// overlap correction between two flanks (a minimum of the reach, of negative force,
+/// docs/model.md section 3c) takes back more there than its flanks deposit. Nothing is
+/// clipped: the life stops there, with the bin named.
+pub fn unfit_profile(joints: &[WornJoint], profiles: &[Vec<f64>]) -> Option<String> {
+    for (joint, profile) in joints.iter().zip(profiles) {
+        let bound = MAX_DEPTH_RATIO * joint.clearance;
+        if profile.iter().any(|d| *d > bound) {
+            return Some(format!(
+                "wear joint {}'s bearing deeper than {MAX_DEPTH_RATIO} × its clearance ({bound:.3e} m), the model's bound on a worn depth: the joint is worn out",
+                joint.name
+            ));
+        }
+        let width = 360.0 / profile.len() as f64;
+        if let Some((k, d)) = profile.iter().enumerate().find(|(_, d)| **d < 0.0) {
+            return Some(format!(
+                "leave joint {}'s bearing a negative depth ({d:.3e} m in bin {k}, at {:.2}°): its depth rate there is negative, where the overlap correction between two contact flanks takes back more than they deposit (a limit of the multi-point wear tally); smooth the rates (--smooth) or take shorter updates",
+                joint.name,
+                (k as f64 + 0.5) * width
+            ));
+        }
+    }
+    None
 }
 
 /// How far the worn bearing is from a groove the journal bridges (`wear.csv`'s

@@ -290,3 +290,27 @@ fn a_life_needs_a_wearing_joint_and_good_settings() {
     assert!((s.iter().sum::<f64>() - 4.0).abs() < 1e-12);
     assert!((linkdyn_wear::convexity(2e-4, &vec![0.0; 36]).0 - 1.0).abs() < 1e-12);
 }
+
+/// An extrapolated profile is worn only within the model's bounds: a depth below 0 (a
+/// negative rate's bin, named) or beyond 10 × the clearance stops the life with its
+/// reason, and nothing is clipped.
+#[test]
+fn a_profile_out_of_its_bounds_stops_the_life_naming_it() {
+    let scenario = linkdyn_io::parse_scenario(SCENARIO, "", &[]).unwrap();
+    let (joints, profiles) = linkdyn_wear::worn_joints(&scenario).unwrap();
+    assert_eq!(linkdyn_wear::unfit_profile(&joints, &profiles), None);
+    let c = joints[0].clearance;
+    let mut negative = profiles.clone();
+    negative[0][90] = -1e-9;
+    let why = linkdyn_wear::unfit_profile(&joints, &negative).unwrap();
+    assert!(
+        why.contains("negative depth") && why.contains("bin 90") && why.contains("joint A"),
+        "{why}"
+    );
+    let mut deep = profiles.clone();
+    deep[0][3] = 10.0 * c * (1.0 + 1e-9);
+    let why = linkdyn_wear::unfit_profile(&joints, &deep).unwrap();
+    assert!(why.contains("worn out"), "{why}");
+    deep[0][3] = 10.0 * c;
+    assert_eq!(linkdyn_wear::unfit_profile(&joints, &deep), None);
+}
