@@ -160,12 +160,14 @@ fn check_page(name: &str, text: &str) -> (Vec<(String, String, String)>, Vec<Str
         if lines[k].trim_start().starts_with("```") {
             fenced = !fenced;
         }
-        if fenced || !lines[k].starts_with('|') {
+        // A table inside a list item is indented: it counts as any other.
+        let row = |line: &str| line.trim_start().starts_with('|');
+        if fenced || !row(lines[k]) {
             k += 1;
             continue;
         }
         let first = k;
-        while k + 1 < lines.len() && lines[k + 1].starts_with('|') {
+        while k + 1 < lines.len() && row(lines[k + 1]) {
             k += 1;
         }
         let last = k;
